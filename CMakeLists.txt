@@ -1,0 +1,80 @@
+cmake_minimum_required(VERSION 3.16)
+project(neurodyn LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+find_package(catkin REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(ZLIB REQUIRED)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES neurodyn_core
+  DEPENDS OpenCV
+)
+
+# ---------------------------------------------------------------------------
+# Layer 1: the ROS-free core (OpenCV, Eigen; yaml-cpp for the parameter file,
+# zlib for the memory file's checksum). No ROS header may be included here.
+# ---------------------------------------------------------------------------
+add_library(neurodyn_core
+  src/core/params.cpp
+  src/core/features.cpp
+  src/core/receptive_field.cpp
+  src/core/shape.cpp
+  src/core/memory.cpp
+  src/core/feedforward.cpp
+  src/core/manifest.cpp
+)
+target_include_directories(neurodyn_core PUBLIC include ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(neurodyn_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen PRIVATE yaml-cpp ZLIB::ZLIB)
+
+# ---------------------------------------------------------------------------
+# Command-line tools (rosrun neurodyn <tool>)
+# ---------------------------------------------------------------------------
+add_executable(evaluate src/tools/evaluate.cpp)
+target_link_libraries(evaluate neurodyn_core)
+
+add_executable(coil_manifest src/tools/coil_manifest.cpp)
+target_link_libraries(coil_manifest neurodyn_core)
+
+install(TARGETS neurodyn_core
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(TARGETS evaluate coil_manifest RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/neurodyn/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+# ---------------------------------------------------------------------------
+# Tests: gtest units (no roscore) and command-line checks, all through CTest.
+# ---------------------------------------------------------------------------
+if(CATKIN_ENABLE_TESTING)
+  set(NEURODYN_COIL_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data/coil-100-31to100"
+      CACHE PATH "COIL-100 objects 31-100; tests that need it skip when it is absent")
+  catkin_add_gtest(test_core
+    test/unit/test_features.cpp
+    test/unit/test_receptive_field.cpp
+    test/unit/test_shape.cpp
+    test/unit/test_memory.cpp
+    test/unit/test_params.cpp
+    test/unit/test_manifest.cpp
+    test/unit/test_feedforward.cpp
+  )
+  target_link_libraries(test_core neurodyn_core)
+  target_compile_definitions(test_core PRIVATE
+    NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    NEURODYN_COIL_DIR="${NEURODYN_COIL_DIR}")
+
+  # The tools as a user runs them: bad manifests are refused, a small COIL run works.
+  add_test(NAME cli_evaluate
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/test_evaluate.sh
+            $<TARGET_FILE:evaluate> $<TARGET_FILE:coil_manifest> ${NEURODYN_COIL_DIR})
+  add_dependencies(tests evaluate coil_manifest)
+endif()

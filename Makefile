@@ -1,0 +1,42 @@
+# neurodyn: the two commands of the README, and the steps they are made of.
+#   make demo   installs what is missing, builds, runs the main job
+#   make test   installs what is missing, builds, runs every test and prints CTest's summary
+#   make build  builds only (then: source build/devel/setup.bash; rosrun neurodyn ...)
+
+SHELL := /bin/bash
+BUILD ?= build
+JOBS ?= $(shell nproc)
+COIL ?= $(abspath ../shared/data/coil-100-31to100)
+OUT ?= out
+# The ROS tools need Debian's python3 (a pyenv python3 on PATH lacks the ROS modules).
+export PATH := /usr/bin:$(PATH)
+
+.PHONY: all deps build test demo eval-coil clean
+
+all: build
+
+deps:
+	@bash scripts/install_deps.sh
+
+$(BUILD)/Makefile: CMakeLists.txt package.xml
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release \
+	  -DPYTHON_EXECUTABLE=/usr/bin/python3 -DPython3_EXECUTABLE=/usr/bin/python3 \
+	  -DCATKIN_ENABLE_TESTING=ON -DNEURODYN_COIL_DIR=$(COIL)
+
+build: deps $(BUILD)/Makefile
+	$(MAKE) -C $(BUILD) -j$(JOBS) all
+
+test: build
+	$(MAKE) -C $(BUILD) -j$(JOBS) tests
+	cd $(BUILD) && ctest --output-on-failure
+
+# For now the main job is the feed-forward evaluation on the shared COIL photographs (clean2).
+demo: build
+	@bash scripts/eval_coil.sh $(BUILD) $(COIL) $(OUT) clean2
+
+# All five COIL protocols, the figures of the closing note.
+eval-coil: build
+	@bash scripts/eval_coil.sh $(BUILD) $(COIL) $(OUT) clean2 clean4 placed clutter pairs
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,24 @@
+# neurodyn recogniser parameters. Mirrors include/neurodyn/core/params.h, where each one is defined
+# once with its default and unit; a key left out keeps that default, an unknown key is an error.
+
+features:                    # feature maps, paper II-B and II-C
+  downsample: 2              # input px per feature-map px (a 128 px image gives 64 x 64 maps)
+  hue_min_saturation: 0.25   # [0..1] below: "no hue"
+  hue_min_value: 0.15        # [0..1] below: "no hue" (near-black pixels have no stable hue)
+  filter_sigma: 1.0          # steerable filter scale [map px]
+  edge_threshold_y: 0.03     # "no edge" below this Y edge magnitude [intensity per map px]
+  edge_threshold_c: 0.015    # the same for Cr and Cb
+  shape_pool: 5              # max-pooling window of the shape map [map px], odd
+
+histograms:                  # receptive-field histograms, paper II-A, equation (1)
+  hue_bins: 16               # over 360 deg
+  orientation_bins: 16       # over 180 deg
+  rf_sigma: 10.0             # receptive-field Gaussian sigma [map px]
+  rf_truncate: 3.0           # Gaussian cut at this many sigma
+  grid_step: 4               # grid spacing [map px]; 64 x 64 map -> the paper's 16 x 16 grid
+  shape_cells: 15            # shape template side [grid cells], odd
+
+match:                       # feed-forward baseline and channel fusion
+  rotation_steps: 32         # rotations tried per 360 deg
+  gamma_pattern: {hue: 27.0, y: 32.0, cr: 28.0, cb: 28.0, shape: 10.0}   # paper equation (12)
+  mean_free: false           # subtract each view's mean similarity over shifts and rotations

@@ -1,0 +1,55 @@
+// neurodyn core: the feature maps of paper sections II-B and II-C.
+//
+// Angles follow the display convention throughout: measured counter-clockwise as the image is shown
+// (x right, y up on the screen), so that turning an image with OpenCV's getRotationMatrix2D by +a
+// degrees adds a to every orientation.
+#pragma once
+#include <array>
+
+#include <opencv2/core.hpp>
+
+#include "neurodyn/core/params.h"
+
+namespace neurodyn {
+
+/// Value of a feature-map pixel that carries no feature ("no hue", "no edge").
+constexpr float kNoFeature = -1.0f;
+/// Range of the feature values [degrees]: hue is 360-periodic, edge orientation 180-periodic.
+constexpr double kHueRange = 360.0;
+constexpr double kOrientationRange = 180.0;
+
+/// First-derivative-of-Gaussian steerable basis (Freeman and Adelson): the response to an edge
+/// detector turned to direction theta is cos(theta) * dx + sin(theta) * dy.
+struct SteerableBasis {
+  cv::Mat1f dx;  ///< derivative towards +x (right) [intensity per map px]
+  cv::Mat1f dy;  ///< derivative towards +y as displayed (up) [intensity per map px]
+  cv::Mat1f steer(double theta_deg) const;
+  cv::Mat1f magnitude() const;
+  /// Edge orientation [0, 180) degrees, kNoFeature where the magnitude is below threshold.
+  cv::Mat1f orientation(double threshold) const;
+};
+SteerableBasis steerableBasis(const cv::Mat1f& channel, double sigma);
+
+struct FeatureMaps {
+  cv::Mat1f hue;                              ///< [0, 360) degrees or kNoFeature
+  std::array<cv::Mat1f, 3> orientation;       ///< Y, Cr, Cb: [0, 180) degrees or kNoFeature
+  std::array<cv::Mat1f, 3> magnitude;         ///< Y, Cr, Cb edge magnitude [intensity per map px]
+  cv::Mat1f shape;                            ///< Y edge magnitude, max-pooled
+  cv::Size input_size;                        ///< the image these maps came from [px]
+  double scale_x = 1, scale_y = 1;            ///< input px per map px
+  bool colour = true;                         ///< false for a mono8 input: Cr, Cb and hue are empty
+
+  cv::Size size() const { return hue.size(); }
+  /// Input pixel coordinates to map coordinates (pixel centres map onto pixel centres).
+  cv::Point2d toMap(cv::Point2d image_px) const;
+  cv::Point2d toImage(cv::Point2d map_px) const;
+  /// Histogram channel c (kHue, kY, kCr, kCb) and its value range.
+  const cv::Mat1f& channel(int c) const { return c == kHue ? hue : orientation[c - 1]; }
+  static double range(int c) { return c == kHue ? kHueRange : kOrientationRange; }
+};
+
+/// Computes every feature map of an 8-bit BGR (CV_8UC3) or mono (CV_8UC1) image.
+/// Throws neurodyn::Error for an empty image, another type, or an image too small for the maps.
+FeatureMaps computeFeatures(const cv::Mat& image, const FeatureParams& params);
+
+}  // namespace neurodyn

@@ -1,0 +1,56 @@
+// neurodyn core: the feed-forward matcher, the baseline the neuro-dynamic loop must beat.
+//
+// Every memory view is compared with the grid histograms at every grid position and every rotation
+// (orientation histograms cyclically shifted, shape template rotated); per channel the similarity is
+// the negative Euclidean distance of equation (4) for the histograms and the normalised correlation
+// for the shape template; the channels are fused with the pattern weights of equation (12), and the
+// best view, position and rotation win. No dynamics, no recurrence: one pass.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "neurodyn/core/features.h"
+#include "neurodyn/core/memory.h"
+#include "neurodyn/core/params.h"
+#include "neurodyn/core/receptive_field.h"
+
+namespace neurodyn {
+
+struct MatchResult {
+  int view = -1;               ///< index of the winning memory view
+  std::string label;           ///< its label
+  cv::Point2d position;        ///< the object's centre in the input image [px], sub-grid
+  double angle_deg = 0;        ///< in-plane angle relative to the canonical view [deg, ccw], (-180, 180]
+  double score = 0;            ///< fused similarity of the winner
+  std::vector<double> view_scores;  ///< best fused similarity of every view
+};
+
+/// Wraps an angle to (-180, 180] degrees.
+double wrapDegrees(double a);
+
+class FeedForwardMatcher {
+public:
+  explicit FeedForwardMatcher(const Params& params);
+  /// Throws neurodyn::Error when the memory is empty or was made with another layout.
+  MatchResult match(const FeatureMaps& maps, const Memory& memory);
+  MatchResult match(const GridFeatures& grid, const FeatureMaps& maps, const Memory& memory);
+
+private:
+  using Matrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  void prepare(const Memory& memory);
+
+  Params params_;
+  // What the matcher derives from a memory, rebuilt when the memory's revision changes.
+  const Memory* prepared_for_ = nullptr;
+  std::uint64_t prepared_revision_ = ~std::uint64_t(0);
+  int views_ = 0;
+  Matrix hue_;                                   ///< bins x views
+  std::array<Matrix, 3> orient_;                 ///< bins x (views * rotations), rotated histograms
+  Matrix templates_;                             ///< cells^2 x (views * rotations), unit norm
+};
+
+}  // namespace neurodyn

@@ -1,0 +1,76 @@
+// neurodyn core: every tunable of the recogniser, once, with its default and its unit.
+//
+// config/recognizer.yaml mirrors these structs section by section; loadParams() reads it. A key the
+// file leaves out keeps the default written here; a key that is not listed here is an error (a typo
+// must not pass silently).
+#pragma once
+#include <array>
+#include <string>
+
+namespace neurodyn {
+
+/// The five channels of the paper: four histogram channels and the shape template.
+enum Channel : int { kHue = 0, kY = 1, kCr = 2, kCb = 3, kShape = 4 };
+constexpr int kHistogramChannels = 4;
+constexpr int kChannels = 5;
+const char* channelName(int channel);
+
+/// Feature maps (paper II-B, II-C).
+struct FeatureParams {
+  /// Input pixels per feature-map pixel [px/px]. A 128 x 128 image gives the paper's 64 x 64 maps.
+  /// A fixed scale, not a fixed map size, so that an object has the same size in the maps whether it
+  /// was learned from a small crop or is found in a large camera image.
+  int downsample = 2;
+  /// Saturation below which a pixel has "no hue" [0..1].
+  double hue_min_saturation = 0.25;
+  /// Value (brightness) below which a pixel has "no hue" [0..1]: the hue of near-black pixels is noise.
+  double hue_min_value = 0.15;
+  /// Scale of the steerable first-derivative-of-Gaussian filters [map px].
+  double filter_sigma = 1.0;
+  /// Edge magnitude below which a pixel has "no edge" on the Y channel [intensity (0..1) per map px].
+  double edge_threshold_y = 0.03;
+  /// The same for the colour-opponent channels Cr and Cb, whose contrasts are smaller.
+  double edge_threshold_c = 0.015;
+  /// Side of the max-pooling window that makes the shape map from the Y edge magnitude [map px];
+  /// odd, so that the window is centred on its pixel.
+  int shape_pool = 5;
+};
+
+/// Localised receptive-field histograms (paper II-A, equation 1) and the recognition grid.
+struct HistogramParams {
+  int hue_bins = 16;          ///< bins over 360 degrees of hue
+  int orientation_bins = 16;  ///< bins over 180 degrees of edge orientation (edges are 180-periodic)
+  double rf_sigma = 10.0;     ///< spatial sigma of the Gaussian receptive field [map px]
+  double rf_truncate = 3.0;   ///< the Gaussian is cut at this many sigma
+  /// Distance between grid centres [map px]; 4 on a 64 x 64 map gives the paper's 16 x 16 grid.
+  int grid_step = 4;
+  /// Side of the shape template [grid cells]; odd, so that its centre is a cell.
+  int shape_cells = 15;
+};
+
+/// The feed-forward matcher (the baseline) and the channel fusion it shares with the dynamics.
+struct MatchParams {
+  /// Rotations tried over the full circle [steps per 360 degrees].
+  int rotation_steps = 32;
+  /// Fusion weights of the pattern match, paper equation (12): hue, y, cr, cb, shape.
+  std::array<double, kChannels> gamma_pattern{{27.0, 32.0, 28.0, 28.0, 10.0}};
+  /// Subtract from each memory's similarities their mean over all shifts and rotations before
+  /// fusing (the mean-free step of equations 6 and 12, applied per memory entry).
+  bool mean_free = false;
+};
+
+struct Params {
+  FeatureParams features;
+  HistogramParams histograms;
+  MatchParams match;
+};
+
+/// Checks ranges; throws neurodyn::Error naming the first bad parameter.
+void validate(const Params& params);
+
+/// Reads a parameter file (see config/recognizer.yaml); throws neurodyn::Error naming file and key.
+Params loadParams(const std::string& path);
+/// Parses parameters from YAML text; `origin` names the text in errors.
+Params parseParams(const std::string& yaml_text, const std::string& origin);
+
+}  // namespace neurodyn

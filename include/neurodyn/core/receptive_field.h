@@ -1,0 +1,56 @@
+// neurodyn core: localised receptive-field histograms, paper section II-A, equation (1).
+//
+//   h_j(xc, yc) = sum over map pixels (x, y) with F_xy in bin j of G_xy(xc, yc, sigma)
+//
+// G is the product of two 1-D Gaussians exp(-d^2 / 2 sigma^2) / (sqrt(2 pi) sigma), cut at
+// rf_truncate * sigma, so that h_j is the fraction of a whole receptive field's weight that falls on
+// bin j (a field over a uniform map with every pixel in bin j gives about 1). Pixels with no feature
+// (kNoFeature) belong to no bin.
+#pragma once
+#include <array>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "neurodyn/core/features.h"
+#include "neurodyn/core/params.h"
+
+namespace neurodyn {
+
+/// Bin of a feature value: floor(value * bins / range), or -1 for kNoFeature.
+int featureBin(float value, double range, int bins);
+
+/// The receptive-field grid: rows x cols centres, `step` map px apart, centred on the map.
+struct Grid {
+  int cols = 0, rows = 0;
+  double x0 = 0, y0 = 0;  ///< first centre [map px]
+  double step = 1;        ///< distance between centres [map px]
+  int size() const { return cols * rows; }
+  cv::Point2d centre(int col, int row) const { return {x0 + col * step, y0 + row * step}; }
+  static Grid over(cv::Size map_size, int step);
+};
+
+/// Equation (1) evaluated directly at one centre [map px]; the reference for the fast path.
+std::vector<float> receptiveFieldHistogram(const cv::Mat1f& map, double range, int bins,
+                                           cv::Point2d centre, double sigma, double truncate);
+
+/// Equation (1) at every grid centre at once: a (grid.size() x bins) matrix, row = col + row * cols.
+/// Separable: every pixel adds its row of horizontal Gaussian weights to its bin, then one matrix
+/// product applies the vertical weights. Cost O(pixels * support + bins * rows * grid), no loop over
+/// centre and pixel.
+cv::Mat1f gridHistograms(const cv::Mat1f& map, double range, int bins, const Grid& grid,
+                         double sigma, double truncate);
+
+/// What the matchers read of one image: the grid, its four histogram channels, the shape map.
+struct GridFeatures {
+  Grid grid;
+  std::array<cv::Mat1f, kHistogramChannels> hist;  ///< grid.size() x bins of that channel
+  cv::Mat1f shape;                                 ///< grid.rows x grid.cols, sampled shape map
+  cv::Size map_size;
+};
+GridFeatures sampleGrid(const FeatureMaps& maps, const HistogramParams& params);
+
+/// Bins of histogram channel c under these parameters.
+int channelBins(int c, const HistogramParams& params);
+
+}  // namespace neurodyn

@@ -1,0 +1,39 @@
+// neurodyn core: the shape template (paper II-C and II-D), the max-pooled black/white edge magnitude
+// sampled on the receptive-field grid, and its rotation.
+//
+// Rotation is represented as an angle in degrees, counter-clockwise as displayed, over the full
+// circle: the shape template is 360-periodic (a mug turned by 180 degrees looks different), while the
+// orientation histograms are 180-periodic (see rotateHistogram).
+#pragma once
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "neurodyn/core/receptive_field.h"
+
+namespace neurodyn {
+
+/// Bilinear sample of a map at (x, y) [map px]; 0 outside the map.
+float sampleBilinear(const cv::Mat1f& map, double x, double y);
+
+/// The shape map sampled at every grid centre: grid.rows x grid.cols.
+cv::Mat1f sampleShapeGrid(const cv::Mat1f& shape_map, const Grid& grid);
+
+/// A cells x cells template of the shape map, centred at `centre` [map px], cells `step` map px apart.
+cv::Mat1f shapeTemplate(const cv::Mat1f& shape_map, cv::Point2d centre, double step, int cells);
+
+/// The template of the same object turned by angle_deg (counter-clockwise as displayed).
+cv::Mat1f rotateTemplate(const cv::Mat1f& templ, double angle_deg);
+
+/// Normalised correlation (cosine, in [0, 1] for non-negative maps) of the template centred on each
+/// grid cell with the grid shape map: grid.rows x grid.cols. A window without edges gives 0.
+cv::Mat1f correlateShapeNormed(const cv::Mat1f& grid_shape, const cv::Mat1f& templ);
+
+/// Cosine similarity of two same-sized maps (0 where either is all zero).
+double cosineSimilarity(const cv::Mat1f& a, const cv::Mat1f& b);
+
+/// Orientation histogram of the same pattern turned by angle_deg: a cyclic shift by
+/// angle / (180 / bins) bins, linearly interpolated between bins.
+std::vector<float> rotateHistogram(const std::vector<float>& h, double angle_deg, double range_deg);
+
+}  // namespace neurodyn

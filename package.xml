@@ -1,0 +1,21 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>neurodyn</name>
+  <version>0.1.0</version>
+  <description>
+    One-shot object learning, recognition, pose estimation and tracking for a service robot,
+    after Faubel and Schoener's neuro-dynamic architecture of pattern superposition stabilised
+    by dynamic neural fields. A ROS-free core library, nodelets as thin wiring, ViSP controllers.
+  </description>
+  <maintainer email="dev@neurodyn.org">neurodyn developers</maintainer>
+  <license>BSD</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+
+  <depend>libopencv-dev</depend>
+  <depend>eigen</depend>
+  <depend>yaml-cpp</depend>
+  <depend>zlib</depend>
+
+  <test_depend>gtest</test_depend>
+</package>

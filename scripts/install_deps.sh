@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Installs the Debian packages neurodyn needs, only those that are missing; idempotent.
+# See ../shared/ROS-ON-DEBIAN.md for why these and the traps already found.
+set -euo pipefail
+PACKAGES=(
+  cmake g++ make pkg-config
+  catkin ros-core-dev libroscpp-dev
+  libopencv-dev libeigen3-dev libyaml-cpp-dev zlib1g-dev
+  googletest libgtest-dev python3-rostest librostest-dev
+)
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+echo "installing: ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update
+$SUDO apt-get install -y --no-install-recommends "${missing[@]}"

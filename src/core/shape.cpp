@@ -1,0 +1,93 @@
+#include "neurodyn/core/shape.h"
+
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "neurodyn/core/error.h"
+
+namespace neurodyn {
+
+float sampleBilinear(const cv::Mat1f& m, double x, double y) {
+  const int x0 = static_cast<int>(std::floor(x));
+  const int y0 = static_cast<int>(std::floor(y));
+  const double fx = x - x0, fy = y - y0;
+  auto at = [&m](int xx, int yy) -> double {
+    if (xx < 0 || yy < 0 || xx >= m.cols || yy >= m.rows) return 0.0;
+    return m(yy, xx);
+  };
+  const double v = (1 - fx) * (1 - fy) * at(x0, y0) + fx * (1 - fy) * at(x0 + 1, y0) +
+                   (1 - fx) * fy * at(x0, y0 + 1) + fx * fy * at(x0 + 1, y0 + 1);
+  return static_cast<float>(v);
+}
+
+cv::Mat1f sampleShapeGrid(const cv::Mat1f& shape_map, const Grid& grid) {
+  cv::Mat1f out(grid.rows, grid.cols);
+  for (int r = 0; r < grid.rows; ++r)
+    for (int c = 0; c < grid.cols; ++c) {
+      const cv::Point2d p = grid.centre(c, r);
+      out(r, c) = sampleBilinear(shape_map, p.x, p.y);
+    }
+  return out;
+}
+
+cv::Mat1f shapeTemplate(const cv::Mat1f& shape_map, cv::Point2d centre, double step, int cells) {
+  if (cells % 2 != 1) throw Error("shapeTemplate: the template side must be odd");
+  const int half = cells / 2;
+  cv::Mat1f t(cells, cells);
+  for (int r = 0; r < cells; ++r)
+    for (int c = 0; c < cells; ++c)
+      t(r, c) = sampleBilinear(shape_map, centre.x + (c - half) * step, centre.y + (r - half) * step);
+  return t;
+}
+
+cv::Mat1f rotateTemplate(const cv::Mat1f& templ, double angle_deg) {
+  const cv::Point2f c((templ.cols - 1) / 2.0f, (templ.rows - 1) / 2.0f);
+  const cv::Mat rot = cv::getRotationMatrix2D(c, angle_deg, 1.0);
+  cv::Mat1f out;
+  cv::warpAffine(templ, out, rot, templ.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
+  return out;
+}
+
+cv::Mat1f correlateShapeNormed(const cv::Mat1f& grid_shape, const cv::Mat1f& templ) {
+  const int hx = templ.cols / 2, hy = templ.rows / 2;
+  cv::Mat1f padded;
+  cv::copyMakeBorder(grid_shape, padded, hy, hy, hx, hx, cv::BORDER_CONSTANT, 0);
+  cv::Mat1f num, energy;
+  cv::matchTemplate(padded, templ, num, cv::TM_CCORR);
+  cv::Mat1f sq = padded.mul(padded);
+  cv::matchTemplate(sq, cv::Mat1f::ones(templ.size()), energy, cv::TM_CCORR);
+  const double tnorm = cv::norm(templ);
+  cv::Mat1f out(num.size());
+  for (int r = 0; r < out.rows; ++r)
+    for (int c = 0; c < out.cols; ++c) {
+      const double d = tnorm * std::sqrt(std::max(0.0f, energy(r, c)));
+      out(r, c) = d > 1e-9 ? static_cast<float>(num(r, c) / d) : 0.0f;
+    }
+  return out;
+}
+
+double cosineSimilarity(const cv::Mat1f& a, const cv::Mat1f& b) {
+  const double d = cv::norm(a) * cv::norm(b);
+  return d > 1e-12 ? a.dot(b) / d : 0.0;
+}
+
+std::vector<float> rotateHistogram(const std::vector<float>& h, double angle_deg, double range_deg) {
+  const int n = static_cast<int>(h.size());
+  std::vector<float> out(n, 0.0f);
+  if (n == 0) return out;
+  double shift = angle_deg * n / range_deg;  // in bins
+  shift = std::fmod(shift, static_cast<double>(n));
+  if (shift < 0) shift += n;
+  const int whole = static_cast<int>(std::floor(shift));
+  const double frac = shift - whole;
+  for (int j = 0; j < n; ++j) {
+    // out[j] = h[j - shift], linearly between its two neighbours
+    const int a = ((j - whole) % n + n) % n;
+    const int b = ((j - whole - 1) % n + n) % n;
+    out[j] = static_cast<float>((1 - frac) * h[a] + frac * h[b]);
+  }
+  return out;
+}
+
+}  // namespace neurodyn

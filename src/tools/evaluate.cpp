@@ -1,0 +1,227 @@
+// evaluate: measures the recogniser on a manifest of photographs (see include/neurodyn/core/manifest.h).
+//
+//   rosrun neurodyn evaluate --manifest FILE.csv [--mode feedforward|dynamic] [--config FILE]
+//                            [--out results.csv] [--pos-tol PX] [--angle-tol DEG]
+//
+// Every train row is learned first, then every test image is recognised. The last line of stdout is
+// one JSON object with the figures; a progress bar goes to stderr; --out gets a row per test image.
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "neurodyn/core/error.h"
+#include "neurodyn/core/feedforward.h"
+#include "neurodyn/core/manifest.h"
+#include "neurodyn/core/memory.h"
+#include "neurodyn/core/params.h"
+
+namespace {
+
+using neurodyn::Error;
+using Clock = std::chrono::steady_clock;
+
+struct Options {
+  std::string manifest, mode = "feedforward", config, out;
+  double pos_tol = 10.0, angle_tol = 15.0;
+};
+
+const char* kUsage =
+    "usage: evaluate --manifest FILE.csv [--mode feedforward|dynamic] [--config FILE]\n"
+    "                [--out results.csv] [--pos-tol PX] [--angle-tol DEG]\n";
+
+double positiveNumber(const std::string& flag, const std::string& s) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0' || !std::isfinite(v) || v < 0)
+    throw Error(flag + " needs a non-negative number, got '" + s + "'");
+  return v;
+}
+
+Options parseArgs(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help") {
+      std::cout << kUsage;
+      std::exit(0);
+    }
+    if (i + 1 >= argc) throw Error("option " + a + " needs a value (or is unknown)");
+    const std::string v = argv[++i];
+    if (a == "--manifest") o.manifest = v;
+    else if (a == "--mode") o.mode = v;
+    else if (a == "--config") o.config = v;
+    else if (a == "--out") o.out = v;
+    else if (a == "--pos-tol") o.pos_tol = positiveNumber(a, v);
+    else if (a == "--angle-tol") o.angle_tol = positiveNumber(a, v);
+    else throw Error("unknown option " + a);
+  }
+  if (o.manifest.empty()) throw Error("--manifest is required");
+  if (o.mode != "feedforward" && o.mode != "dynamic")
+    throw Error("--mode must be feedforward or dynamic, got '" + o.mode + "'");
+  if (o.mode == "dynamic")
+    throw Error("--mode dynamic needs the neuro-dynamic loop, which this build does not have yet");
+  return o;
+}
+
+cv::Mat readImage(const std::string& path, int line, const std::string& manifest) {
+  cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
+  if (img.empty())
+    throw Error(manifest + ":" + std::to_string(line) + ": cannot read image '" + path + "'");
+  return img;
+}
+
+class Progress {
+public:
+  Progress(std::size_t total, const char* what) : total_(total), what_(what), tty_(isatty(2)) {}
+  void update(std::size_t done) {
+    const int pct = total_ ? static_cast<int>(100 * done / total_) : 100;
+    if (tty_) {
+      if (pct == last_ && done != total_) return;
+      const int w = 40, fill = pct * w / 100;
+      std::fprintf(stderr, "\r%-9s [%s%s] %3d%% %zu/%zu", what_, std::string(fill, '=').c_str(),
+                   std::string(w - fill, ' ').c_str(), pct, done, total_);
+      if (done == total_) std::fprintf(stderr, "\n");
+    } else if (pct / 10 != last_ / 10 || done == total_) {
+      std::fprintf(stderr, "%s: %zu/%zu (%d%%)\n", what_, done, total_, pct);
+    }
+    last_ = pct;
+  }
+
+private:
+  std::size_t total_;
+  const char* what_;
+  bool tty_;
+  int last_ = -1;
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string num(double v, int precision = 4) {
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream s;
+  s.precision(precision);
+  s << std::fixed << v;
+  return s.str();
+}
+
+int run(const Options& o) {
+  const neurodyn::Params params =
+      o.config.empty() ? neurodyn::Params() : neurodyn::loadParams(o.config);
+  const neurodyn::Manifest manifest = neurodyn::readManifest(o.manifest);
+  const auto train = manifest.train();
+  const auto tests = manifest.tests();
+  if (train.empty()) throw Error(o.manifest + ": no train rows");
+  // Fail before any work when an image is missing.
+  for (const auto& r : manifest.rows)
+    if (access(r.path.c_str(), R_OK) != 0)
+      throw Error(o.manifest + ":" + std::to_string(r.line) + ": image '" + r.path +
+                  "' is missing or unreadable");
+
+  std::ofstream out;
+  if (!o.out.empty()) {
+    out.open(o.out);
+    if (!out) throw Error(o.out + ": cannot write results");
+    out << "image,expected,predicted,x,y,angle,pos_err_px,angle_err_deg,recognized,pose_ok,"
+           "iterations,ms\n";
+  }
+
+  neurodyn::Memory memory(params);
+  Progress learn_bar(train.size(), "learn");
+  for (std::size_t i = 0; i < train.size(); ++i) {
+    const auto& r = train[i];
+    const cv::Mat img = readImage(r.path, r.line, o.manifest);
+    try {
+      memory.learn(img, r.label, {r.x, r.y}, r.angle);
+    } catch (const Error& e) {
+      throw Error(o.manifest + ":" + std::to_string(r.line) + ": " + e.what());
+    }
+    learn_bar.update(i + 1);
+  }
+
+  neurodyn::FeedForwardMatcher matcher(params);
+  std::size_t recognized = 0, pose_ok = 0, undecided = 0;
+  std::vector<double> pos_errs, angle_errs, iterations;
+  double total_ms = 0;
+  Progress test_bar(tests.size(), "test");
+  for (std::size_t i = 0; i < tests.size(); ++i) {
+    const auto& t = tests[i];
+    const cv::Mat img = readImage(t.path, t.first_line, o.manifest);
+    const auto t0 = Clock::now();
+    const neurodyn::FeatureMaps maps = neurodyn::computeFeatures(img, params.features);
+    const neurodyn::MatchResult m = matcher.match(maps, memory);
+    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    total_ms += ms;
+    const int iters = 1;  // feed-forward: one pass
+
+    // The answer row that the prediction is judged against: the one with the predicted label,
+    // else the first (for the position error of a wrong answer).
+    const neurodyn::ManifestRow* row = &t.answers.front();
+    bool ok_label = false;
+    for (const auto& a : t.answers)
+      if (a.label == m.label) {
+        row = &a;
+        ok_label = true;
+        break;
+      }
+    const double pos_err = std::hypot(m.position.x - row->x, m.position.y - row->y);
+    const double ang_err = std::abs(neurodyn::wrapDegrees(m.angle_deg - row->angle));
+    const bool ok_pose = ok_label && pos_err <= o.pos_tol && ang_err <= o.angle_tol;
+    recognized += ok_label;
+    pose_ok += ok_pose;
+    if (ok_label) {
+      pos_errs.push_back(pos_err);
+      angle_errs.push_back(ang_err);
+    }
+    iterations.push_back(iters);
+    if (out) {
+      std::string expected;
+      for (const auto& a : t.answers) expected += (expected.empty() ? "" : "|") + a.label;
+      out << neurodyn::csvField(t.answers.front().image) << ',' << neurodyn::csvField(expected)
+          << ',' << neurodyn::csvField(m.label) << ',' << num(m.position.x, 2) << ','
+          << num(m.position.y, 2) << ',' << num(m.angle_deg, 2) << ',' << num(pos_err, 2) << ','
+          << num(ang_err, 2) << ',' << ok_label << ',' << ok_pose << ',' << iters << ','
+          << num(ms, 2) << '\n';
+    }
+    test_bar.update(i + 1);
+  }
+  const double n = static_cast<double>(tests.size());
+  const double ms_img = tests.empty() ? 0.0 : total_ms / n;
+  const double med_iter = median(iterations);
+  std::cout << "{\"tests\": " << tests.size()
+            << ", \"recognized\": " << num(tests.empty() ? 0.0 : recognized / n)
+            << ", \"pose_ok\": " << num(tests.empty() ? 0.0 : pose_ok / n)
+            << ", \"median_pos_err_px\": " << num(median(pos_errs), 2)
+            << ", \"median_angle_err_deg\": " << num(median(angle_errs), 2)
+            << ", \"undecided\": " << num(tests.empty() ? 0.0 : undecided / n)
+            << ", \"median_iterations\": " << num(med_iter, 1)
+            << ", \"ms_per_image\": " << num(ms_img, 2)
+            << ", \"ms_per_iteration\": " << num(med_iter > 0 ? ms_img / med_iter : 0.0, 2) << "}"
+            << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(parseArgs(argc, argv));
+  } catch (const std::exception& e) {
+    std::cerr << "evaluate: " << e.what() << std::endl;
+    return 1;
+  }
+}

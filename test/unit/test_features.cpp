@@ -1,0 +1,117 @@
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "neurodyn/core/error.h"
+#include "neurodyn/core/features.h"
+#include "neurodyn/core/receptive_field.h"
+
+using namespace neurodyn;
+
+namespace {
+
+int argmax(const std::vector<float>& h) {
+  return static_cast<int>(std::max_element(h.begin(), h.end()) - h.begin());
+}
+
+int cyclicDistance(int a, int b, int n) {
+  const int d = std::abs(a - b) % n;
+  return std::min(d, n - d);
+}
+
+}  // namespace
+
+TEST(Hue, PureColoursLandInTheirBin) {
+  const Params p;
+  struct C { cv::Scalar bgr; double hue; };
+  const C colours[] = {{{0, 0, 255}, 0},   {{0, 255, 255}, 60}, {{0, 255, 0}, 120},
+                       {{255, 255, 0}, 180}, {{255, 0, 0}, 240}, {{255, 0, 255}, 300},
+                       {{0, 128, 255}, 30}};
+  for (const auto& c : colours) {
+    const cv::Mat img(64, 64, CV_8UC3, c.bgr);
+    const FeatureMaps maps = computeFeatures(img, p.features);
+    const auto h = receptiveFieldHistogram(maps.hue, kHueRange, p.histograms.hue_bins,
+                                           {16, 16}, 5.0, 3.0);
+    const int want = featureBin(static_cast<float>(c.hue), kHueRange, p.histograms.hue_bins);
+    EXPECT_EQ(argmax(h), want) << "hue " << c.hue;
+    EXPECT_GT(h[want], 0.9f) << "hue " << c.hue;
+  }
+}
+
+TEST(Hue, GreyAndDarkPixelsHaveNoHue) {
+  const Params p;
+  for (const cv::Scalar& bgr : {cv::Scalar(128, 128, 128), cv::Scalar(10, 0, 20), cv::Scalar(26, 26, 26)}) {
+    const FeatureMaps maps = computeFeatures(cv::Mat(32, 32, CV_8UC3, bgr), p.features);
+    EXPECT_EQ(cv::countNonZero(maps.hue != kNoFeature), 0) << bgr;
+  }
+}
+
+// A bright bar at angle a (ccw as displayed) on black: its edges' orientations peak within one bin of a.
+TEST(Orientation, BarAtSeveralAnglesLandsWithinOneBin) {
+  const Params p;
+  const int bins = p.histograms.orientation_bins;
+  for (double a : {0.0, 20.0, 45.0, 70.0, 90.0, 115.0, 135.0, 160.0}) {
+    cv::Mat img(128, 128, CV_8UC3, cv::Scalar::all(0));
+    const double t = a * CV_PI / 180.0;
+    const cv::Point2d d(std::cos(t), -std::sin(t));  // image rows grow downwards
+    cv::line(img, cv::Point2d(64, 64) - 50 * d, cv::Point2d(64, 64) + 50 * d, cv::Scalar(0, 200, 255), 9,
+             cv::LINE_AA);
+    const FeatureMaps maps = computeFeatures(img, p.features);
+    for (int c = 0; c < 3; ++c) {
+      const auto h = receptiveFieldHistogram(maps.orientation[c], kOrientationRange, bins,
+                                             maps.toMap({64, 64}), 10.0, 3.0);
+      const int want = featureBin(static_cast<float>(a), kOrientationRange, bins);
+      EXPECT_LE(cyclicDistance(argmax(h), want, bins), 1) << "angle " << a << " channel " << c;
+    }
+  }
+}
+
+TEST(Orientation, SteeringMatchesTheBasisAndPeaksAcrossTheEdge) {
+  cv::Mat1f img(32, 32, 0.0f);
+  img(cv::Rect(16, 0, 16, 32)) = 1.0f;  // a vertical edge, dark to bright towards +x
+  const SteerableBasis b = steerableBasis(img, 1.0);
+  EXPECT_NEAR(b.steer(0)(16, 15), b.dx(16, 15), 1e-6);
+  EXPECT_NEAR(b.steer(90)(16, 15), b.dy(16, 15), 1e-6);
+  double best = -1, best_angle = -1;
+  for (double a = 0; a < 360; a += 5) {
+    const double r = b.steer(a)(16, 15);
+    if (r > best) best = r, best_angle = a;
+  }
+  EXPECT_NEAR(best_angle, 0.0, 1e-9);  // gradient points to +x
+  EXPECT_NEAR(b.orientation(0.01)(16, 15), 90.0f, 1e-3);  // the edge itself runs vertically
+}
+
+TEST(Orientation, UniformImageHasNoEdges) {
+  const FeatureMaps maps = computeFeatures(cv::Mat(64, 64, CV_8UC3, cv::Scalar(30, 90, 200)), Params().features);
+  for (int c = 0; c < 3; ++c) EXPECT_EQ(cv::countNonZero(maps.orientation[c] != kNoFeature), 0);
+}
+
+TEST(Features, WorkingResolutionFollowsDownsample) {
+  Params p;
+  const FeatureMaps a = computeFeatures(cv::Mat(128, 128, CV_8UC3, cv::Scalar::all(0)), p.features);
+  EXPECT_EQ(a.size(), cv::Size(64, 64));
+  const FeatureMaps b = computeFeatures(cv::Mat(240, 320, CV_8UC3, cv::Scalar::all(0)), p.features);
+  EXPECT_EQ(b.size(), cv::Size(160, 120));
+  EXPECT_NEAR(b.toImage(b.toMap({100.0, 50.0})).x, 100.0, 1e-9);
+  EXPECT_NEAR(b.toMap({0.5, 0.5}).x, 0.0, 1e-9);  // a map pixel covers input pixels 0 and 1
+}
+
+TEST(Features, MonoInputTurnsTheColourChannelsOff) {
+  cv::Mat img(64, 64, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(img, cv::Rect(20, 20, 24, 24), cv::Scalar(255), cv::FILLED);
+  const FeatureMaps maps = computeFeatures(img, Params().features);
+  EXPECT_FALSE(maps.colour);
+  EXPECT_EQ(cv::countNonZero(maps.hue != kNoFeature), 0);
+  EXPECT_EQ(cv::countNonZero(maps.orientation[1] != kNoFeature), 0);
+  EXPECT_EQ(cv::countNonZero(maps.orientation[2] != kNoFeature), 0);
+  EXPECT_GT(cv::countNonZero(maps.orientation[0] != kNoFeature), 10);
+}
+
+TEST(Features, BadImagesAreRefused) {
+  const FeatureParams p;
+  EXPECT_THROW(computeFeatures(cv::Mat(), p), Error);
+  EXPECT_THROW(computeFeatures(cv::Mat(64, 64, CV_16UC3, cv::Scalar::all(0)), p), Error);
+  EXPECT_THROW(computeFeatures(cv::Mat(64, 64, CV_8UC4, cv::Scalar::all(0)), p), Error);
+  EXPECT_THROW(computeFeatures(cv::Mat(64, 64, CV_32FC3, cv::Scalar::all(0)), p), Error);
+  EXPECT_THROW(computeFeatures(cv::Mat(10, 10, CV_8UC3, cv::Scalar::all(0)), p), Error);
+}

@@ -1,0 +1,192 @@
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "neurodyn/core/error.h"
+#include "neurodyn/core/memory.h"
+#include "test_util.h"
+
+using namespace neurodyn;
+namespace fs = std::filesystem;
+
+namespace {
+
+class MemoryFile : public ::testing::Test {
+protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("neurodyn_memory_test_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  Memory learned() const {
+    Memory m;
+    m.learn(neurodyn_test::syntheticObject({128, 128}, {63.5, 63.5}, 0, {40, 60, 220}, {200, 160, 30}),
+            "mug", {63.5, 63.5});
+    m.learn(neurodyn_test::syntheticObject({128, 128}, {63.5, 63.5}, 0, {200, 60, 20}, {20, 200, 30}, 1),
+            "ball", {63.5, 63.5}, 12.5);
+    m.learn(neurodyn_test::syntheticObject({128, 128}, {60, 70}, 30, {40, 60, 220}, {200, 160, 30}),
+            "mug", {60, 70}, 30);
+    return m;
+  }
+
+  static std::vector<char> bytes(const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  }
+  static void write(const std::string& p, const std::vector<char>& b) {
+    std::ofstream out(p, std::ios::binary);
+    out.write(b.data(), static_cast<std::streamsize>(b.size()));
+  }
+  static std::string loadError(const std::string& p) {
+    Memory m;
+    try {
+      m.load(p);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  }
+
+  fs::path dir_;
+};
+
+}  // namespace
+
+TEST_F(MemoryFile, SaveLoadRoundTripIsExact) {
+  const Memory a = learned();
+  a.save(path("m.ndm"));
+  Memory b;
+  b.load(path("m.ndm"));
+  ASSERT_EQ(b.size(), a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const View &x = a.views()[i], &y = b.views()[i];
+    EXPECT_EQ(x.label, y.label);
+    EXPECT_EQ(x.centre, y.centre);
+    EXPECT_EQ(x.angle_deg, y.angle_deg);
+    for (int c = 0; c < kHistogramChannels; ++c) EXPECT_EQ(x.hist[c], y.hist[c]);
+    EXPECT_EQ(cv::norm(x.shape, y.shape, cv::NORM_INF), 0.0);
+  }
+  EXPECT_EQ(b.labels(), (std::vector<std::string>{"ball", "mug"}));
+  // Saving what was loaded reproduces the file byte for byte.
+  b.save(path("again.ndm"));
+  EXPECT_EQ(bytes(path("m.ndm")), bytes(path("again.ndm")));
+}
+
+TEST_F(MemoryFile, EmptyMemoryRoundTrips) {
+  Memory().save(path("empty.ndm"));
+  Memory m = learned();
+  m.load(path("empty.ndm"));
+  EXPECT_TRUE(m.empty());
+}
+
+TEST_F(MemoryFile, SaveLeavesNoTemporaryFileAndReplacesThePrevious) {
+  learned().save(path("m.ndm"));
+  Memory one;
+  one.learn(neurodyn_test::syntheticObject({128, 128}, {63.5, 63.5}, 0, {40, 60, 220}, {200, 160, 30}),
+            "only", {63.5, 63.5});
+  one.save(path("m.ndm"));
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir_)) files += e.is_regular_file();
+  EXPECT_EQ(files, 1);
+  Memory b;
+  b.load(path("m.ndm"));
+  EXPECT_EQ(b.size(), 1u);
+}
+
+TEST_F(MemoryFile, TruncatedFileIsRefused) {
+  learned().save(path("m.ndm"));
+  auto b = bytes(path("m.ndm"));
+  for (std::size_t keep : {b.size() - 1, b.size() / 2, std::size_t(30), std::size_t(10)}) {
+    write(path("t.ndm"), std::vector<char>(b.begin(), b.begin() + keep));
+    const std::string e = loadError(path("t.ndm"));
+    EXPECT_NE(e.find("truncated"), std::string::npos) << keep << ": " << e;
+    EXPECT_NE(e.find(path("t.ndm")), std::string::npos) << e;
+  }
+}
+
+TEST_F(MemoryFile, BitFlipIsRefusedAnywhere) {
+  learned().save(path("m.ndm"));
+  const auto b = bytes(path("m.ndm"));
+  for (std::size_t at : {std::size_t(9), std::size_t(25), b.size() / 3, b.size() - 10, b.size() - 2}) {
+    auto c = b;
+    c[at] ^= 0x10;
+    write(path("f.ndm"), c);
+    const std::string e = loadError(path("f.ndm"));
+    EXPECT_FALSE(e.empty()) << "flip at " << at << " was accepted";
+    EXPECT_NE(e.find(path("f.ndm")), std::string::npos) << e;
+  }
+  auto c = b;
+  c[b.size() / 2] ^= 0x01;
+  write(path("f.ndm"), c);
+  EXPECT_NE(loadError(path("f.ndm")).find("checksum"), std::string::npos);
+}
+
+TEST_F(MemoryFile, ForeignMissingAndOtherLayoutAreRefused) {
+  write(path("x.png"), {'\x89', 'P', 'N', 'G', '\r', '\n', '\x1a', '\n', 0, 0, 0, 13, 'I', 'H', 'D', 'R'});
+  EXPECT_NE(loadError(path("x.png")).find("not a neurodyn memory file"), std::string::npos);
+  EXPECT_NE(loadError(path("missing.ndm")).find("cannot open"), std::string::npos);
+
+  learned().save(path("m.ndm"));
+  Params other;
+  other.histograms.hue_bins = 8;
+  Memory m(other);
+  try {
+    m.load(path("m.ndm"));
+    FAIL() << "a memory of another layout was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("hue_bins"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(MemoryFile, AFailedLoadKeepsWhatWasLearned) {
+  Memory m = learned();
+  write(path("bad.ndm"), {'N', 'D', 'Y', 'N', 'M', 'E', 'M', '\0', 1, 0});
+  EXPECT_THROW(m.load(path("bad.ndm")), Error);
+  EXPECT_EQ(m.size(), 3u);
+}
+
+TEST_F(MemoryFile, SaveIntoAMissingFolderFailsClearly) {
+  const Memory m = learned();
+  try {
+    m.save(path("no/such/folder/m.ndm"));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("m.ndm"), std::string::npos);
+  }
+}
+
+TEST(Memory, LearnValidatesItsArguments) {
+  Memory m;
+  const cv::Mat img = neurodyn_test::syntheticObject({128, 128}, {63.5, 63.5}, 0, {40, 60, 220}, {200, 160, 30});
+  EXPECT_THROW(m.learn(img, "", {63, 63}), Error);
+  EXPECT_THROW(m.learn(img, "x", {200, 63}), Error);
+  EXPECT_THROW(m.learn(img, "x", {std::nan(""), 63}), Error);
+  EXPECT_THROW(m.learn(cv::Mat(), "x", {0, 0}), Error);
+  EXPECT_THROW(m.learn(cv::Mat(64, 64, CV_16UC1, cv::Scalar(0)), "x", {3, 3}), Error);
+  EXPECT_TRUE(m.empty());
+}
+
+TEST(Memory, SeveralViewsPerObjectAndForget) {
+  Memory m;
+  const cv::Mat img = neurodyn_test::syntheticObject({128, 128}, {63.5, 63.5}, 0, {40, 60, 220}, {200, 160, 30});
+  const auto r0 = m.revision();
+  m.learn(img, "a", {63.5, 63.5});
+  m.learn(img, "a", {60, 60}, 90);
+  m.learn(img, "b", {63.5, 63.5});
+  EXPECT_GT(m.revision(), r0);
+  EXPECT_EQ(m.size(), 3u);
+  EXPECT_EQ(m.views()[0].hist[kHue].size(), 16u);
+  EXPECT_EQ(m.views()[0].shape.rows, 15);
+  EXPECT_EQ(m.forget("a"), 2u);
+  EXPECT_EQ(m.forget("nobody"), 0u);
+  EXPECT_EQ(m.labels(), std::vector<std::string>{"b"});
+}

@@ -1,0 +1,95 @@
+#include <gtest/gtest.h>
+
+#include "neurodyn/core/features.h"
+#include "neurodyn/core/shape.h"
+#include "test_util.h"
+
+using namespace neurodyn;
+
+namespace {
+
+cv::Mat1f templateOf(const cv::Mat& img, cv::Point2d centre_px, const Params& p) {
+  const FeatureMaps maps = computeFeatures(img, p.features);
+  return shapeTemplate(maps.shape, maps.toMap(centre_px), p.histograms.grid_step, p.histograms.shape_cells);
+}
+
+}  // namespace
+
+// Turning the object and then taking its template agrees with turning its template, and clearly less
+// so with the unturned template (so the comparison can tell rotations apart).
+TEST(ShapeTemplate, OfARotatedImageEqualsTheRotatedTemplate) {
+  const Params p;
+  const cv::Size canvas(128, 128);
+  const cv::Point2d centre(63.5, 63.5);
+  const cv::Mat upright = neurodyn_test::syntheticObject(canvas, centre, 0, {40, 60, 220}, {200, 160, 30});
+  const cv::Mat1f t0 = templateOf(upright, centre, p);
+  ASSERT_GT(cv::norm(t0), 0.0);
+  for (double a : {25.0, 60.0, 90.0, 145.0, 200.0, -70.0}) {
+    const cv::Mat turned = neurodyn_test::syntheticObject(canvas, centre, a, {40, 60, 220}, {200, 160, 30});
+    const cv::Mat1f ta = templateOf(turned, centre, p);
+    const double same = cosineSimilarity(ta, rotateTemplate(t0, a));
+    const double unturned = cosineSimilarity(ta, t0);
+    EXPECT_GT(same, 0.85) << "angle " << a;
+    EXPECT_GT(same, unturned + 0.1) << "angle " << a;
+  }
+}
+
+TEST(ShapeTemplate, RotationByZeroAndFullTurnIsIdentity) {
+  cv::Mat1f t(15, 15, 0.0f);
+  t(3, 4) = 1.0f;
+  t(10, 7) = 0.5f;
+  EXPECT_LT(cv::norm(rotateTemplate(t, 0.0) - t), 1e-6);
+  EXPECT_LT(cv::norm(rotateTemplate(t, 360.0) - t), 1e-5);
+  // +90 degrees ccw as displayed: the cell right of the centre moves above it.
+  cv::Mat1f r(15, 15, 0.0f);
+  r(7, 10) = 1.0f;
+  const cv::Mat1f up = rotateTemplate(r, 90.0);
+  EXPECT_NEAR(up(4, 7), 1.0f, 1e-4);
+}
+
+TEST(ShapeCorrelation, PeaksWhereTheTemplateSits) {
+  cv::Mat1f grid(20, 24, 0.0f);
+  cv::Mat1f t(5, 5, 0.0f);
+  t(1, 1) = 1;
+  t(2, 3) = 2;
+  t(4, 0) = 1;
+  t.copyTo(grid(cv::Rect(13 - 2, 6 - 2, 5, 5)));  // template centred on cell (13, 6)
+  const cv::Mat1f c = correlateShapeNormed(grid, t);
+  cv::Point best;
+  double v;
+  cv::minMaxLoc(c, nullptr, &v, nullptr, &best);
+  EXPECT_EQ(best, cv::Point(13, 6));
+  EXPECT_NEAR(v, 1.0, 1e-5);
+}
+
+TEST(RotateHistogram, CyclicShiftOfOrientations) {
+  const std::vector<float> h = {1, 0, 0, 0, 0, 0, 0, 0};  // 8 bins over 180 degrees
+  auto r = rotateHistogram(h, 22.5, 180);
+  EXPECT_FLOAT_EQ(r[1], 1.0f);
+  r = rotateHistogram(h, -22.5, 180);
+  EXPECT_FLOAT_EQ(r[7], 1.0f);
+  r = rotateHistogram(h, 180, 180);  // an edge turned by half a circle is the same edge
+  EXPECT_FLOAT_EQ(r[0], 1.0f);
+  r = rotateHistogram(h, 11.25, 180);  // half a bin: shared by two bins
+  EXPECT_FLOAT_EQ(r[0], 0.5f);
+  EXPECT_FLOAT_EQ(r[1], 0.5f);
+}
+
+// The orientation histogram of a turned image is the cyclically shifted histogram of the original.
+TEST(RotateHistogram, MatchesTheHistogramOfATurnedImage) {
+  const Params p;
+  const cv::Point2d centre(95.5, 95.5);
+  const cv::Mat a = neurodyn_test::syntheticObject({192, 192}, centre, 0, {40, 60, 220}, {200, 160, 30});
+  const cv::Mat b = neurodyn_test::syntheticObject({192, 192}, centre, 45, {40, 60, 220}, {200, 160, 30});
+  const FeatureMaps ma = computeFeatures(a, p.features), mb = computeFeatures(b, p.features);
+  const int bins = p.histograms.orientation_bins;
+  const auto ha = receptiveFieldHistogram(ma.orientation[0], 180, bins, ma.toMap(centre), 10, 3);
+  const auto hb = receptiveFieldHistogram(mb.orientation[0], 180, bins, mb.toMap(centre), 10, 3);
+  const auto ha45 = rotateHistogram(ha, 45, 180);
+  auto dist = [](const std::vector<float>& x, const std::vector<float>& y) {
+    double s = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) s += (x[i] - y[i]) * (x[i] - y[i]);
+    return std::sqrt(s);
+  };
+  EXPECT_LT(dist(hb, ha45), 0.5 * dist(hb, ha));
+}
