@@ -59,6 +59,7 @@ if(CATKIN_ENABLE_TESTING)
   set(NEURODYN_COIL_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data/coil-100-31to100"
       CACHE PATH "COIL-100 objects 31-100; tests that need it skip when it is absent")
   catkin_add_gtest(test_core
+    test/unit/main.cpp
     test/unit/test_features.cpp
     test/unit/test_receptive_field.cpp
     test/unit/test_shape.cpp

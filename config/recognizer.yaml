@@ -11,14 +11,17 @@ features:                    # feature maps, paper II-B and II-C
   shape_pool: 5              # max-pooling window of the shape map [map px], odd
 
 histograms:                  # receptive-field histograms, paper II-A, equation (1)
-  hue_bins: 16               # over 360 deg
+  hue_bins: 32               # over 360 deg
   orientation_bins: 16       # over 180 deg
-  rf_sigma: 10.0             # receptive-field Gaussian sigma [map px]
+  rf_sigma: 24.0             # receptive-field Gaussian sigma [map px]
   rf_truncate: 3.0           # Gaussian cut at this many sigma
   grid_step: 4               # grid spacing [map px]; 64 x 64 map -> the paper's 16 x 16 grid
   shape_cells: 15            # shape template side [grid cells], odd
 
-match:                       # feed-forward baseline and channel fusion
+match:                       # channel fusion and the feed-forward baseline
   rotation_steps: 32         # rotations tried per 360 deg
-  gamma_pattern: {hue: 27.0, y: 32.0, cr: 28.0, cb: 28.0, shape: 10.0}   # paper equation (12)
-  mean_free: false           # subtract each view's mean similarity over shifts and rotations
+  gamma_shift: {hue: 20.0, y: 100.0, cr: 0.0, cb: 0.0, shape: 10.0}     # paper equation (6)
+  gamma_pattern: {hue: 54.0, y: 32.0, cr: 28.0, cb: 28.0, shape: 10.0}  # eq. (12); paper: hue 27
+  shape_reference: 0.25      # edge magnitude of a full-contrast edge [intensity per map px]
+  pose_refine_cells: 2       # winner's pose refined by pattern distance within this reach [grid cells]
+  histogram_power: 0.5       # bins compared as h^power (0.5: Hellinger form, 1: raw)

@@ -75,8 +75,13 @@ void validate(const Params& p) {
           "histograms.shape_cells must be odd, 3..63");
   const auto& m = p.match;
   require(m.rotation_steps >= 1 && m.rotation_steps <= 360, "match.rotation_steps in 1..360");
-  for (int c = 0; c < kChannels; ++c)
+  for (int c = 0; c < kChannels; ++c) {
+    require(m.gamma_shift[c] >= 0, std::string("match.gamma_shift.") + channelName(c) + " >= 0");
     require(m.gamma_pattern[c] >= 0, std::string("match.gamma_pattern.") + channelName(c) + " >= 0");
+  }
+  require(m.shape_reference > 0, "match.shape_reference must be > 0");
+  require(m.pose_refine_cells >= 0 && m.pose_refine_cells <= 64, "match.pose_refine_cells in 0..64");
+  require(m.histogram_power > 0 && m.histogram_power <= 2, "match.histogram_power in (0, 2]");
 }
 
 Params parseParams(const std::string& text, const std::string& origin) {
@@ -111,8 +116,11 @@ Params parseParams(const std::string& text, const std::string& origin) {
         {"shape_cells", into(h.shape_cells)}}},
       {"match",
        {{"rotation_steps", into(m.rotation_steps)},
+        {"gamma_shift", gammaSetter(m.gamma_shift, "match.gamma_shift", origin)},
         {"gamma_pattern", gammaSetter(m.gamma_pattern, "match.gamma_pattern", origin)},
-        {"mean_free", into(m.mean_free)}}},
+        {"shape_reference", into(m.shape_reference)},
+        {"histogram_power", into(m.histogram_power)},
+        {"pose_refine_cells", into(m.pose_refine_cells)}}},
   };
   for (const auto& kv : root) {
     const std::string name = kv.first.as<std::string>();

@@ -184,7 +184,7 @@ TEST(Memory, SeveralViewsPerObjectAndForget) {
   m.learn(img, "b", {63.5, 63.5});
   EXPECT_GT(m.revision(), r0);
   EXPECT_EQ(m.size(), 3u);
-  EXPECT_EQ(m.views()[0].hist[kHue].size(), 16u);
+  EXPECT_EQ(m.views()[0].hist[kHue].size(), std::size_t(Params().histograms.hue_bins));
   EXPECT_EQ(m.views()[0].shape.rows, 15);
   EXPECT_EQ(m.forget("a"), 2u);
   EXPECT_EQ(m.forget("nobody"), 0u);

@@ -39,7 +39,10 @@ TEST(Params, ConfigFileMirrorsTheDefaults) {
   EXPECT_EQ(h.shape_cells, dh.shape_cells);
   EXPECT_EQ(file.match.rotation_steps, def.match.rotation_steps);
   EXPECT_EQ(file.match.gamma_pattern, def.match.gamma_pattern);
-  EXPECT_EQ(file.match.mean_free, def.match.mean_free);
+  EXPECT_EQ(file.match.gamma_shift, def.match.gamma_shift);
+  EXPECT_EQ(file.match.shape_reference, def.match.shape_reference);
+  EXPECT_EQ(file.match.histogram_power, def.match.histogram_power);
+  EXPECT_EQ(file.match.pose_refine_cells, def.match.pose_refine_cells);
 }
 
 TEST(Params, PartialFileKeepsDefaultsAndReadsValues) {

@@ -1,10 +1,11 @@
 // neurodyn core: the feed-forward matcher, the baseline the neuro-dynamic loop must beat.
 //
-// Every memory view is compared with the grid histograms at every grid position and every rotation
-// (orientation histograms cyclically shifted, shape template rotated); per channel the similarity is
-// the negative Euclidean distance of equation (4) for the histograms and the normalised correlation
-// for the shape template; the channels are fused with the pattern weights of equation (12), and the
-// best view, position and rotation win. No dynamics, no recurrence: one pass.
+// One pass, no dynamics: the paper's cascade with hard decisions in place of fields. For every memory
+// view, its correlation with the grid histograms (equation 5) at every grid position and every rotation
+// (orientation histograms cyclically shifted, shape template turned) is fused with the shift weights
+// of equation (6); its best shift and rotation are where that peaks. There, each channel's pattern
+// similarity is the negative distance of equation (4); these are made mean-free over the memory views
+// and fused with the pattern weights of equation (12), and the best view wins.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -25,8 +26,8 @@ struct MatchResult {
   std::string label;           ///< its label
   cv::Point2d position;        ///< the object's centre in the input image [px], sub-grid
   double angle_deg = 0;        ///< in-plane angle relative to the canonical view [deg, ccw], (-180, 180]
-  double score = 0;            ///< fused similarity of the winner
-  std::vector<double> view_scores;  ///< best fused similarity of every view
+  double score = 0;            ///< fused, mean-free pattern similarity of the winner (eq. 12)
+  std::vector<double> view_scores;  ///< the same for every view, at its own best shift and rotation
 };
 
 /// Wraps an angle to (-180, 180] degrees.
@@ -50,7 +51,9 @@ private:
   int views_ = 0;
   Matrix hue_;                                   ///< bins x views
   std::array<Matrix, 3> orient_;                 ///< bins x (views * rotations), rotated histograms
-  Matrix templates_;                             ///< cells^2 x (views * rotations), unit norm
+  Matrix templates_;                             ///< cells^2 x (views * rotations), / shape_reference
+  Eigen::RowVectorXf hue_norm2_, template_norm2_;  ///< squared norms of the columns above
+  std::array<Eigen::RowVectorXf, 3> orient_norm2_;
 };
 
 }  // namespace neurodyn

@@ -38,9 +38,9 @@ struct FeatureParams {
 
 /// Localised receptive-field histograms (paper II-A, equation 1) and the recognition grid.
 struct HistogramParams {
-  int hue_bins = 16;          ///< bins over 360 degrees of hue
+  int hue_bins = 32;          ///< bins over 360 degrees of hue
   int orientation_bins = 16;  ///< bins over 180 degrees of edge orientation (edges are 180-periodic)
-  double rf_sigma = 10.0;     ///< spatial sigma of the Gaussian receptive field [map px]
+  double rf_sigma = 24.0;     ///< spatial sigma of the Gaussian receptive field [map px]
   double rf_truncate = 3.0;   ///< the Gaussian is cut at this many sigma
   /// Distance between grid centres [map px]; 4 on a 64 x 64 map gives the paper's 16 x 16 grid.
   int grid_step = 4;
@@ -48,15 +48,23 @@ struct HistogramParams {
   int shape_cells = 15;
 };
 
-/// The feed-forward matcher (the baseline) and the channel fusion it shares with the dynamics.
+/// Channel fusion and the feed-forward matcher (the baseline). Channel order: hue, y, cr, cb, shape.
 struct MatchParams {
   /// Rotations tried over the full circle [steps per 360 degrees].
   int rotation_steps = 32;
-  /// Fusion weights of the pattern match, paper equation (12): hue, y, cr, cb, shape.
-  std::array<double, kChannels> gamma_pattern{{27.0, 32.0, 28.0, 28.0, 10.0}};
-  /// Subtract from each memory's similarities their mean over all shifts and rotations before
-  /// fusing (the mean-free step of equations 6 and 12, applied per memory entry).
-  bool mean_free = false;
+  /// Fusion weights of the shift and rotation estimate, paper equation (6).
+  std::array<double, kChannels> gamma_shift{{20.0, 100.0, 0.0, 0.0, 10.0}};
+  /// Fusion weights of the pattern match, paper equation (12).
+  std::array<double, kChannels> gamma_pattern{{54.0, 32.0, 28.0, 28.0, 10.0}};
+  /// Edge magnitude that counts as a full-contrast edge in the shape channel [intensity per map px]:
+  /// the shape map is divided by it, so that shape similarities are on the histograms' scale.
+  double shape_reference = 0.25;
+  /// The winner's pose is refined by the pattern distance within this many grid cells of its
+  /// correlation peak [grid cells].
+  int pose_refine_cells = 2;
+  /// Histograms are compared after raising every bin to this power (0.5: the Hellinger / Bhattacharyya
+  /// form, which keeps one large bin from outweighing many small ones; 1: the raw histograms).
+  double histogram_power = 0.5;
 };
 
 struct Params {
