@@ -3,8 +3,8 @@
 
 features:                    # feature maps, paper II-B and II-C
   downsample: 2              # input px per feature-map px (a 128 px image gives 64 x 64 maps)
-  hue_min_saturation: 0.25   # [0..1] below: "no hue"
-  hue_min_value: 0.15        # [0..1] below: "no hue" (near-black pixels have no stable hue)
+  hue_min_saturation: 0.08   # [0..1] below: "no hue"
+  hue_min_value: 0.12        # [0..1] below: "no hue" (near-black pixels have no stable hue)
   filter_sigma: 1.0          # steerable filter scale [map px]
   edge_threshold_y: 0.03     # "no edge" below this Y edge magnitude [intensity per map px]
   edge_threshold_c: 0.015    # the same for Cr and Cb
@@ -13,7 +13,7 @@ features:                    # feature maps, paper II-B and II-C
 histograms:                  # receptive-field histograms, paper II-A, equation (1)
   hue_bins: 32               # over 360 deg
   orientation_bins: 16       # over 180 deg
-  rf_sigma: 24.0             # receptive-field Gaussian sigma [map px]
+  rf_sigmas: [24.0]          # receptive-field Gaussian sigmas [map px]; one histogram per extent
   rf_truncate: 3.0           # Gaussian cut at this many sigma
   grid_step: 4               # grid spacing [map px]; 64 x 64 map -> the paper's 16 x 16 grid
   shape_cells: 15            # shape template side [grid cells], odd

@@ -61,7 +61,7 @@ void FeedForwardMatcher::prepare(const Memory& memory) {
   const auto& views = memory.views();
   const int n = static_cast<int>(views.size());
   const int rot = params_.match.rotation_steps;
-  const int hb = params_.histograms.hue_bins, ob = params_.histograms.orientation_bins;
+  const int hb = channelBins(kHue, params_.histograms), ob = channelBins(kY, params_.histograms);
   const int cells = params_.histograms.shape_cells;
   hue_.resize(hb, n);
   for (auto& o : orient_) o.resize(ob, n * rot);
@@ -74,7 +74,8 @@ void FeedForwardMatcher::prepare(const Memory& memory) {
       const double angle = r * 360.0 / rot;
       const int col = l * rot + r;
       for (int c = 0; c < 3; ++c) {
-        const std::vector<float> h = rotateHistogram(v.hist[kY + c], angle, kOrientationRange);
+        const std::vector<float> h = rotateHistogramBlocks(v.hist[kY + c], angle, kOrientationRange,
+                                                           static_cast<int>(params_.histograms.rf_sigmas.size()));
         for (int j = 0; j < ob; ++j) orient_[c](j, col) = std::pow(h[j], power);
       }
       const cv::Mat1f t = rotateTemplate(v.shape, angle) / params_.match.shape_reference;

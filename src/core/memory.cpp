@@ -24,13 +24,15 @@ namespace {
 
 // File layout, version 1, little-endian:
 //   "NDYNMEM\0" | u32 version | u64 payload bytes | payload | u32 crc32(everything before it)
-// payload: layout (u32 hue_bins, orientation_bins, shape_cells, grid_step, downsample; f64 rf_sigma)
+// payload: layout (u32 hue_bins, orientation_bins, shape_cells, grid_step, downsample; u32 extents,
+//          f64 rf_sigma per extent)
 //          u32 views, then per view: u32 label bytes, label, f64 cx, cy, angle,
-//          f32 histograms (hue_bins + 3 * orientation_bins), f32 shape (shape_cells^2)
+//          f32 histograms ((hue_bins + 3 * orientation_bins) * extents), f32 shape (shape_cells^2)
 constexpr char kMagic[8] = {'N', 'D', 'Y', 'N', 'M', 'E', 'M', '\0'};
 constexpr std::size_t kHeaderBytes = 8 + 4 + 8;
 constexpr std::uint32_t kMaxLabelBytes = 4096;
 constexpr std::uint32_t kMaxViews = 10000000;
+constexpr std::uint32_t kMaxExtents = 8;
 
 static_assert(sizeof(float) == 4 && sizeof(double) == 8, "IEEE types expected");
 
@@ -111,7 +113,7 @@ MemoryLayout MemoryLayout::of(const Params& p) {
   l.shape_cells = p.histograms.shape_cells;
   l.grid_step = p.histograms.grid_step;
   l.downsample = p.features.downsample;
-  l.rf_sigma = p.histograms.rf_sigma;
+  l.rf_sigmas = p.histograms.rf_sigmas;
   return l;
 }
 
@@ -127,7 +129,15 @@ std::string MemoryLayout::difference(const MemoryLayout& o) const {
   cmp("shape_cells", shape_cells, o.shape_cells);
   cmp("grid_step", grid_step, o.grid_step);
   cmp("downsample", downsample, o.downsample);
-  cmp("rf_sigma", rf_sigma, o.rf_sigma);
+  if (s.tellp() == 0 && rf_sigmas != o.rf_sigmas) {
+    s << "rf_sigmas";
+    for (const auto* v : {&rf_sigmas, &o.rf_sigmas}) {
+      s << (v == &rf_sigmas ? " [" : " (file) vs [");
+      for (std::size_t i = 0; i < v->size(); ++i) s << (i ? ", " : "") << (*v)[i];
+      s << "]";
+    }
+    s << " (parameters)";
+  }
   return s.str();
 }
 
@@ -139,8 +149,7 @@ View extractView(const FeatureMaps& maps, const std::string& label, cv::Point2d 
   v.angle_deg = angle_deg;
   const cv::Point2d c = maps.toMap(centre_px);
   for (int ch = 0; ch < kHistogramChannels; ++ch)
-    v.hist[ch] = receptiveFieldHistogram(maps.channel(ch), FeatureMaps::range(ch), channelBins(ch, p),
-                                         c, p.rf_sigma, p.rf_truncate);
+    v.hist[ch] = receptiveFieldHistograms(maps.channel(ch), ch, c, p);
   v.shape = shapeTemplate(maps.shape, c, p.grid_step, p.shape_cells);
   return v;
 }
@@ -207,7 +216,8 @@ void Memory::save(const std::string& path) const {
   payload.put<std::uint32_t>(layout_.shape_cells);
   payload.put<std::uint32_t>(layout_.grid_step);
   payload.put<std::uint32_t>(layout_.downsample);
-  payload.put<double>(layout_.rf_sigma);
+  payload.put<std::uint32_t>(static_cast<std::uint32_t>(layout_.rf_sigmas.size()));
+  for (double s : layout_.rf_sigmas) payload.put<double>(s);
   payload.put<std::uint32_t>(static_cast<std::uint32_t>(views_.size()));
   for (const auto& v : views_) {
     payload.put<std::uint32_t>(static_cast<std::uint32_t>(v.label.size()));
@@ -290,7 +300,9 @@ void Memory::load(const std::string& path) {
   l.shape_cells = static_cast<int>(r.get<std::uint32_t>("the layout"));
   l.grid_step = static_cast<int>(r.get<std::uint32_t>("the layout"));
   l.downsample = static_cast<int>(r.get<std::uint32_t>("the layout"));
-  l.rf_sigma = r.get<double>("the layout");
+  const std::uint32_t extents = r.get<std::uint32_t>("the layout");
+  if (extents == 0 || extents > kMaxExtents) throw Error(path + ": memory file has a bad number of extents");
+  for (std::uint32_t i = 0; i < extents; ++i) l.rf_sigmas.push_back(r.get<double>("the layout"));
   const std::string diff = l.difference(layout_);
   if (!diff.empty())
     throw Error(path + ": memory was learned with other feature parameters: " + diff);
@@ -308,7 +320,7 @@ void Memory::load(const std::string& path) {
     v.centre.y = r.get<double>("a view");
     v.angle_deg = r.get<double>("a view");
     for (int c = 0; c < kHistogramChannels; ++c) {
-      v.hist[c].resize(c == kHue ? l.hue_bins : l.orientation_bins);
+      v.hist[c].resize((c == kHue ? l.hue_bins : l.orientation_bins) * l.rf_sigmas.size());
       r.bytes(v.hist[c].data(), v.hist[c].size() * sizeof(float), "a histogram");
     }
     v.shape.create(l.shape_cells, l.shape_cells);

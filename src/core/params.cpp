@@ -68,7 +68,8 @@ void validate(const Params& p) {
   const auto& h = p.histograms;
   require(h.hue_bins >= 2 && h.hue_bins <= 360, "histograms.hue_bins in 2..360");
   require(h.orientation_bins >= 2 && h.orientation_bins <= 180, "histograms.orientation_bins in 2..180");
-  require(h.rf_sigma > 0.5 && h.rf_sigma <= 200, "histograms.rf_sigma in 0.5..200 map px");
+  require(!h.rf_sigmas.empty() && h.rf_sigmas.size() <= 8, "histograms.rf_sigmas needs 1 to 8 extents");
+  for (double s : h.rf_sigmas) require(s > 0.5 && s <= 200, "histograms.rf_sigmas in 0.5..200 map px");
   require(h.rf_truncate >= 1 && h.rf_truncate <= 6, "histograms.rf_truncate in 1..6");
   require(h.grid_step >= 1 && h.grid_step <= 32, "histograms.grid_step in 1..32 map px");
   require(h.shape_cells >= 3 && h.shape_cells <= 63 && h.shape_cells % 2 == 1,
@@ -110,7 +111,7 @@ Params parseParams(const std::string& text, const std::string& origin) {
       {"histograms",
        {{"hue_bins", into(h.hue_bins)},
         {"orientation_bins", into(h.orientation_bins)},
-        {"rf_sigma", into(h.rf_sigma)},
+        {"rf_sigmas", into(h.rf_sigmas)},
         {"rf_truncate", into(h.rf_truncate)},
         {"grid_step", into(h.grid_step)},
         {"shape_cells", into(h.shape_cells)}}},

@@ -46,7 +46,22 @@ Grid Grid::over(cv::Size map, int step) {
   return g;
 }
 
-int channelBins(int c, const HistogramParams& p) { return c == kHue ? p.hue_bins : p.orientation_bins; }
+int featureBins(int c, const HistogramParams& p) { return c == kHue ? p.hue_bins : p.orientation_bins; }
+
+int channelBins(int c, const HistogramParams& p) {
+  return featureBins(c, p) * static_cast<int>(p.rf_sigmas.size());
+}
+
+std::vector<float> receptiveFieldHistograms(const cv::Mat1f& map, int c, cv::Point2d centre,
+                                            const HistogramParams& p) {
+  std::vector<float> out;
+  for (double sigma : p.rf_sigmas) {
+    const auto h = receptiveFieldHistogram(map, FeatureMaps::range(c), featureBins(c, p), centre, sigma,
+                                           p.rf_truncate);
+    out.insert(out.end(), h.begin(), h.end());
+  }
+  return out;
+}
 
 std::vector<float> receptiveFieldHistogram(const cv::Mat1f& map, double range, int bins,
                                            cv::Point2d centre, double sigma, double truncate) {
@@ -104,9 +119,13 @@ GridFeatures sampleGrid(const FeatureMaps& maps, const HistogramParams& p) {
   GridFeatures gf;
   gf.map_size = maps.size();
   gf.grid = Grid::over(maps.size(), p.grid_step);
-  for (int c = 0; c < kHistogramChannels; ++c)
-    gf.hist[c] = gridHistograms(maps.channel(c), FeatureMaps::range(c), channelBins(c, p), gf.grid,
-                                p.rf_sigma, p.rf_truncate);
+  for (int c = 0; c < kHistogramChannels; ++c) {
+    std::vector<cv::Mat> extents;
+    for (double sigma : p.rf_sigmas)
+      extents.push_back(gridHistograms(maps.channel(c), FeatureMaps::range(c), featureBins(c, p),
+                                       gf.grid, sigma, p.rf_truncate));
+    cv::hconcat(extents, gf.hist[c]);
+  }
   gf.shape = sampleShapeGrid(maps.shape, gf.grid);
   return gf;
 }

@@ -90,4 +90,18 @@ std::vector<float> rotateHistogram(const std::vector<float>& h, double angle_deg
   return out;
 }
 
+std::vector<float> rotateHistogramBlocks(const std::vector<float>& h, double angle_deg, double range_deg,
+                                         int blocks) {
+  if (blocks <= 0 || h.size() % blocks != 0) throw Error("rotateHistogramBlocks: bad block count");
+  const std::size_t n = h.size() / blocks;
+  std::vector<float> out;
+  out.reserve(h.size());
+  for (int b = 0; b < blocks; ++b) {
+    const auto r = rotateHistogram(std::vector<float>(h.begin() + b * n, h.begin() + (b + 1) * n), angle_deg,
+                                   range_deg);
+    out.insert(out.end(), r.begin(), r.end());
+  }
+  return out;
+}
+
 }  // namespace neurodyn

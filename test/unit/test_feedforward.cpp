@@ -67,7 +67,7 @@ TEST(FeedForward, EmptyMemoryAndForeignLayoutAreErrors) {
   const cv::Mat img(128, 128, CV_8UC3, cv::Scalar::all(0));
   EXPECT_THROW(matcher.match(computeFeatures(img, p.features), Memory(p)), Error);
   Params other = p;
-  other.histograms.rf_sigma = 6;
+  other.histograms.rf_sigmas = {6.0};
   Memory m(other);
   m.learn(neurodyn_test::syntheticObject({128, 128}, {63.5, 63.5}, 0, {1, 2, 200}, {200, 1, 1}), "x",
           {63.5, 63.5});

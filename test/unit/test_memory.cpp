@@ -9,6 +9,7 @@
 
 #include "neurodyn/core/error.h"
 #include "neurodyn/core/memory.h"
+#include "neurodyn/core/receptive_field.h"
 #include "test_util.h"
 
 using namespace neurodyn;
@@ -184,9 +185,29 @@ TEST(Memory, SeveralViewsPerObjectAndForget) {
   m.learn(img, "b", {63.5, 63.5});
   EXPECT_GT(m.revision(), r0);
   EXPECT_EQ(m.size(), 3u);
-  EXPECT_EQ(m.views()[0].hist[kHue].size(), std::size_t(Params().histograms.hue_bins));
+  EXPECT_EQ(m.views()[0].hist[kHue].size(), std::size_t(channelBins(kHue, Params().histograms)));
   EXPECT_EQ(m.views()[0].shape.rows, 15);
   EXPECT_EQ(m.forget("a"), 2u);
   EXPECT_EQ(m.forget("nobody"), 0u);
   EXPECT_EQ(m.labels(), std::vector<std::string>{"b"});
+}
+
+TEST_F(MemoryFile, SeveralExtentsRoundTripAndAreCheckedOnLoad) {
+  Params p;
+  p.histograms.rf_sigmas = {8.0, 16.0, 24.0};
+  Memory a(p);
+  a.learn(neurodyn_test::syntheticObject({128, 128}, {63.5, 63.5}, 0, {40, 60, 220}, {200, 160, 30}), "mug",
+          {63.5, 63.5});
+  EXPECT_EQ(a.views()[0].hist[kY].size(), std::size_t(3 * p.histograms.orientation_bins));
+  a.save(path("m.ndm"));
+  Memory b(p);
+  b.load(path("m.ndm"));
+  EXPECT_EQ(b.views()[0].hist[kY], a.views()[0].hist[kY]);
+  Memory c;  // default extents
+  try {
+    c.load(path("m.ndm"));
+    FAIL() << "a memory of other extents was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("rf_sigmas"), std::string::npos) << e.what();
+  }
 }

@@ -33,7 +33,7 @@ TEST(Params, ConfigFileMirrorsTheDefaults) {
   const auto &h = file.histograms, &dh = def.histograms;
   EXPECT_EQ(h.hue_bins, dh.hue_bins);
   EXPECT_EQ(h.orientation_bins, dh.orientation_bins);
-  EXPECT_EQ(h.rf_sigma, dh.rf_sigma);
+  EXPECT_EQ(h.rf_sigmas, dh.rf_sigmas);
   EXPECT_EQ(h.rf_truncate, dh.rf_truncate);
   EXPECT_EQ(h.grid_step, dh.grid_step);
   EXPECT_EQ(h.shape_cells, dh.shape_cells);
@@ -46,8 +46,8 @@ TEST(Params, ConfigFileMirrorsTheDefaults) {
 }
 
 TEST(Params, PartialFileKeepsDefaultsAndReadsValues) {
-  const Params p = parseParams("histograms:\n  rf_sigma: 7.5\nmatch:\n  gamma_pattern: {hue: 3}\n", "t");
-  EXPECT_EQ(p.histograms.rf_sigma, 7.5);
+  const Params p = parseParams("histograms:\n  rf_sigmas: [7.5]\nmatch:\n  gamma_pattern: {hue: 3}\n", "t");
+  EXPECT_EQ(p.histograms.rf_sigmas, std::vector<double>{7.5});
   EXPECT_EQ(p.histograms.hue_bins, Params().histograms.hue_bins);
   EXPECT_EQ(p.match.gamma_pattern[kHue], 3.0);
   EXPECT_EQ(p.match.gamma_pattern[kY], Params().match.gamma_pattern[kY]);
@@ -56,7 +56,7 @@ TEST(Params, PartialFileKeepsDefaultsAndReadsValues) {
 
 TEST(Params, MistakesAreNamed) {
   EXPECT_NE(errorOf("histograms:\n  rf_sigm: 3\n").find("histograms.rf_sigm"), std::string::npos);
-  EXPECT_NE(errorOf("histogram:\n  rf_sigma: 3\n").find("unknown section 'histogram'"), std::string::npos);
+  EXPECT_NE(errorOf("histogram:\n  rf_sigmas: [3]\n").find("unknown section 'histogram'"), std::string::npos);
   EXPECT_NE(errorOf("histograms:\n  hue_bins: many\n").find("wrong type"), std::string::npos);
   EXPECT_NE(errorOf("histograms:\n  shape_cells: 14\n").find("shape_cells"), std::string::npos);
   EXPECT_NE(errorOf("features:\n  downsample: 0\n").find("downsample"), std::string::npos);

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "neurodyn/core/error.h"
 #include "neurodyn/core/features.h"
 #include "neurodyn/core/shape.h"
 #include "test_util.h"
@@ -92,4 +93,11 @@ TEST(RotateHistogram, MatchesTheHistogramOfATurnedImage) {
     return std::sqrt(s);
   };
   EXPECT_LT(dist(hb, ha45), 0.5 * dist(hb, ha));
+}
+
+TEST(RotateHistogram, EachExtentBlockTurnsOnItsOwn) {
+  const std::vector<float> h = {1, 0, 0, 0, 0, 0, 0, 1};  // two 4-bin histograms side by side
+  const auto r = rotateHistogramBlocks(h, 45, 180, 2);
+  EXPECT_EQ(r, (std::vector<float>{0, 1, 0, 0, 1, 0, 0, 0}));
+  EXPECT_THROW(rotateHistogramBlocks(h, 45, 180, 3), neurodyn::Error);
 }

@@ -25,7 +25,7 @@ struct View {
 /// The parameters whose change makes stored views incomparable; saved with the file and checked on load.
 struct MemoryLayout {
   int hue_bins = 0, orientation_bins = 0, shape_cells = 0, grid_step = 0, downsample = 0;
-  double rf_sigma = 0;
+  std::vector<double> rf_sigmas;
   static MemoryLayout of(const Params& params);
   bool operator==(const MemoryLayout& o) const;
   /// The first difference in words, or "" when equal.

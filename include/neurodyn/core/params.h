@@ -6,6 +6,7 @@
 #pragma once
 #include <array>
 #include <string>
+#include <vector>
 
 namespace neurodyn {
 
@@ -22,9 +23,9 @@ struct FeatureParams {
   /// was learned from a small crop or is found in a large camera image.
   int downsample = 2;
   /// Saturation below which a pixel has "no hue" [0..1].
-  double hue_min_saturation = 0.25;
+  double hue_min_saturation = 0.08;
   /// Value (brightness) below which a pixel has "no hue" [0..1]: the hue of near-black pixels is noise.
-  double hue_min_value = 0.15;
+  double hue_min_value = 0.12;
   /// Scale of the steerable first-derivative-of-Gaussian filters [map px].
   double filter_sigma = 1.0;
   /// Edge magnitude below which a pixel has "no edge" on the Y channel [intensity (0..1) per map px].
@@ -40,7 +41,10 @@ struct FeatureParams {
 struct HistogramParams {
   int hue_bins = 32;          ///< bins over 360 degrees of hue
   int orientation_bins = 16;  ///< bins over 180 degrees of edge orientation (edges are 180-periodic)
-  double rf_sigma = 24.0;     ///< spatial sigma of the Gaussian receptive field [map px]
+  /// Spatial sigmas of the Gaussian receptive fields [map px]. Each extent gives its own histogram at
+  /// the same centre and a channel's vector is their concatenation: a wide field holds an object's
+  /// colours when it turns in depth, a narrow one keeps where on the object they are.
+  std::vector<double> rf_sigmas{24.0};
   double rf_truncate = 3.0;   ///< the Gaussian is cut at this many sigma
   /// Distance between grid centres [map px]; 4 on a 64 x 64 map gives the paper's 16 x 16 grid.
   int grid_step = 4;

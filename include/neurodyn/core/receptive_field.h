@@ -44,13 +44,18 @@ cv::Mat1f gridHistograms(const cv::Mat1f& map, double range, int bins, const Gri
 /// What the matchers read of one image: the grid, its four histogram channels, the shape map.
 struct GridFeatures {
   Grid grid;
-  std::array<cv::Mat1f, kHistogramChannels> hist;  ///< grid.size() x bins of that channel
+  std::array<cv::Mat1f, kHistogramChannels> hist;  ///< grid.size() x channelBins, extents side by side
   cv::Mat1f shape;                                 ///< grid.rows x grid.cols, sampled shape map
   cv::Size map_size;
 };
 GridFeatures sampleGrid(const FeatureMaps& maps, const HistogramParams& params);
 
-/// Bins of histogram channel c under these parameters.
+/// Feature bins of histogram channel c (one extent).
+int featureBins(int c, const HistogramParams& params);
+/// Length of channel c's vector: featureBins times the number of receptive-field extents.
 int channelBins(int c, const HistogramParams& params);
+/// Channel c's vector at one centre [map px]: equation (1) for every extent, concatenated.
+std::vector<float> receptiveFieldHistograms(const cv::Mat1f& map, int c, cv::Point2d centre,
+                                            const HistogramParams& params);
 
 }  // namespace neurodyn

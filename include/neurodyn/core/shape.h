@@ -35,5 +35,8 @@ double cosineSimilarity(const cv::Mat1f& a, const cv::Mat1f& b);
 /// Orientation histogram of the same pattern turned by angle_deg: a cyclic shift by
 /// angle / (180 / bins) bins, linearly interpolated between bins.
 std::vector<float> rotateHistogram(const std::vector<float>& h, double angle_deg, double range_deg);
+/// The same for a vector of `blocks` histograms side by side (one per receptive-field extent).
+std::vector<float> rotateHistogramBlocks(const std::vector<float>& h, double angle_deg, double range_deg,
+                                         int blocks);
 
 }  // namespace neurodyn
