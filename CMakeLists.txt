@@ -31,6 +31,7 @@ add_library(neurodyn_core
   src/core/shape.cpp
   src/core/memory.cpp
   src/core/feedforward.cpp
+  src/core/dynamics.cpp
   src/core/manifest.cpp
 )
 target_include_directories(neurodyn_core PUBLIC include ${OpenCV_INCLUDE_DIRS})
@@ -67,6 +68,7 @@ if(CATKIN_ENABLE_TESTING)
     test/unit/test_params.cpp
     test/unit/test_manifest.cpp
     test/unit/test_feedforward.cpp
+    test/unit/test_dynamics.cpp
   )
   target_link_libraries(test_core neurodyn_core)
   target_compile_definitions(test_core PRIVATE
