@@ -30,6 +30,7 @@ add_library(neurodyn_core
   src/core/receptive_field.cpp
   src/core/shape.cpp
   src/core/memory.cpp
+  src/core/bank.cpp
   src/core/feedforward.cpp
   src/core/dynamics.cpp
   src/core/manifest.cpp

@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include "neurodyn/core/bank.h"
 #include "neurodyn/core/features.h"
 #include "neurodyn/core/memory.h"
 #include "neurodyn/core/params.h"
@@ -41,19 +41,8 @@ public:
   MatchResult match(const GridFeatures& grid, const FeatureMaps& maps, const Memory& memory);
 
 private:
-  using Matrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  void prepare(const Memory& memory);
-
   Params params_;
-  // What the matcher derives from a memory, rebuilt when the memory's revision changes.
-  const Memory* prepared_for_ = nullptr;
-  std::uint64_t prepared_revision_ = ~std::uint64_t(0);
-  int views_ = 0;
-  Matrix hue_;                                   ///< bins x views
-  std::array<Matrix, 3> orient_;                 ///< bins x (views * rotations), rotated histograms
-  Matrix templates_;                             ///< cells^2 x (views * rotations), / shape_reference
-  Eigen::RowVectorXf hue_norm2_, template_norm2_;  ///< squared norms of the columns above
-  std::array<Eigen::RowVectorXf, 3> orient_norm2_;
+  MemoryBank bank_;
 };
 
 }  // namespace neurodyn

@@ -1,0 +1,58 @@
+// neurodyn core: the matrices both matchers read, derived once from the memory and once per input.
+//
+// Histograms are compared in the form h^histogram_power (0.5: Hellinger); the shape channel is scaled
+// by 1 / shape_reference and compared per cell. Rotation r of R turns a view by r * 360 / R degrees
+// counter-clockwise: its orientation histograms cyclically shifted, its shape template turned. A
+// column index l * R + r names view l at rotation r.
+#pragma once
+#include <array>
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "neurodyn/core/memory.h"
+#include "neurodyn/core/params.h"
+#include "neurodyn/core/receptive_field.h"
+
+namespace neurodyn {
+
+using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// The memory, prepared: rebuilt by update() when the memory's revision changes.
+struct MemoryBank {
+  int views = 0, rotations = 0, cells2 = 0;
+  RowMatrix hue;                         ///< bins x views
+  std::array<RowMatrix, 3> orient;       ///< bins x (views * rotations): Y, Cr, Cb, turned
+  RowMatrix templates;                   ///< cells^2 x (views * rotations), turned, / shape_reference
+  Eigen::RowVectorXf hue_norm2, template_norm2;  ///< squared column norms
+  std::array<Eigen::RowVectorXf, 3> orient_norm2;
+
+  /// Rebuilds when `memory` is another object or has changed; cheap otherwise.
+  void update(const Memory& memory, const Params& params);
+
+private:
+  const Memory* source_ = nullptr;
+  std::uint64_t revision_ = ~std::uint64_t(0);
+};
+
+/// One input image's grid, prepared.
+struct InputBank {
+  std::array<RowMatrix, kHistogramChannels> hist;   ///< positions x bins, ^power
+  std::array<Eigen::VectorXf, kHistogramChannels> hist_norm2;
+  RowMatrix patches;                                ///< positions x cells^2, / shape_reference
+  Eigen::VectorXf patch_norm2;                      ///< per cell: squared norm / cells^2
+  int positions = 0;
+
+  InputBank(const GridFeatures& grid, const Params& params);
+};
+
+/// Distance from squared norms and a dot product: sqrt(|a|^2 + |b|^2 - 2 a.b), never negative.
+inline double distanceFrom(double a2, double b2, double dot) {
+  const double d = a2 + b2 - 2.0 * dot;
+  return d > 0 ? std::sqrt(d) : 0.0;
+}
+
+/// Sub-sample offset of a peak from its two neighbours (parabola through three points), in [-0.5, 0.5].
+double parabolicOffset(double left, double centre, double right);
+
+}  // namespace neurodyn

@@ -1,0 +1,91 @@
+#include "neurodyn/core/bank.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "neurodyn/core/shape.h"
+
+namespace neurodyn {
+
+namespace {
+
+// Rows: grid cells; columns: the cells x cells window around each, zero outside the grid.
+RowMatrix shapePatches(const cv::Mat1f& grid_shape, int cells) {
+  const int half = cells / 2;
+  RowMatrix patches = RowMatrix::Zero(grid_shape.rows * grid_shape.cols, cells * cells);
+  for (int r = 0; r < grid_shape.rows; ++r)
+    for (int c = 0; c < grid_shape.cols; ++c) {
+      float* row = patches.row(c + r * grid_shape.cols).data();
+      for (int i = 0; i < cells; ++i) {
+        const int rr = r + i - half;
+        if (rr < 0 || rr >= grid_shape.rows) continue;
+        for (int j = 0; j < cells; ++j) {
+          const int cc = c + j - half;
+          if (cc >= 0 && cc < grid_shape.cols) row[j + i * cells] = grid_shape(rr, cc);
+        }
+      }
+    }
+  return patches;
+}
+
+}  // namespace
+
+double parabolicOffset(double left, double centre, double right) {
+  const double denom = left - 2.0 * centre + right;
+  if (!(denom < 0.0)) return 0.0;
+  return std::clamp(0.5 * (left - right) / denom, -0.5, 0.5);
+}
+
+void MemoryBank::update(const Memory& memory, const Params& params) {
+  if (source_ == &memory && revision_ == memory.revision()) return;
+  const auto& list = memory.views();
+  const int n = static_cast<int>(list.size());
+  const int rot = params.match.rotation_steps;
+  const int hb = channelBins(kHue, params.histograms), ob = channelBins(kY, params.histograms);
+  const int cells = params.histograms.shape_cells;
+  const int extents = static_cast<int>(params.histograms.rf_sigmas.size());
+  const float power = static_cast<float>(params.match.histogram_power);
+  hue.resize(hb, n);
+  for (auto& o : orient) o.resize(ob, n * rot);
+  templates.resize(cells * cells, n * rot);
+  for (int l = 0; l < n; ++l) {
+    const View& v = list[l];
+    for (int j = 0; j < hb; ++j) hue(j, l) = std::pow(v.hist[kHue][j], power);
+    for (int r = 0; r < rot; ++r) {
+      const double angle = r * 360.0 / rot;
+      const int col = l * rot + r;
+      for (int c = 0; c < 3; ++c) {
+        const std::vector<float> h = rotateHistogramBlocks(v.hist[kY + c], angle, kOrientationRange, extents);
+        for (int j = 0; j < ob; ++j) orient[c](j, col) = std::pow(h[j], power);
+      }
+      const cv::Mat1f t = rotateTemplate(v.shape, angle) / params.match.shape_reference;
+      for (int i = 0; i < cells * cells; ++i) templates(i, col) = t(i / cells, i % cells);
+    }
+  }
+  hue_norm2 = hue.colwise().squaredNorm();
+  for (int c = 0; c < 3; ++c) orient_norm2[c] = orient[c].colwise().squaredNorm();
+  template_norm2 = templates.colwise().squaredNorm();
+  views = n;
+  rotations = rot;
+  cells2 = cells * cells;
+  source_ = &memory;
+  revision_ = memory.revision();
+}
+
+InputBank::InputBank(const GridFeatures& g, const Params& params) {
+  const float power = static_cast<float>(params.match.histogram_power);
+  for (int c = 0; c < kHistogramChannels; ++c) {
+    CV_Assert(g.hist[c].isContinuous());
+    hist[c] = Eigen::Map<const RowMatrix>(g.hist[c].ptr<float>(), g.hist[c].rows, g.hist[c].cols)
+                  .array()
+                  .pow(power)
+                  .matrix();
+    hist_norm2[c] = hist[c].rowwise().squaredNorm();
+  }
+  const int cells = params.histograms.shape_cells;
+  patches = shapePatches(g.shape, cells) / static_cast<float>(params.match.shape_reference);
+  patch_norm2 = patches.rowwise().squaredNorm() / static_cast<float>(cells * cells);
+  positions = g.grid.size();
+}
+
+}  // namespace neurodyn
