@@ -32,6 +32,7 @@ add_library(neurodyn_core
   src/core/memory.cpp
   src/core/bank.cpp
   src/core/feedforward.cpp
+  src/core/recognizer.cpp
   src/core/dynamics.cpp
   src/core/manifest.cpp
 )
@@ -70,6 +71,7 @@ if(CATKIN_ENABLE_TESTING)
     test/unit/test_manifest.cpp
     test/unit/test_feedforward.cpp
     test/unit/test_dynamics.cpp
+    test/unit/test_recognizer.cpp
   )
   target_link_libraries(test_core neurodyn_core)
   target_compile_definitions(test_core PRIVATE

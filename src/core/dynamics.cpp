@@ -207,12 +207,15 @@ void NeuronAssembly::step(const std::vector<double>& input, double boost, double
   }
 }
 
+double NeuronAssembly::switchOutput() const {
+  if (u2_.empty()) return 0.0;
+  return sigmoid(*std::max_element(u2_.begin(), u2_.end()), params_.beta);
+}
+
 std::vector<double> NeuronAssembly::readout() const {
   const int n = size();
   std::vector<double> w(n);
-  double top = -1e300;
-  for (double u : u2_) top = std::max(top, u);
-  const double s = n ? sigmoid(top, params_.beta) : 0.0;
+  const double s = switchOutput();
   double norm = 0;
   for (int l = 0; l < n; ++l) {
     w[l] = (1 - s) * sigmoid(u1_[l], params_.beta) + s * sigmoid(u2_[l], params_.beta);

@@ -24,6 +24,7 @@
 #include "neurodyn/core/manifest.h"
 #include "neurodyn/core/memory.h"
 #include "neurodyn/core/params.h"
+#include "neurodyn/core/recognizer.h"
 
 namespace {
 
@@ -31,7 +32,7 @@ using neurodyn::Error;
 using Clock = std::chrono::steady_clock;
 
 struct Options {
-  std::string manifest, mode = "feedforward", config, out;
+  std::string manifest, mode = "dynamic", config, out;
   double pos_tol = 10.0, angle_tol = 15.0;
 };
 
@@ -68,8 +69,6 @@ Options parseArgs(int argc, char** argv) {
   if (o.manifest.empty()) throw Error("--manifest is required");
   if (o.mode != "feedforward" && o.mode != "dynamic")
     throw Error("--mode must be feedforward or dynamic, got '" + o.mode + "'");
-  if (o.mode == "dynamic")
-    throw Error("--mode dynamic needs the neuro-dynamic loop, which this build does not have yet");
   return o;
 }
 
@@ -154,26 +153,49 @@ int run(const Options& o) {
   }
 
   neurodyn::FeedForwardMatcher matcher(params);
+  const neurodyn::DynamicsParams dynamics;
+  neurodyn::Recognizer recognizer(params, dynamics);
+  const bool dynamic = o.mode == "dynamic";
   std::size_t recognized = 0, pose_ok = 0, undecided = 0;
   std::vector<double> pos_errs, angle_errs, iterations;
   double total_ms = 0;
+  long total_iterations = 0;
   Progress test_bar(tests.size(), "test");
   for (std::size_t i = 0; i < tests.size(); ++i) {
     const auto& t = tests[i];
     const cv::Mat img = readImage(t.path, t.first_line, o.manifest);
     const auto t0 = Clock::now();
     const neurodyn::FeatureMaps maps = neurodyn::computeFeatures(img, params.features);
-    const neurodyn::MatchResult m = matcher.match(maps, memory);
+    neurodyn::MatchResult m;
+    int iters = 1;  // feed-forward: one pass
+    bool decided = true;
+    if (dynamic) {
+      // From rest, iterate on the still image until a decision or max_iterations.
+      recognizer.reset();
+      neurodyn::Estimate e;
+      for (iters = 0; iters < dynamics.max_iterations;) {
+        e = recognizer.step(maps, memory, dynamics.dt);
+        iters = e.iteration;
+        if (e.decided) break;
+      }
+      decided = e.decided;
+      m.view = e.view;
+      m.label = e.label;
+      m.position = e.position;
+      m.angle_deg = e.angle_deg;
+    } else {
+      m = matcher.match(maps, memory);
+    }
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     total_ms += ms;
-    const int iters = 1;  // feed-forward: one pass
+    if (!decided) ++undecided;
 
     // The answer row that the prediction is judged against: the one with the predicted label,
     // else the first (for the position error of a wrong answer).
     const neurodyn::ManifestRow* row = &t.answers.front();
     bool ok_label = false;
     for (const auto& a : t.answers)
-      if (a.label == m.label) {
+      if (decided && a.label == m.label) {
         row = &a;
         ok_label = true;
         break;
@@ -187,7 +209,8 @@ int run(const Options& o) {
       pos_errs.push_back(pos_err);
       angle_errs.push_back(ang_err);
     }
-    iterations.push_back(iters);
+    total_iterations += iters;
+    if (decided) iterations.push_back(iters);
     if (out) {
       std::string expected;
       for (const auto& a : t.answers) expected += (expected.empty() ? "" : "|") + a.label;
@@ -210,7 +233,7 @@ int run(const Options& o) {
             << ", \"undecided\": " << num(tests.empty() ? 0.0 : undecided / n)
             << ", \"median_iterations\": " << num(med_iter, 1)
             << ", \"ms_per_image\": " << num(ms_img, 2)
-            << ", \"ms_per_iteration\": " << num(med_iter > 0 ? ms_img / med_iter : 0.0, 2) << "}"
+            << ", \"ms_per_iteration\": " << num(total_iterations > 0 ? total_ms / total_iterations : 0.0, 3) << "}"
             << std::endl;
   return 0;
 }

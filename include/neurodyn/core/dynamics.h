@@ -125,6 +125,8 @@ public:
   const std::vector<double>& layer2() const { return u2_; }
   /// Equations (15 to 17): the read-out weights w^p, L1-normalised.
   std::vector<double> readout() const;
+  /// sigma(max u2): the read-out switch of equations (15, 16), 0 until layer 2 has a winner.
+  double switchOutput() const;
   /// Index of the most active layer-2 neuron, or -1 while none is above threshold.
   int winner() const;
 

@@ -1,0 +1,243 @@
+#include "neurodyn/core/recognizer.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "neurodyn/core/error.h"
+#include "neurodyn/core/feedforward.h"
+#include "neurodyn/core/receptive_field.h"
+#include "neurodyn/core/shape.h"
+
+namespace neurodyn {
+
+namespace {
+
+// Mean-free (the average over all entries removed), then scaled so that the strongest evidence is 1:
+// the fields' input gains then mean the same whatever the channels' magnitudes.
+void meanFreeNormalised(Eigen::VectorXf& v) {
+  if (v.size() == 0) return;
+  v.array() -= v.mean();
+  const float m = v.maxCoeff();
+  if (m > 1e-12f) v /= m;
+}
+
+Eigen::Map<const Eigen::VectorXf> asVector(const cv::Mat1f& m) {
+  CV_Assert(m.isContinuous());
+  return Eigen::Map<const Eigen::VectorXf>(m.ptr<float>(), static_cast<Eigen::Index>(m.total()));
+}
+
+FeatureMaps masked(const FeatureMaps& maps, const cv::Mat1b& mask) {
+  FeatureMaps out = maps;
+  const cv::Mat1b outside = mask == 0;
+  out.hue = maps.hue.clone();
+  out.hue.setTo(kNoFeature, outside);
+  for (int c = 0; c < 3; ++c) {
+    out.orientation[c] = maps.orientation[c].clone();
+    out.orientation[c].setTo(kNoFeature, outside);
+  }
+  out.shape = maps.shape.clone();
+  out.shape.setTo(0.0f, outside);
+  return out;
+}
+
+}  // namespace
+
+Recognizer::Recognizer(const Params& params, const DynamicsParams& dynamics)
+    : params_(params),
+      dyn_(dynamics),
+      rotation_(cv::Size(params.match.rotation_steps, 1), dynamics.rotation, true),
+      neurons_(dynamics.pattern) {
+  validate(params_);
+  if (dyn_.decision_iterations < 1) throw Error("dynamics.decision_iterations must be >= 1");
+  if (dyn_.max_iterations < 1) throw Error("dynamics.max_iterations must be >= 1");
+  if (!(dyn_.dt > 0)) throw Error("dynamics.dt must be > 0");
+}
+
+void Recognizer::reset() {
+  if (shift_) shift_->reset();
+  rotation_.reset();
+  neurons_.reset();
+  iteration_ = 0;
+  last_winner_ = -1;
+  stable_ = 0;
+  decided_ = false;
+  decided_at_ = -1;
+  mask_.release();
+}
+
+cv::Mat1b Recognizer::backprojectionMask(const View& view, cv::Size map_size) const {
+  const Grid grid = Grid::over(map_size, params_.histograms.grid_step);
+  const cv::Point2d centre = grid.centre(0, 0) + grid_pos_ * grid.step;
+  const cv::Mat1f t = rotateTemplate(view.shape, angle_);
+  double top;
+  cv::minMaxLoc(t, nullptr, &top);
+  const int half = t.rows / 2;
+  std::vector<cv::Point> points;
+  for (int r = 0; r < t.rows; ++r)
+    for (int c = 0; c < t.cols; ++c)
+      if (top > 0 && t(r, c) > dyn_.backprojection_threshold * top)
+        points.emplace_back(cvRound(centre.x + (c - half) * grid.step), cvRound(centre.y + (r - half) * grid.step));
+  cv::Mat1b mask(map_size, uchar(0));
+  if (points.size() < 3) return mask;
+  std::vector<cv::Point> hull;
+  cv::convexHull(points, hull);
+  cv::fillConvexPoly(mask, hull, cv::Scalar(255));
+  const int m = dyn_.backprojection_margin;
+  if (m > 0)
+    cv::dilate(mask, mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * m + 1, 2 * m + 1)));
+  return mask;
+}
+
+Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double dt) {
+  if (!(dt > 0) || !std::isfinite(dt)) throw Error("step: dt must be a positive number of seconds");
+  if (memory.empty()) throw Error("step: the memory is empty; learn an object first");
+  const std::string diff = memory.layout().difference(MemoryLayout::of(params_));
+  if (!diff.empty()) throw Error("step: the memory was made with other parameters: " + diff);
+  bank_.update(memory, params_);
+  const MemoryBank& m = bank_;
+  const int n = m.views, rot = m.rotations;
+  if (memory_ != &memory || memory_revision_ != memory.revision() || neurons_.size() != n) {
+    // Another memory: the neurons index other entries now, and any decision is void.
+    neurons_.resize(n);
+    memory_ = &memory;
+    memory_revision_ = memory.revision();
+    decided_ = false;
+    stable_ = 0;
+    last_winner_ = -1;
+  }
+
+  // Back-projection: once decided, the winner's shape at the estimated pose (the mask made at the end
+  // of the previous step) cuts away what does not belong to it.
+  if (!mask_.empty() && mask_.size() != maps.size()) mask_.release();
+  const GridFeatures grid = sampleGrid(mask_.empty() ? maps : masked(maps, mask_), params_.histograms);
+  const InputBank in(grid, params_);
+  if (!shift_ || shift_->size() != cv::Size(grid.grid.cols, grid.grid.rows)) {
+    shift_ = std::make_unique<TwoLayerField>(cv::Size(grid.grid.cols, grid.grid.rows), dyn_.shift, false);
+  }
+
+  // Read-outs of the previous state weight this iteration's superpositions.
+  const std::vector<double> wp = neurons_.readout();
+  const cv::Mat1f wr_mat = rotation_.readout(), ws_mat = shift_->readout();
+  const auto wr = asVector(wr_mat);
+  const auto ws = asVector(ws_mat);
+  Eigen::VectorXf w(n), omega(n * rot);
+  for (int l = 0; l < n; ++l) {
+    w(l) = static_cast<float>(wp[l]);
+    omega.segment(l * rot, rot) = w(l) * wr;
+  }
+  const float cells2 = static_cast<float>(m.cells2);
+  const auto& gs = dyn_.gamma_shift;
+  const auto& gr = dyn_.gamma_rotation;
+  const auto& gp = params_.match.gamma_pattern;
+
+  // Backward pathway (eq. 2), turned by the rotation estimate, correlated at every shift (eq. 5, 6).
+  Eigen::VectorXf s_shift = static_cast<float>(gs[kHue]) * (in.hist[kHue] * (m.hue * w));
+  for (int c = 0; c < 3; ++c)
+    s_shift += static_cast<float>(gs[kY + c]) * (in.hist[kY + c] * (m.orient[c] * omega));
+  s_shift += static_cast<float>(gs[kShape] / cells2) * (in.patches * (m.templates * omega));
+  // The energy term grows with the pattern match's selectivity: while every memory still has a vote
+  // the blend matches nothing exactly and pure correlation finds where the features are; as one
+  // memory wins, the estimate sharpens to where that memory sits exactly.
+  const float selectivity = n > 1 ? static_cast<float>(neurons_.switchOutput()) : 1.0f;
+  if (dyn_.shift_energy != 0 && selectivity > 0) {
+    Eigen::VectorXf energy = static_cast<float>(gs[kHue]) * in.hist_norm2[kHue];
+    for (int c = 0; c < 3; ++c) energy += static_cast<float>(gs[kY + c]) * in.hist_norm2[kY + c];
+    energy += static_cast<float>(gs[kShape]) * in.patch_norm2;
+    s_shift -= static_cast<float>(dyn_.shift_energy) * selectivity * energy;
+  }
+  meanFreeNormalised(s_shift);
+
+  // Forward pathway (eq. 3), compared with the memories turned by every rotation (cascade, II-D).
+  std::array<Eigen::VectorXf, kHistogramChannels> f;
+  for (int c = 0; c < kHistogramChannels; ++c) f[c] = in.hist[c].transpose() * ws;
+  const Eigen::VectorXf fshape = in.patches.transpose() * ws;
+  Eigen::VectorXf s_rot = Eigen::VectorXf::Zero(rot);
+  {
+    Eigen::RowVectorXf g = Eigen::RowVectorXf::Zero(n * rot);
+    for (int c = 0; c < 3; ++c)
+      if (gr[kY + c] != 0) g += static_cast<float>(gr[kY + c]) * (f[kY + c].transpose() * m.orient[c]);
+    if (gr[kShape] != 0) g += static_cast<float>(gr[kShape] / cells2) * (fshape.transpose() * m.templates);
+    for (int l = 0; l < n; ++l) s_rot += w(l) * g.segment(l * rot, rot).transpose();
+  }
+  meanFreeNormalised(s_rot);
+  // The cascade: the rotation is estimated on what the shift estimate selects, so its input grows
+  // as the shift field forms its peak.
+  if (dyn_.rotation_after_shift) s_rot *= static_cast<float>(shift_->peakOutput());
+
+  // Pattern match (eq. 4, 12): the forward vectors against each memory turned by the rotation estimate.
+  Eigen::VectorXf s_pat(n);
+  if (n == 1) {
+    s_pat(0) = 1.0f;  // nothing to compare with: a lone memory is matched wherever the fields peak
+  } else {
+    Eigen::MatrixXf sim(n, kChannels);
+    const double fs2 = fshape.squaredNorm() / cells2;
+    for (int l = 0; l < n; ++l) {
+      sim(l, kHue) = -static_cast<float>((f[kHue] - m.hue.col(l)).norm());
+      for (int c = 0; c < 3; ++c) {
+        const Eigen::VectorXf mr = m.orient[c].middleCols(l * rot, rot) * wr;
+        sim(l, kY + c) = -(f[kY + c] - mr).norm();
+      }
+      const Eigen::VectorXf tr = m.templates.middleCols(l * rot, rot) * wr;
+      sim(l, kShape) = -static_cast<float>(std::sqrt(std::max(0.0, fs2 + tr.squaredNorm() / cells2 -
+                                                                         2.0 * fshape.dot(tr) / cells2)));
+    }
+    Eigen::VectorXf fused = Eigen::VectorXf::Zero(n);
+    for (int c = 0; c < kChannels; ++c)
+      fused += static_cast<float>(gp[c]) * (sim.col(c).array() - sim.col(c).mean()).matrix();
+    s_pat = fused;
+    meanFreeNormalised(s_pat);
+  }
+
+  // The dynamics: one Euler step each, from the same previous state.
+  const double boost = rotation_.peakOutput();
+  cv::Mat1f shift_input(grid.grid.rows, grid.grid.cols);
+  std::copy(s_shift.data(), s_shift.data() + s_shift.size(), shift_input.ptr<float>());
+  cv::Mat1f rot_input(1, rot);
+  std::copy(s_rot.data(), s_rot.data() + rot, rot_input.ptr<float>());
+  shift_->step(shift_input, dt);
+  rotation_.step(rot_input, dt);
+  neurons_.step(std::vector<double>(s_pat.data(), s_pat.data() + n), boost, dt);
+  ++iteration_;
+
+  // Read out.
+  Estimate e;
+  e.iteration = iteration_;
+  e.activations = neurons_.readout();
+  const int winner = neurons_.winner();
+  e.view = winner >= 0 ? winner
+                       : static_cast<int>(std::max_element(e.activations.begin(), e.activations.end()) -
+                                          e.activations.begin());
+  e.label = memory.views()[e.view].label;
+  e.confidence = e.activations[e.view];
+  e.shift_peak = shift_->hasPeak();
+  e.rotation_peak = rotation_.hasPeak();
+  grid_pos_ = shift_->peakLocation();
+  angle_ = rotation_.peakLocation().x * 360.0 / rot;
+  const cv::Point2d map_pt = grid.grid.centre(0, 0) + grid_pos_ * grid.grid.step;
+  e.position = maps.toImage(map_pt);
+  e.angle_deg = wrapDegrees(angle_ + memory.views()[e.view].angle_deg);
+
+  if (e.shift_peak && e.rotation_peak && winner >= 0) {
+    stable_ = winner == last_winner_ ? stable_ + 1 : 1;
+    last_winner_ = winner;
+    if (!decided_ && stable_ >= dyn_.decision_iterations) {
+      decided_ = true;
+      decided_at_ = iteration_;
+    }
+  } else {
+    stable_ = 0;
+    decided_ = false;
+    last_winner_ = winner;
+  }
+  e.decided = decided_;
+  e.decided_at = decided_ ? decided_at_ : -1;
+  if (decided_ && dyn_.backprojection)
+    mask_ = backprojectionMask(memory.views()[winner], maps.size());
+  else
+    mask_.release();
+  return e;
+}
+
+}  // namespace neurodyn

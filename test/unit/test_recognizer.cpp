@@ -1,0 +1,101 @@
+#include <gtest/gtest.h>
+
+#include "neurodyn/core/error.h"
+#include "neurodyn/core/feedforward.h"
+#include "neurodyn/core/recognizer.h"
+#include "test_util.h"
+
+using namespace neurodyn;
+
+namespace {
+
+struct Obj { cv::Scalar a, b; int variant; const char* label; };
+const Obj kObjects[] = {{{40, 60, 220}, {200, 160, 30}, 0, "red-L"},
+                        {{200, 60, 20}, {20, 200, 30}, 1, "blue-disc"},
+                        {{30, 200, 200}, {150, 30, 150}, 2, "yellow-triangle"}};
+
+Memory learnAll(const Params& p) {
+  Memory m(p);
+  for (const auto& o : kObjects)
+    m.learn(neurodyn_test::syntheticObject({128, 128}, {63.5, 63.5}, 0, o.a, o.b, o.variant), o.label,
+            {63.5, 63.5});
+  return m;
+}
+
+Estimate runToDecision(Recognizer& r, const FeatureMaps& maps, const Memory& m, int max_iterations = 80) {
+  Estimate e;
+  for (int i = 0; i < max_iterations; ++i) {
+    e = r.step(maps, m, r.dynamics().dt);
+    if (e.decided) break;
+  }
+  return e;
+}
+
+}  // namespace
+
+// The full loop: the known shift and rotation of a synthetic object within one grid step and 10 degrees.
+TEST(Recognizer, RecoversShiftRotationAndIdentity) {
+  const Params p;
+  const Memory memory = learnAll(p);
+  Recognizer rec(p);
+  const double step_px = p.histograms.grid_step * p.features.downsample;
+  struct Case { int object; cv::Point2d at; double angle; };
+  const Case cases[] = {{0, {150, 100}, 40}, {1, {96, 160}, -30}, {2, {128, 128}, 0}, {0, {110, 150}, 120}};
+  for (const auto& c : cases) {
+    const Obj& o = kObjects[c.object];
+    const cv::Mat img = neurodyn_test::syntheticObject({256, 256}, c.at, c.angle, o.a, o.b, o.variant);
+    rec.reset();
+    const Estimate e = runToDecision(rec, computeFeatures(img, p.features), memory);
+    ASSERT_TRUE(e.decided) << o.label;
+    EXPECT_EQ(e.label, o.label);
+    EXPECT_LT(cv::norm(e.position - c.at), step_px) << o.label << " at " << c.at << " found " << e.position;
+    EXPECT_LT(std::abs(wrapDegrees(e.angle_deg - c.angle)), 10.0) << o.label << " found " << e.angle_deg;
+    EXPECT_GT(e.decided_at, 0);
+    EXPECT_LE(e.decided_at, e.iteration);
+    EXPECT_TRUE(e.shift_peak && e.rotation_peak);
+    EXPECT_FALSE(rec.mask().empty()) << "the decided object's shape masks the input";
+  }
+}
+
+// A moving object is tracked: the estimate follows it from frame to frame without a reset, lagging
+// by less than one and a half grid steps at 2 px per frame and 3 iterations per frame.
+TEST(Recognizer, TracksAMovingObjectWithoutReset) {
+  const Params p;
+  const Memory memory = learnAll(p);
+  Recognizer rec(p);
+  const Obj& o = kObjects[1];
+  cv::Point2d at(90, 120);
+  Estimate e = runToDecision(
+      rec, computeFeatures(neurodyn_test::syntheticObject({256, 256}, at, 0, o.a, o.b, o.variant), p.features),
+      memory);
+  ASSERT_TRUE(e.decided);
+  const cv::Point2d start = e.position;
+  for (int frame = 0; frame < 30; ++frame) {
+    at.x += 2.0;  // 2 px per frame
+    const FeatureMaps maps =
+        computeFeatures(neurodyn_test::syntheticObject({256, 256}, at, 0, o.a, o.b, o.variant), p.features);
+    for (int i = 0; i < 3; ++i) e = rec.step(maps, memory, rec.dynamics().dt);
+  }
+  EXPECT_EQ(e.label, o.label);
+  EXPECT_TRUE(e.decided);
+  const double step_px = p.histograms.grid_step * p.features.downsample;
+  EXPECT_LT(cv::norm(e.position - at), 1.5 * step_px) << "at " << at << " estimate " << e.position;
+  EXPECT_GT(e.position.x - start.x, 0.8 * 60.0) << "the estimate followed the object's 60 px";
+}
+
+TEST(Recognizer, ResetReturnsToRestAndBadCallsAreErrors) {
+  const Params p;
+  const Memory memory = learnAll(p);
+  Recognizer rec(p);
+  const Obj& o = kObjects[0];
+  const FeatureMaps maps =
+      computeFeatures(neurodyn_test::syntheticObject({256, 256}, {128, 128}, 0, o.a, o.b, o.variant), p.features);
+  EXPECT_TRUE(runToDecision(rec, maps, memory).decided);
+  rec.reset();
+  EXPECT_FALSE(rec.rotationField().hasPeak());
+  EXPECT_FALSE(rec.shiftField()->hasPeak());
+  EXPECT_EQ(rec.neurons().winner(), -1);
+  EXPECT_THROW(rec.step(maps, Memory(p), 0.04), Error);
+  EXPECT_THROW(rec.step(maps, memory, 0.0), Error);
+  EXPECT_THROW(rec.step(maps, memory, std::nan("")), Error);
+}
