@@ -33,6 +33,7 @@ add_library(neurodyn_core
   src/core/bank.cpp
   src/core/feedforward.cpp
   src/core/recognizer.cpp
+  src/core/visualize.cpp
   src/core/dynamics.cpp
   src/core/manifest.cpp
 )

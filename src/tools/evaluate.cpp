@@ -11,6 +11,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -25,6 +27,7 @@
 #include "neurodyn/core/memory.h"
 #include "neurodyn/core/params.h"
 #include "neurodyn/core/recognizer.h"
+#include "neurodyn/core/visualize.h"
 
 namespace {
 
@@ -32,13 +35,16 @@ using neurodyn::Error;
 using Clock = std::chrono::steady_clock;
 
 struct Options {
-  std::string manifest, mode = "dynamic", config, out;
+  std::string manifest, mode = "dynamic", config, out, trace;
+  int trace_count = 3;
   double pos_tol = 10.0, angle_tol = 15.0;
 };
 
 const char* kUsage =
     "usage: evaluate --manifest FILE.csv [--mode feedforward|dynamic] [--config FILE]\n"
-    "                [--out results.csv] [--pos-tol PX] [--angle-tol DEG]\n";
+    "                [--out results.csv] [--pos-tol PX] [--angle-tol DEG]\n"
+    "                [--trace DIR [--trace-count N]]   (dynamic mode: a picture per iteration of the\n"
+    "                first N test images, default 3, and an animated GIF where ImageMagick is installed)\n";
 
 double positiveNumber(const std::string& flag, const std::string& s) {
   char* end = nullptr;
@@ -64,6 +70,8 @@ Options parseArgs(int argc, char** argv) {
     else if (a == "--out") o.out = v;
     else if (a == "--pos-tol") o.pos_tol = positiveNumber(a, v);
     else if (a == "--angle-tol") o.angle_tol = positiveNumber(a, v);
+    else if (a == "--trace") o.trace = v;
+    else if (a == "--trace-count") o.trace_count = static_cast<int>(positiveNumber(a, v));
     else throw Error("unknown option " + a);
   }
   if (o.manifest.empty()) throw Error("--manifest is required");
@@ -102,6 +110,36 @@ private:
   bool tty_;
   int last_ = -1;
 };
+
+std::string traceFolder(const std::string& root, std::size_t index, const std::string& image) {
+  std::string base = image.substr(image.find_last_of('/') + 1);
+  base = base.substr(0, base.find_last_of('.'));
+  char name[32];
+  std::snprintf(name, sizeof name, "%03zu_", index);
+  const std::string dir = root + "/" + name + base;
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+void writeTraceFrame(const std::string& dir, const cv::Mat& img, const neurodyn::Recognizer& rec,
+                     const neurodyn::Estimate& e, const neurodyn::Memory& memory) {
+  char name[32];
+  std::snprintf(name, sizeof name, "/iter_%03d.png", e.iteration);
+  if (!cv::imwrite(dir + name, neurodyn::drawRecognizerState(img, rec, e, memory)))
+    throw Error(dir + name + ": cannot write trace picture");
+}
+
+// The frames as an animated GIF, with ImageMagick where it is installed (a missing one is said once).
+void makeGif(const std::string& dir) {
+  static bool warned = false;
+  if (std::system("/usr/bin/convert -version 2>/dev/null | grep -q ImageMagick") != 0) {
+    if (!warned) std::cerr << "evaluate: ImageMagick's convert not found; trace frames only, no GIF\n";
+    warned = true;
+    return;
+  }
+  const std::string cmd = "/usr/bin/convert -delay 15 -loop 0 '" + dir + "'/iter_*.png '" + dir + "/dynamics.gif'";
+  if (std::system(cmd.c_str()) != 0) std::cerr << "evaluate: could not make " << dir << "/dynamics.gif\n";
+}
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -173,11 +211,15 @@ int run(const Options& o) {
       // From rest, iterate on the still image until a decision or max_iterations.
       recognizer.reset();
       neurodyn::Estimate e;
+      const std::string trace_dir =
+          !o.trace.empty() && static_cast<int>(i) < o.trace_count ? traceFolder(o.trace, i, t.path) : "";
       for (iters = 0; iters < dynamics.max_iterations;) {
         e = recognizer.step(maps, memory, dynamics.dt);
         iters = e.iteration;
+        if (!trace_dir.empty()) writeTraceFrame(trace_dir, img, recognizer, e, memory);
         if (e.decided) break;
       }
+      if (!trace_dir.empty()) makeGif(trace_dir);
       decided = e.decided;
       m.view = e.view;
       m.label = e.label;
