@@ -49,6 +49,13 @@ target_link_libraries(evaluate neurodyn_core)
 add_executable(coil_manifest src/tools/coil_manifest.cpp)
 target_link_libraries(coil_manifest neurodyn_core)
 
+# Benchmarks (make bench): Google Benchmark from Debian's libbenchmark-dev.
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(bench_recognizer bench/bench_recognizer.cpp)
+  target_link_libraries(bench_recognizer neurodyn_core benchmark::benchmark)
+endif()
+
 install(TARGETS neurodyn_core
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})

@@ -11,7 +11,7 @@ OUT ?= out
 # The ROS tools need Debian's python3 (a pyenv python3 on PATH lacks the ROS modules).
 export PATH := /usr/bin:$(PATH)
 
-.PHONY: all deps build test demo eval-coil clean
+.PHONY: all deps build test demo eval-coil bench clean
 
 all: build
 
@@ -37,6 +37,12 @@ demo: build
 # All five COIL protocols, the figures of the closing note.
 eval-coil: build
 	@bash scripts/eval_coil.sh $(BUILD) $(COIL) $(OUT) clean2 clean4 placed clutter pairs
+
+# Benchmarks: figures on one core, printed (and kept in out/bench.json), never asserted.
+bench: build
+	@mkdir -p $(OUT)
+	taskset -c 0 $(BUILD)/devel/lib/neurodyn/bench_recognizer --benchmark_out=$(OUT)/bench.json \
+	  --benchmark_out_format=json
 
 clean:
 	rm -rf $(BUILD)

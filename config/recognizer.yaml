@@ -12,7 +12,7 @@ features:                    # feature maps, paper II-B and II-C
 
 histograms:                  # receptive-field histograms, paper II-A, equation (1)
   hue_bins: 32               # over 360 deg
-  orientation_bins: 16       # over 180 deg
+  orientation_bins: 12       # over 180 deg
   rf_sigmas: [24.0]          # receptive-field Gaussian sigmas [map px]; one histogram per extent
   rf_truncate: 3.0           # Gaussian cut at this many sigma
   grid_step: 4               # grid spacing [map px]; 64 x 64 map -> the paper's 16 x 16 grid

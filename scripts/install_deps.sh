@@ -7,7 +7,7 @@ PACKAGES=(
   catkin ros-core-dev libroscpp-dev
   libopencv-dev libeigen3-dev libyaml-cpp-dev zlib1g-dev
   googletest libgtest-dev python3-rostest librostest-dev
-  imagemagick
+  imagemagick libbenchmark-dev
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -1,5 +1,6 @@
 #include "neurodyn/core/features.h"
 
+#include <atomic>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
@@ -99,7 +100,9 @@ FeatureMaps computeFeatures(const cv::Mat& image, const FeatureParams& params) {
                 std::to_string(image.rows) + " px is too small for downsample " +
                 std::to_string(params.downsample));
 
+  static std::atomic<std::uint64_t> next_id{1};
   FeatureMaps maps;
+  maps.id = next_id++;
   maps.input_size = image.size();
   maps.scale_x = image.cols / static_cast<double>(mw);
   maps.scale_y = image.rows / static_cast<double>(mh);

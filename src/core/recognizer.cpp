@@ -65,6 +65,8 @@ void Recognizer::reset() {
   decided_ = false;
   decided_at_ = -1;
   mask_.release();
+  grid_.reset();
+  grid_source_ = 0;
 }
 
 cv::Mat1b Recognizer::backprojectionMask(const View& view, cv::Size map_size) const {
@@ -111,7 +113,14 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   // Back-projection: once decided, the winner's shape at the estimated pose (the mask made at the end
   // of the previous step) cuts away what does not belong to it.
   if (!mask_.empty() && mask_.size() != maps.size()) mask_.release();
-  const GridFeatures grid = sampleGrid(mask_.empty() ? maps : masked(maps, mask_), params_.histograms);
+  if (!mask_.empty()) {
+    grid_ = std::make_unique<GridFeatures>(sampleGrid(masked(maps, mask_), params_.histograms));
+    grid_source_ = 0;
+  } else if (!grid_ || grid_source_ != maps.id || grid_->map_size != maps.size()) {
+    grid_ = std::make_unique<GridFeatures>(sampleGrid(maps, params_.histograms));
+    grid_source_ = maps.id;
+  }
+  const GridFeatures& grid = *grid_;
   const InputBank in(grid, params_);
   if (!shift_ || shift_->size() != cv::Size(grid.grid.cols, grid.grid.rows)) {
     shift_ = std::make_unique<TwoLayerField>(cv::Size(grid.grid.cols, grid.grid.rows), dyn_.shift, false);

@@ -5,6 +5,7 @@
 // degrees adds a to every orientation.
 #pragma once
 #include <array>
+#include <cstdint>
 
 #include <opencv2/core.hpp>
 
@@ -38,6 +39,9 @@ struct FeatureMaps {
   cv::Size input_size;                        ///< the image these maps came from [px]
   double scale_x = 1, scale_y = 1;            ///< input px per map px
   bool colour = true;                         ///< false for a mono8 input: Cr, Cb and hue are empty
+  /// Unique per computeFeatures() call (copies share it), so that a consumer can tell a new frame
+  /// from the same maps passed again.
+  std::uint64_t id = 0;
 
   cv::Size size() const { return hue.size(); }
   /// Input pixel coordinates to map coordinates (pixel centres map onto pixel centres).

@@ -40,7 +40,7 @@ struct FeatureParams {
 /// Localised receptive-field histograms (paper II-A, equation 1) and the recognition grid.
 struct HistogramParams {
   int hue_bins = 32;          ///< bins over 360 degrees of hue
-  int orientation_bins = 16;  ///< bins over 180 degrees of edge orientation (edges are 180-periodic)
+  int orientation_bins = 12;  ///< bins over 180 degrees of edge orientation (edges are 180-periodic)
   /// Spatial sigmas of the Gaussian receptive fields [map px]. Each extent gives its own histogram at
   /// the same centre and a channel's vector is their concatenation: a wide field holds an object's
   /// colours when it turns in depth, a narrow one keeps where on the object they are.

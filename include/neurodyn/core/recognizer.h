@@ -108,6 +108,10 @@ private:
   cv::Point2d grid_pos_;         // last estimate, in grid cells
   double angle_ = 0;             // last rotation estimate [deg]
   cv::Mat1b mask_;
+  // The unmasked input's grid, kept while the same feature maps come again (a still image, or
+  // several iterations per video frame): recomputed only when the maps or the mask change.
+  std::uint64_t grid_source_ = 0;
+  std::unique_ptr<GridFeatures> grid_;
   const Memory* memory_ = nullptr;
   std::uint64_t memory_revision_ = 0;
 };

@@ -1,0 +1,101 @@
+// Benchmarks of the recogniser's core (Google Benchmark): make bench.
+//   features for a 640 x 480 frame; one loop iteration with 1, 30, 100 and 1000 learned views on that
+//   frame; one feed-forward match at 30 views as the baseline; learning one view.
+// Figures, not assertions: the machines are shared; compare within one run.
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <random>
+
+#include <opencv2/imgproc.hpp>
+
+#include "neurodyn/core/feedforward.h"
+#include "neurodyn/core/recognizer.h"
+
+namespace {
+
+using namespace neurodyn;
+
+// A textured frame with coloured blobs: features everywhere, as in a real scene.
+cv::Mat frame(cv::Size size, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> c(0, 255), x(0, size.width - 1), y(0, size.height - 1), r(8, 60);
+  cv::Mat img(size, CV_8UC3, cv::Scalar(60, 70, 80));
+  for (int i = 0; i < 60; ++i)
+    cv::circle(img, {x(rng), y(rng)}, r(rng), cv::Scalar(c(rng), c(rng), c(rng)), cv::FILLED);
+  for (int i = 0; i < 40; ++i)
+    cv::line(img, {x(rng), y(rng)}, {x(rng), y(rng)}, cv::Scalar(c(rng), c(rng), c(rng)), 3);
+  return img;
+}
+
+// `n` views learned from crops of random frames.
+Memory memoryOf(int n) {
+  Memory m;
+  for (int i = 0; i < n; ++i)
+    m.learn(frame({128, 128}, 1000 + i), "view" + std::to_string(i), {63.5, 63.5});
+  return m;
+}
+
+const Memory& cachedMemory(int n) {
+  static std::map<int, Memory> cache;
+  auto it = cache.find(n);
+  if (it == cache.end()) it = cache.emplace(n, memoryOf(n)).first;
+  return it->second;
+}
+
+void BM_Features640x480(benchmark::State& state) {
+  const Params p;
+  const cv::Mat img = frame({640, 480}, 1);
+  for (auto _ : state) benchmark::DoNotOptimize(computeFeatures(img, p.features));
+}
+BENCHMARK(BM_Features640x480)->Unit(benchmark::kMillisecond);
+
+// One iteration on a new frame each time (the grid histograms are part of the cost) ...
+void BM_IterationNewFrame(benchmark::State& state) {
+  const Params p;
+  const Memory& m = cachedMemory(static_cast<int>(state.range(0)));
+  Recognizer rec(p);
+  std::vector<FeatureMaps> maps;
+  for (int i = 0; i < 4; ++i) maps.push_back(computeFeatures(frame({640, 480}, 10 + i), p.features));
+  int k = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(rec.step(maps[k++ % 4], m, 0.04));
+  state.SetComplexityN(state.range(0));
+}
+BENCHMARK(BM_IterationNewFrame)->Arg(1)->Arg(30)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond)->Complexity();
+
+// ... and the dynamics alone, iterating on the same frame (its grid computed once).
+void BM_IterationSameFrame(benchmark::State& state) {
+  const Params p;
+  const Memory& m = cachedMemory(static_cast<int>(state.range(0)));
+  DynamicsParams d;
+  d.backprojection = false;
+  Recognizer rec(p, d);
+  const FeatureMaps maps = computeFeatures(frame({640, 480}, 10), p.features);
+  for (auto _ : state) benchmark::DoNotOptimize(rec.step(maps, m, 0.04));
+  state.SetComplexityN(state.range(0));
+}
+BENCHMARK(BM_IterationSameFrame)->Arg(1)->Arg(30)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond)->Complexity();
+
+void BM_FeedForward30(benchmark::State& state) {
+  const Params p;
+  const Memory& m = cachedMemory(30);
+  FeedForwardMatcher ff(p);
+  const FeatureMaps maps = computeFeatures(frame({640, 480}, 10), p.features);
+  for (auto _ : state) benchmark::DoNotOptimize(ff.match(maps, m));
+}
+BENCHMARK(BM_FeedForward30)->Unit(benchmark::kMillisecond);
+
+void BM_LearnOneView(benchmark::State& state) {
+  const Params p;
+  const cv::Mat img = frame({640, 480}, 3);
+  Memory m(p);
+  for (auto _ : state) {
+    m.learn(img, "x", {320, 240});
+    if (m.size() > 1000) m.clear();
+  }
+}
+BENCHMARK(BM_LearnOneView)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
