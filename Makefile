@@ -5,44 +5,51 @@
 
 SHELL := /bin/bash
 BUILD ?= build
+# The devel space lives beside the build folder, not in it: rosrun skips every file under
+# <package>/build/, so executables in build/devel would not be found. build/devel/setup.bash is a
+# one-line forwarder to it, so the README's `source build/devel/setup.bash` works.
+DEVEL ?= $(CURDIR)/devel
 JOBS ?= $(shell nproc)
 COIL ?= $(abspath ../shared/data/coil-100-31to100)
 OUT ?= out
 # The ROS tools need Debian's python3 (a pyenv python3 on PATH lacks the ROS modules).
 export PATH := /usr/bin:$(PATH)
 
-.PHONY: all deps build test demo eval-coil bench clean
+.PHONY: all deps configure build test demo eval-coil bench clean
 
 all: build
 
 deps:
 	@bash scripts/install_deps.sh
 
-$(BUILD)/Makefile: CMakeLists.txt package.xml
+configure: deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release \
 	  -DPYTHON_EXECUTABLE=/usr/bin/python3 -DPython3_EXECUTABLE=/usr/bin/python3 \
-	  -DCATKIN_ENABLE_TESTING=ON -DNEURODYN_COIL_DIR=$(COIL)
+	  -DCATKIN_ENABLE_TESTING=ON -DNEURODYN_COIL_DIR=$(COIL) -DCATKIN_DEVEL_PREFIX=$(DEVEL)
 
-build: deps $(BUILD)/Makefile
+build: configure
 	$(MAKE) -C $(BUILD) -j$(JOBS) all
+	@mkdir -p $(BUILD)/devel
+	@for f in setup.bash setup.sh; do \
+	  printf '# forwards to the devel space (see Makefile)\n. "$(DEVEL)/%s"\n' $$f > $(BUILD)/devel/$$f; done
 
 test: build
 	$(MAKE) -C $(BUILD) -j$(JOBS) tests
 	cd $(BUILD) && ctest --output-on-failure
 
-# For now the main job is the feed-forward evaluation on the shared COIL photographs (clean2).
+# For now the main job is the evaluation on the shared COIL photographs (clean2, both modes).
 demo: build
-	@bash scripts/eval_coil.sh $(BUILD) $(COIL) $(OUT) clean2
+	@bash scripts/eval_coil.sh $(DEVEL) $(COIL) $(OUT) clean2
 
 # All five COIL protocols, the figures of the closing note.
 eval-coil: build
-	@bash scripts/eval_coil.sh $(BUILD) $(COIL) $(OUT) clean2 clean4 placed clutter pairs
+	@bash scripts/eval_coil.sh $(DEVEL) $(COIL) $(OUT) clean2 clean4 placed clutter pairs
 
 # Benchmarks: figures on one core, printed (and kept in out/bench.json), never asserted.
 bench: build
 	@mkdir -p $(OUT)
-	taskset -c 0 $(BUILD)/devel/lib/neurodyn/bench_recognizer --benchmark_out=$(OUT)/bench.json \
+	taskset -c 0 $(DEVEL)/lib/neurodyn/bench_recognizer --benchmark_out=$(OUT)/bench.json \
 	  --benchmark_out_format=json
 
 clean:
-	rm -rf $(BUILD)
+	rm -rf $(BUILD) $(DEVEL)

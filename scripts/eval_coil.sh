@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Evaluation on the shared COIL photographs, the neuro-dynamic loop beside the feed-forward baseline:
-#   scripts/eval_coil.sh BUILD_DIR COIL_DIR OUT_DIR PROTOCOL...
+#   scripts/eval_coil.sh DEVEL_DIR COIL_DIR OUT_DIR PROTOCOL...
 # For each protocol: coil_manifest writes OUT_DIR/coil/PROTOCOL/; evaluate measures it in both modes
 # (results_MODE.csv, summary_MODE.json there). MODES="dynamic feedforward" by default, OBJECTS=31-100.
 set -euo pipefail
-build=$1 coil=$2 out=$3
+devel=$1 coil=$2 out=$3
 shift 3
-bin="$build/devel/lib/neurodyn"
+bin="$devel/lib/neurodyn"
 if [ ! -d "$coil" ]; then
   echo "COIL folder not found: $coil (expected ../shared/data/coil-100-31to100; set COIL=...)" >&2
   exit 1
