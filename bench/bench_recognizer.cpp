@@ -65,11 +65,10 @@ BENCHMARK(BM_IterationNewFrame)->Arg(1)->Arg(30)->Arg(100)->Arg(1000)->Unit(benc
 
 // ... and the dynamics alone, iterating on the same frame (its grid computed once).
 void BM_IterationSameFrame(benchmark::State& state) {
-  const Params p;
+  Params p;
+  p.dynamics.backprojection = false;
   const Memory& m = cachedMemory(static_cast<int>(state.range(0)));
-  DynamicsParams d;
-  d.backprojection = false;
-  Recognizer rec(p, d);
+  Recognizer rec(p);
   const FeatureMaps maps = computeFeatures(frame({640, 480}, 10), p.features);
   for (auto _ : state) benchmark::DoNotOptimize(rec.step(maps, m, 0.04));
   state.SetComplexityN(state.range(0));

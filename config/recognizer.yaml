@@ -25,3 +25,41 @@ match:                       # channel fusion and the feed-forward baseline
   shape_reference: 0.25      # edge magnitude of a full-contrast edge [intensity per map px]
   pose_refine_cells: 2       # winner's pose refined by pattern distance within this reach [grid cells]
   histogram_power: 0.5       # bins compared as h^power (0.5: Hellinger form, 1: raw)
+
+dynamics:                    # the recurrent loop, paper II-D to II-F; times in s, field sizes in cells
+  dt: 0.04                   # time step for still images and fixed-rate simulation [s]
+  max_iterations: 60         # evaluate gives up on a still image after this many (undecided)
+  decision_iterations: 3     # a decision needs the same winner this many iterations in a row
+  gamma_shift: {hue: 5.0, y: 20.0, cr: 0.0, cb: 0.0, shape: 100.0}      # eq. (6) in the loop
+  gamma_rotation: {hue: 0.0, y: 100.0, cr: 0.0, cb: 0.0, shape: 1000.0} # hue carries no rotation
+  shift_energy: 0.5          # shift input b'.h - energy * |h|^2, scaled by the match's selectivity
+  rotation_after_shift: true # rotation input gated by the shift field's peak detector (cascade)
+  backprojection: true       # once decided, the winner's shape at the estimated pose masks the input
+  backprojection_threshold: 0.25   # template cells above this fraction of its maximum are the object
+  backprojection_margin: 6   # the mask grows by this margin [map px]
+  shift:                     # 2-D two-layer field on the receptive-field grid
+    layer1: {tau: 0.1, h: -3.0, beta: 4.0, c_exc: 2.0, sigma_exc: 1.0, c_inh: 1.0, sigma_inh: 3.0, c_glob: 0.0}
+    layer2: {tau: 0.15, h: -2.0, beta: 4.0, c_exc: 8.0, sigma_exc: 1.0, c_inh: 1.0, sigma_inh: 6.0, c_glob: 0.15}
+    input_gain: 4.0          # layer 1 input = input_gain * fused input (normalised to max 1)
+    feed_gain: 10.0          # layer 2 input = feed_gain * smoothed sigma(u1)
+    feed_sigma: 1.0          # smoothing of layer 1's output [cells]
+    peak: {tau: 0.05, h: -1.0, gain: 1.0, beta: 4.0}   # eq. (9)
+  rotation:                  # 1-D periodic two-layer field over 360 deg (match.rotation_steps cells)
+    layer1: {tau: 0.1, h: -3.0, beta: 4.0, c_exc: 2.0, sigma_exc: 1.0, c_inh: 1.0, sigma_inh: 3.0, c_glob: 0.0}
+    layer2: {tau: 0.2, h: -2.0, beta: 4.0, c_exc: 8.0, sigma_exc: 1.0, c_inh: 1.0, sigma_inh: 6.0, c_glob: 0.15}
+    input_gain: 4.0
+    feed_gain: 10.0
+    feed_sigma: 1.0
+    peak: {tau: 0.05, h: -1.0, gain: 1.0, beta: 4.0}
+  pattern:                   # two layers of dynamic neurons, eq. (13) to (17)
+    tau1: 0.1
+    tau2: 0.15
+    h: -6.0                  # off even with full input ...
+    boost: 4.0               # ... until the rotation field's peak releases this boost
+    beta: 1.5
+    input_gain: 4.0
+    exc1: 1.0
+    inh1: 0.5
+    feed_gain: 4.0
+    exc2: 2.0
+    inh2: 3.0

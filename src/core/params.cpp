@@ -3,8 +3,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include <fstream>
-#include <functional>
 #include <map>
+#include <set>
+#include <vector>
 #include <sstream>
 
 #include "neurodyn/core/error.h"
@@ -23,37 +24,190 @@ void require(bool ok, const std::string& what) {
   if (!ok) throw Error("invalid parameter: " + what);
 }
 
-// One section of the file: a map from key to a setter that reads the node.
-using Setter = std::function<void(const YAML::Node&)>;
+// Every key of the parameter file, once: describe() walks the structs, and a Visitor either reads
+// the keys from YAML or writes them, so the reader and the writer cannot disagree.
+class Visitor {
+public:
+  virtual ~Visitor() = default;
+  virtual void begin(const char* section) = 0;
+  virtual void end() = 0;
+  virtual void key(const char* name, int& v) = 0;
+  virtual void key(const char* name, double& v) = 0;
+  virtual void key(const char* name, bool& v) = 0;
+  virtual void key(const char* name, std::vector<double>& v) = 0;
+  void gammas(const char* name, std::array<double, kChannels>& g) {
+    begin(name);
+    for (int c = 0; c < kChannels; ++c) key(channelName(c), g[c]);
+    end();
+  }
+};
 
-template <typename T>
-Setter into(T& target) {
-  return [&target](const YAML::Node& node) { target = node.as<T>(); };
+void describe(FieldParams& f, Visitor& v, const char* name) {
+  v.begin(name);
+  v.key("tau", f.tau);
+  v.key("h", f.h);
+  v.key("beta", f.beta);
+  v.key("c_exc", f.c_exc);
+  v.key("sigma_exc", f.sigma_exc);
+  v.key("c_inh", f.c_inh);
+  v.key("sigma_inh", f.sigma_inh);
+  v.key("c_glob", f.c_glob);
+  v.end();
 }
 
-void readSection(const YAML::Node& section, const std::string& name,
-                 const std::map<std::string, Setter>& keys, const std::string& origin) {
-  if (!section.IsMap()) throw Error(origin + ": section '" + name + "' must be a map");
-  for (const auto& kv : section) {
-    const std::string key = kv.first.as<std::string>();
-    auto it = keys.find(key);
-    if (it == keys.end()) throw Error(origin + ": unknown parameter '" + name + "." + key + "'");
-    try {
-      it->second(kv.second);
-    } catch (const YAML::Exception& e) {
-      throw Error(origin + ": parameter '" + name + "." + key + "' has the wrong type (" + e.msg + ")");
+void describe(TwoLayerFieldParams& t, Visitor& v, const char* name) {
+  v.begin(name);
+  describe(t.layer1, v, "layer1");
+  describe(t.layer2, v, "layer2");
+  v.key("input_gain", t.input_gain);
+  v.key("feed_gain", t.feed_gain);
+  v.key("feed_sigma", t.feed_sigma);
+  v.begin("peak");
+  v.key("tau", t.peak.tau);
+  v.key("h", t.peak.h);
+  v.key("gain", t.peak.gain);
+  v.key("beta", t.peak.beta);
+  v.end();
+  v.end();
+}
+
+void describe(Params& p, Visitor& v) {
+  auto& f = p.features;
+  v.begin("features");
+  v.key("downsample", f.downsample);
+  v.key("hue_min_saturation", f.hue_min_saturation);
+  v.key("hue_min_value", f.hue_min_value);
+  v.key("filter_sigma", f.filter_sigma);
+  v.key("edge_threshold_y", f.edge_threshold_y);
+  v.key("edge_threshold_c", f.edge_threshold_c);
+  v.key("shape_pool", f.shape_pool);
+  v.end();
+  auto& h = p.histograms;
+  v.begin("histograms");
+  v.key("hue_bins", h.hue_bins);
+  v.key("orientation_bins", h.orientation_bins);
+  v.key("rf_sigmas", h.rf_sigmas);
+  v.key("rf_truncate", h.rf_truncate);
+  v.key("grid_step", h.grid_step);
+  v.key("shape_cells", h.shape_cells);
+  v.end();
+  auto& m = p.match;
+  v.begin("match");
+  v.key("rotation_steps", m.rotation_steps);
+  v.gammas("gamma_shift", m.gamma_shift);
+  v.gammas("gamma_pattern", m.gamma_pattern);
+  v.key("shape_reference", m.shape_reference);
+  v.key("histogram_power", m.histogram_power);
+  v.key("pose_refine_cells", m.pose_refine_cells);
+  v.end();
+  auto& d = p.dynamics;
+  v.begin("dynamics");
+  v.key("dt", d.dt);
+  v.key("max_iterations", d.max_iterations);
+  v.key("decision_iterations", d.decision_iterations);
+  v.gammas("gamma_shift", d.gamma_shift);
+  v.gammas("gamma_rotation", d.gamma_rotation);
+  v.key("shift_energy", d.shift_energy);
+  v.key("rotation_after_shift", d.rotation_after_shift);
+  v.key("backprojection", d.backprojection);
+  v.key("backprojection_threshold", d.backprojection_threshold);
+  v.key("backprojection_margin", d.backprojection_margin);
+  describe(d.shift, v, "shift");
+  describe(d.rotation, v, "rotation");
+  auto& n = d.pattern;
+  v.begin("pattern");
+  v.key("tau1", n.tau1);
+  v.key("tau2", n.tau2);
+  v.key("h", n.h);
+  v.key("boost", n.boost);
+  v.key("beta", n.beta);
+  v.key("input_gain", n.input_gain);
+  v.key("exc1", n.exc1);
+  v.key("inh1", n.inh1);
+  v.key("feed_gain", n.feed_gain);
+  v.key("exc2", n.exc2);
+  v.key("inh2", n.inh2);
+  v.end();
+  v.end();
+}
+
+// Reads what the YAML holds; a key it holds that describe() does not name is an error.
+class Reader : public Visitor {
+public:
+  Reader(const YAML::Node& root, std::string origin) : origin_(std::move(origin)) {
+    stack_.push_back({root, "", {}});
+  }
+  void begin(const char* section) override {
+    Frame& top = stack_.back();
+    top.seen.insert(section);
+    const YAML::Node child = top.node.IsMap() ? top.node[section] : YAML::Node();
+    const std::string path = top.path.empty() ? section : top.path + "." + section;
+    if (child.IsDefined() && !child.IsNull() && !child.IsMap())
+      throw Error(origin_ + ": '" + path + "' must be a map");
+    stack_.push_back({child, path, {}});
+  }
+  void end() override {
+    const Frame top = stack_.back();
+    stack_.pop_back();
+    if (!top.node.IsDefined() || !top.node.IsMap()) return;
+    for (const auto& kv : top.node) {
+      const std::string k = kv.first.as<std::string>();
+      if (!top.seen.count(k)) throw Error(origin_ + ": unknown parameter '" + top.path + "." + k + "'");
     }
   }
-}
+  void key(const char* name, int& v) override { read(name, v); }
+  void key(const char* name, double& v) override { read(name, v); }
+  void key(const char* name, bool& v) override { read(name, v); }
+  void key(const char* name, std::vector<double>& v) override { read(name, v); }
+  void finish() {
+    for (const auto& kv : stack_.back().node) {
+      const std::string k = kv.first.as<std::string>();
+      if (!stack_.back().seen.count(k)) throw Error(origin_ + ": unknown section '" + k + "'");
+    }
+  }
 
-Setter gammaSetter(std::array<double, kChannels>& gamma, const std::string& name,
-                   const std::string& origin) {
-  return [&gamma, name, origin](const YAML::Node& node) {
-    std::map<std::string, Setter> keys;
-    for (int c = 0; c < kChannels; ++c) keys[channelName(c)] = into(gamma[c]);
-    readSection(node, name, keys, origin);
+private:
+  struct Frame {
+    YAML::Node node;
+    std::string path;
+    std::set<std::string> seen;
   };
-}
+  template <typename T>
+  void read(const char* name, T& v) {
+    Frame& top = stack_.back();
+    top.seen.insert(name);
+    if (!top.node.IsDefined() || !top.node.IsMap()) return;
+    const YAML::Node n = top.node[name];
+    if (!n.IsDefined()) return;
+    try {
+      v = n.as<T>();
+    } catch (const YAML::Exception& e) {
+      throw Error(origin_ + ": parameter '" + top.path + "." + name + "' has the wrong type (" + e.msg + ")");
+    }
+  }
+  std::string origin_;
+  std::vector<Frame> stack_;
+};
+
+class Writer : public Visitor {
+public:
+  Writer() { out_ << YAML::BeginMap; }
+  void begin(const char* section) override { out_ << YAML::Key << section << YAML::Value << YAML::BeginMap; }
+  void end() override { out_ << YAML::EndMap; }
+  void key(const char* name, int& v) override { out_ << YAML::Key << name << YAML::Value << v; }
+  void key(const char* name, double& v) override { out_ << YAML::Key << name << YAML::Value << v; }
+  void key(const char* name, bool& v) override { out_ << YAML::Key << name << YAML::Value << v; }
+  void key(const char* name, std::vector<double>& v) override {
+    out_ << YAML::Key << name << YAML::Value << YAML::Flow << v;
+  }
+  std::string text() {
+    out_ << YAML::EndMap;
+    return out_.c_str();
+  }
+
+private:
+  YAML::Emitter out_;
+};
 
 }  // namespace
 
@@ -82,6 +236,17 @@ void validate(const Params& p) {
   }
   require(m.shape_reference > 0, "match.shape_reference must be > 0");
   require(m.pose_refine_cells >= 0 && m.pose_refine_cells <= 64, "match.pose_refine_cells in 0..64");
+  const auto& d = p.dynamics;
+  require(d.dt > 0 && d.dt <= 1, "dynamics.dt in (0, 1] s");
+  require(d.max_iterations >= 1 && d.decision_iterations >= 1, "dynamics iteration counts must be >= 1");
+  require(d.backprojection_threshold >= 0 && d.backprojection_threshold < 1, "dynamics.backprojection_threshold in [0, 1)");
+  require(d.backprojection_margin >= 0 && d.backprojection_margin <= 64, "dynamics.backprojection_margin in 0..64 map px");
+  for (const auto* t : {&d.shift, &d.rotation})
+    for (const auto* f : {&t->layer1, &t->layer2})
+      require(f->tau > 0 && f->beta > 0 && f->sigma_exc >= 0 && f->sigma_inh >= 0,
+              "dynamics field tau, beta > 0 and sigmas >= 0");
+  require(d.shift.peak.tau > 0 && d.rotation.peak.tau > 0, "dynamics peak detector tau > 0");
+  require(d.pattern.tau1 > 0 && d.pattern.tau2 > 0 && d.pattern.beta > 0, "dynamics.pattern tau and beta > 0");
   require(m.histogram_power > 0 && m.histogram_power <= 2, "match.histogram_power in (0, 2]");
 }
 
@@ -95,46 +260,22 @@ Params parseParams(const std::string& text, const std::string& origin) {
   Params p;
   if (root.IsNull()) return p;
   if (!root.IsMap()) throw Error(origin + ": the top level must be a map of sections");
-
-  auto& f = p.features;
-  auto& h = p.histograms;
-  auto& m = p.match;
-  const std::map<std::string, std::map<std::string, Setter>> sections = {
-      {"features",
-       {{"downsample", into(f.downsample)},
-        {"hue_min_saturation", into(f.hue_min_saturation)},
-        {"hue_min_value", into(f.hue_min_value)},
-        {"filter_sigma", into(f.filter_sigma)},
-        {"edge_threshold_y", into(f.edge_threshold_y)},
-        {"edge_threshold_c", into(f.edge_threshold_c)},
-        {"shape_pool", into(f.shape_pool)}}},
-      {"histograms",
-       {{"hue_bins", into(h.hue_bins)},
-        {"orientation_bins", into(h.orientation_bins)},
-        {"rf_sigmas", into(h.rf_sigmas)},
-        {"rf_truncate", into(h.rf_truncate)},
-        {"grid_step", into(h.grid_step)},
-        {"shape_cells", into(h.shape_cells)}}},
-      {"match",
-       {{"rotation_steps", into(m.rotation_steps)},
-        {"gamma_shift", gammaSetter(m.gamma_shift, "match.gamma_shift", origin)},
-        {"gamma_pattern", gammaSetter(m.gamma_pattern, "match.gamma_pattern", origin)},
-        {"shape_reference", into(m.shape_reference)},
-        {"histogram_power", into(m.histogram_power)},
-        {"pose_refine_cells", into(m.pose_refine_cells)}}},
-  };
-  for (const auto& kv : root) {
-    const std::string name = kv.first.as<std::string>();
-    auto it = sections.find(name);
-    if (it == sections.end()) throw Error(origin + ": unknown section '" + name + "'");
-    readSection(kv.second, name, it->second, origin);
-  }
+  Reader reader(root, origin);
+  describe(p, reader);
+  reader.finish();
   try {
     validate(p);
   } catch (const Error& e) {
     throw Error(origin + ": " + e.what());
   }
   return p;
+}
+
+std::string toYaml(const Params& params) {
+  Params copy = params;
+  Writer writer;
+  describe(copy, writer);
+  return writer.text();
 }
 
 Params loadParams(const std::string& path) {

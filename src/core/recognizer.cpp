@@ -44,11 +44,11 @@ FeatureMaps masked(const FeatureMaps& maps, const cv::Mat1b& mask) {
 
 }  // namespace
 
-Recognizer::Recognizer(const Params& params, const DynamicsParams& dynamics)
+Recognizer::Recognizer(const Params& params)
     : params_(params),
-      dyn_(dynamics),
-      rotation_(cv::Size(params.match.rotation_steps, 1), dynamics.rotation, true),
-      neurons_(dynamics.pattern) {
+      dyn_(params.dynamics),
+      rotation_(cv::Size(params.match.rotation_steps, 1), params.dynamics.rotation, true),
+      neurons_(params.dynamics.pattern) {
   validate(params_);
   if (dyn_.decision_iterations < 1) throw Error("dynamics.decision_iterations must be >= 1");
   if (dyn_.max_iterations < 1) throw Error("dynamics.max_iterations must be >= 1");

@@ -191,8 +191,8 @@ int run(const Options& o) {
   }
 
   neurodyn::FeedForwardMatcher matcher(params);
-  const neurodyn::DynamicsParams dynamics;
-  neurodyn::Recognizer recognizer(params, dynamics);
+  const neurodyn::DynamicsParams& dynamics = params.dynamics;
+  neurodyn::Recognizer recognizer(params);
   const bool dynamic = o.mode == "dynamic";
   std::size_t recognized = 0, pose_ok = 0, undecided = 0;
   std::vector<double> pos_errs, angle_errs, iterations;

@@ -40,7 +40,9 @@ TEST(Field, RestsWithoutInputAndFormsOnePeakAtALocalisedInput) {
   const cv::Mat1f& u2 = f.layer2().activation();
   for (int y = 0; y < 16; ++y)
     for (int x = 0; x < 16; ++x)
-      if (u2(y, x) > 0) EXPECT_LE(std::hypot(x - 11, y - 4), 3.0) << x << "," << y;
+      if (u2(y, x) > 0) {
+        EXPECT_LE(std::hypot(x - 11, y - 4), 3.0) << x << "," << y;
+      }
   // The read-out is a distribution (equation 11).
   EXPECT_NEAR(cv::sum(f.readout())[0], 1.0, 1e-5);
 }

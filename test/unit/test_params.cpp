@@ -21,28 +21,19 @@ std::string errorOf(const std::string& yaml) {
 // config/recognizer.yaml is the file a launch loads: it must say what the structs' defaults say.
 TEST(Params, ConfigFileMirrorsTheDefaults) {
   const Params file = loadParams(std::string(NEURODYN_SOURCE_DIR) + "/config/recognizer.yaml");
-  const Params def;
-  const auto &f = file.features, &d = def.features;
-  EXPECT_EQ(f.downsample, d.downsample);
-  EXPECT_EQ(f.hue_min_saturation, d.hue_min_saturation);
-  EXPECT_EQ(f.hue_min_value, d.hue_min_value);
-  EXPECT_EQ(f.filter_sigma, d.filter_sigma);
-  EXPECT_EQ(f.edge_threshold_y, d.edge_threshold_y);
-  EXPECT_EQ(f.edge_threshold_c, d.edge_threshold_c);
-  EXPECT_EQ(f.shape_pool, d.shape_pool);
-  const auto &h = file.histograms, &dh = def.histograms;
-  EXPECT_EQ(h.hue_bins, dh.hue_bins);
-  EXPECT_EQ(h.orientation_bins, dh.orientation_bins);
-  EXPECT_EQ(h.rf_sigmas, dh.rf_sigmas);
-  EXPECT_EQ(h.rf_truncate, dh.rf_truncate);
-  EXPECT_EQ(h.grid_step, dh.grid_step);
-  EXPECT_EQ(h.shape_cells, dh.shape_cells);
-  EXPECT_EQ(file.match.rotation_steps, def.match.rotation_steps);
-  EXPECT_EQ(file.match.gamma_pattern, def.match.gamma_pattern);
-  EXPECT_EQ(file.match.gamma_shift, def.match.gamma_shift);
-  EXPECT_EQ(file.match.shape_reference, def.match.shape_reference);
-  EXPECT_EQ(file.match.histogram_power, def.match.histogram_power);
-  EXPECT_EQ(file.match.pose_refine_cells, def.match.pose_refine_cells);
+  EXPECT_EQ(toYaml(file), toYaml(Params()));
+}
+
+TEST(Params, WrittenParametersReadBackTheSame) {
+  Params p;
+  p.histograms.rf_sigmas = {9.5, 19.0};
+  p.dynamics.shift.layer2.c_glob = 0.375;
+  p.dynamics.backprojection = false;
+  p.match.gamma_pattern[kCb] = 3.25;
+  const Params q = parseParams(toYaml(p), "written");
+  EXPECT_EQ(toYaml(q), toYaml(p));
+  EXPECT_EQ(q.dynamics.shift.layer2.c_glob, 0.375);
+  EXPECT_FALSE(q.dynamics.backprojection);
 }
 
 TEST(Params, PartialFileKeepsDefaultsAndReadsValues) {
@@ -63,5 +54,8 @@ TEST(Params, MistakesAreNamed) {
   EXPECT_NE(errorOf("match:\n  gamma_pattern: {colour: 1}\n").find("gamma_pattern.colour"), std::string::npos);
   EXPECT_NE(errorOf("features: [1, 2\n").find("not valid YAML"), std::string::npos);
   EXPECT_NE(errorOf("- 1\n- 2\n").find("top level"), std::string::npos);
+  EXPECT_NE(errorOf("dynamics:\n  shift:\n    layer2: {tau: 0.1, taus: 2}\n").find("dynamics.shift.layer2.taus"),
+            std::string::npos);
+  EXPECT_NE(errorOf("dynamics:\n  dt: 0\n").find("dynamics.dt"), std::string::npos);
   EXPECT_THROW(loadParams("/nonexistent/params.yaml"), Error);
 }

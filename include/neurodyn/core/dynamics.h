@@ -12,22 +12,14 @@
 
 #include <opencv2/core.hpp>
 
+#include "neurodyn/core/params.h"
+
 namespace neurodyn {
 
 /// Logistic output sigma(u) = 1 / (1 + exp(-beta u)).
 inline double sigmoid(double u, double beta) { return 1.0 / (1.0 + std::exp(-beta * u)); }
 cv::Mat1f sigmoid(const cv::Mat1f& u, double beta);
 
-struct FieldParams {
-  double tau = 0.1;          ///< time scale [s]
-  double h = -3.0;           ///< resting level
-  double beta = 4.0;         ///< sigmoid steepness
-  double c_exc = 1.0;        ///< local excitation strength
-  double sigma_exc = 1.0;    ///< local excitation width [field cells]
-  double c_inh = 0.5;        ///< broader inhibition strength
-  double sigma_inh = 3.0;    ///< inhibition width [field cells]
-  double c_glob = 0.0;       ///< global inhibition per unit of summed output
-};
 
 /// The lateral kernel, normalised so that each Gaussian sums to its strength: (2 r + 1) cells per axis.
 cv::Mat1f lateralKernel1d(const FieldParams& p, int radius);
@@ -56,24 +48,7 @@ private:
   cv::Mat1f kx_inh_, ky_inh_;
 };
 
-/// A discrete peak detector (paper equation 9): tau dp/dt = -p + h + gain * sum(sigma(u)).
-struct PeakDetectorParams {
-  double tau = 0.05;    ///< [s]
-  double h = -1.0;      ///< resting level: a summed output above |h| / gain makes a peak
-  double gain = 1.0;
-  double beta = 4.0;
-};
 
-struct TwoLayerFieldParams {
-  /// Input-driven, weak interaction: self-sustained once supra-threshold, but not alone.
-  FieldParams layer1{0.1, -3.0, 4.0, 2.0, 1.0, 1.0, 3.0, 0.0};
-  /// Interaction-dominated, slower, strong competition: a single peak survives.
-  FieldParams layer2{0.2, -2.0, 4.0, 8.0, 1.0, 1.0, 6.0, 0.15};
-  double input_gain = 4.0;       ///< the first layer's input is input_gain * s (s normalised to |s| <= 1)
-  double feed_gain = 10.0;       ///< layer 2 input: feed_gain * smoothed sigma(u1) (smoothing sums to 1)
-  double feed_sigma = 1.0;       ///< Gaussian smoothing of layer 1's output [field cells]
-  PeakDetectorParams peak;
-};
 
 /// Two-layer field with peak detector and read-out switch (paper equations 7 to 11).
 class TwoLayerField {
@@ -101,17 +76,6 @@ private:
   double p_;
 };
 
-/// Two layers of discrete dynamic neurons, one per memory entry (paper equations 13 to 17).
-struct NeuronParams {
-  double tau1 = 0.1, tau2 = 0.15;  ///< [s]
-  double h = -6.0;                 ///< resting level of both layers: off even with full input
-  double boost = 4.0;              ///< h_boost: added once the rotation field has its peak
-  double beta = 1.5;               ///< graded outputs, so that layer 2 sees input differences
-  double input_gain = 4.0;         ///< layer 1 input: input_gain * s (s normalised to max 1)
-  double exc1 = 1.0, inh1 = 0.5;   ///< layer 1: self-excitation, mutual inhibition
-  double feed_gain = 4.0;          ///< layer 2 input: feed_gain * sigma(u1)
-  double exc2 = 2.0, inh2 = 3.0;   ///< layer 2: winner-take-all
-};
 
 class NeuronAssembly {
 public:

@@ -71,10 +71,86 @@ struct MatchParams {
   double histogram_power = 0.5;
 };
 
+// --- Dynamics (paper II-E): fields, peak detectors, neurons, and the recurrent loop --------------
+
+struct FieldParams {
+  double tau = 0.1;          ///< time scale [s]
+  double h = -3.0;           ///< resting level
+  double beta = 4.0;         ///< sigmoid steepness
+  double c_exc = 1.0;        ///< local excitation strength
+  double sigma_exc = 1.0;    ///< local excitation width [field cells]
+  double c_inh = 0.5;        ///< broader inhibition strength
+  double sigma_inh = 3.0;    ///< inhibition width [field cells]
+  double c_glob = 0.0;       ///< global inhibition per unit of summed output
+};
+
+/// A discrete peak detector (paper equation 9): tau dp/dt = -p + h + gain * sum(sigma(u)).
+struct PeakDetectorParams {
+  double tau = 0.05;    ///< [s]
+  double h = -1.0;      ///< resting level: a summed output above |h| / gain makes a peak
+  double gain = 1.0;
+  double beta = 4.0;
+};
+
+struct TwoLayerFieldParams {
+  /// Input-driven, weak interaction: self-sustained once supra-threshold, but not alone.
+  FieldParams layer1{0.1, -3.0, 4.0, 2.0, 1.0, 1.0, 3.0, 0.0};
+  /// Interaction-dominated, slower, strong competition: a single peak survives.
+  FieldParams layer2{0.2, -2.0, 4.0, 8.0, 1.0, 1.0, 6.0, 0.15};
+  double input_gain = 4.0;       ///< the first layer's input is input_gain * s (s normalised to |s| <= 1)
+  double feed_gain = 10.0;       ///< layer 2 input: feed_gain * smoothed sigma(u1) (smoothing sums to 1)
+  double feed_sigma = 1.0;       ///< Gaussian smoothing of layer 1's output [field cells]
+  PeakDetectorParams peak;
+};
+
+/// Two layers of discrete dynamic neurons, one per memory entry (paper equations 13 to 17).
+struct NeuronParams {
+  double tau1 = 0.1, tau2 = 0.15;  ///< [s]
+  double h = -6.0;                 ///< resting level of both layers: off even with full input
+  double boost = 4.0;              ///< h_boost: added once the rotation field has its peak
+  double beta = 1.5;               ///< graded outputs, so that layer 2 sees input differences
+  double input_gain = 4.0;         ///< layer 1 input: input_gain * s (s normalised to max 1)
+  double exc1 = 1.0, inh1 = 0.5;   ///< layer 1: self-excitation, mutual inhibition
+  double feed_gain = 4.0;          ///< layer 2 input: feed_gain * sigma(u1)
+  double exc2 = 2.0, inh2 = 3.0;   ///< layer 2: winner-take-all
+};
+
+struct DynamicsParams {
+  DynamicsParams() { shift.layer2.tau = 0.15; }  // a quicker shift field keeps up with motion
+  TwoLayerFieldParams shift;
+  TwoLayerFieldParams rotation;
+  NeuronParams pattern;
+  /// Fusion weights of the shift estimate, paper equation (6): hue, y, cr, cb, shape. With receptive
+  /// fields as wide as the object, a histogram barely changes while the field slides over the object,
+  /// so the shape channel carries the position; the histograms keep the peak on the right object.
+  std::array<double, kChannels> gamma_shift{{5.0, 20.0, 0.0, 0.0, 100.0}};
+  /// Fusion weights of the rotation estimate (hue carries no rotation): hue, y, cr, cb, shape.
+  std::array<double, kChannels> gamma_rotation{{0.0, 100.0, 0.0, 0.0, 1000.0}};
+  /// The shift input is b'.h(x, y) - shift_energy * |h(x, y)|^2 (eq. 5 with an energy term): 0 is
+  /// the paper's pure correlation, which favours places with more features; 0.5 makes it the negative
+  /// squared distance up to a constant, which is largest where the memory sits exactly. It is scaled
+  /// by how selective the pattern match already is (0 while all memories weigh alike).
+  double shift_energy = 0.5;
+  /// Gate the rotation field's input by the shift field's peak detector (shift, then rotation).
+  bool rotation_after_shift = true;
+  /// A decision needs the same winner for this many iterations in a row.
+  int decision_iterations = 3;
+  /// Iterations on one still image before evaluate gives up (undecided).
+  int max_iterations = 60;
+  /// Time step for still images and fixed-rate simulation [s].
+  double dt = 0.04;
+  /// Back-projection: template cells above this fraction of the template's maximum are the object.
+  double backprojection_threshold = 0.25;
+  /// The mask is grown by this margin [map px].
+  int backprojection_margin = 6;
+  bool backprojection = true;
+};
+
 struct Params {
   FeatureParams features;
   HistogramParams histograms;
   MatchParams match;
+  DynamicsParams dynamics;
 };
 
 /// Checks ranges; throws neurodyn::Error naming the first bad parameter.
@@ -84,5 +160,7 @@ void validate(const Params& params);
 Params loadParams(const std::string& path);
 /// Parses parameters from YAML text; `origin` names the text in errors.
 Params parseParams(const std::string& yaml_text, const std::string& origin);
+/// Every parameter as YAML, in the file's layout (parseParams reads it back to the same values).
+std::string toYaml(const Params& params);
 
 }  // namespace neurodyn

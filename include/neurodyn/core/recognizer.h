@@ -29,36 +29,6 @@
 
 namespace neurodyn {
 
-struct DynamicsParams {
-  DynamicsParams() { shift.layer2.tau = 0.15; }  // a quicker shift field keeps up with motion
-  TwoLayerFieldParams shift;
-  TwoLayerFieldParams rotation;
-  NeuronParams pattern;
-  /// Fusion weights of the shift estimate, paper equation (6): hue, y, cr, cb, shape. With receptive
-  /// fields as wide as the object, a histogram barely changes while the field slides over the object,
-  /// so the shape channel carries the position; the histograms keep the peak on the right object.
-  std::array<double, kChannels> gamma_shift{{5.0, 20.0, 0.0, 0.0, 100.0}};
-  /// Fusion weights of the rotation estimate (hue carries no rotation): hue, y, cr, cb, shape.
-  std::array<double, kChannels> gamma_rotation{{0.0, 100.0, 0.0, 0.0, 1000.0}};
-  /// The shift input is b'.h(x, y) - shift_energy * |h(x, y)|^2 (eq. 5 with an energy term): 0 is
-  /// the paper's pure correlation, which favours places with more features; 0.5 makes it the negative
-  /// squared distance up to a constant, which is largest where the memory sits exactly. It is scaled
-  /// by how selective the pattern match already is (0 while all memories weigh alike).
-  double shift_energy = 0.5;
-  /// Gate the rotation field's input by the shift field's peak detector (shift, then rotation).
-  bool rotation_after_shift = true;
-  /// A decision needs the same winner for this many iterations in a row.
-  int decision_iterations = 3;
-  /// Iterations on one still image before evaluate gives up (undecided).
-  int max_iterations = 60;
-  /// Time step for still images and fixed-rate simulation [s].
-  double dt = 0.04;
-  /// Back-projection: template cells above this fraction of the template's maximum are the object.
-  double backprojection_threshold = 0.25;
-  /// The mask is grown by this margin [map px].
-  int backprojection_margin = 6;
-  bool backprojection = true;
-};
 
 /// What one iteration reads out.
 struct Estimate {
@@ -76,7 +46,7 @@ struct Estimate {
 
 class Recognizer {
 public:
-  Recognizer(const Params& params, const DynamicsParams& dynamics = DynamicsParams());
+  explicit Recognizer(const Params& params);
 
   /// Back to resting level (the memory is untouched).
   void reset();
