@@ -29,7 +29,7 @@ match:                       # channel fusion and the feed-forward baseline
 dynamics:                    # the recurrent loop, paper II-D to II-F; times in s, field sizes in cells
   dt: 0.04                   # time step for still images and fixed-rate simulation [s]
   max_iterations: 60         # evaluate gives up on a still image after this many (undecided)
-  decision_iterations: 3     # a decision needs the same winner this many iterations in a row
+  decision_iterations: 3     # a decision needs the same winning object this many iterations in a row
   gamma_shift: {hue: 5.0, y: 20.0, cr: 0.0, cb: 0.0, shape: 100.0}      # eq. (6) in the loop
   gamma_rotation: {hue: 0.0, y: 100.0, cr: 0.0, cb: 0.0, shape: 1000.0} # hue carries no rotation
   shift_energy: 0.5          # shift input b'.h - energy * |h|^2, scaled by the match's selectivity

@@ -229,7 +229,9 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   e.angle_deg = wrapDegrees(angle_ + memory.views()[e.view].angle_deg);
 
   if (e.shift_peak && e.rotation_peak && winner >= 0) {
-    stable_ = winner == last_winner_ ? stable_ + 1 : 1;
+    // Stability is the winning object's: views of one object may hand the lead to one another.
+    const bool same = last_winner_ >= 0 && memory.views()[last_winner_].label == memory.views()[winner].label;
+    stable_ = same ? stable_ + 1 : 1;
     last_winner_ = winner;
     if (!decided_ && stable_ >= dyn_.decision_iterations) {
       decided_ = true;

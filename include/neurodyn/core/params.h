@@ -133,7 +133,7 @@ struct DynamicsParams {
   double shift_energy = 0.5;
   /// Gate the rotation field's input by the shift field's peak detector (shift, then rotation).
   bool rotation_after_shift = true;
-  /// A decision needs the same winner for this many iterations in a row.
+  /// A decision needs the same winning object (label) for this many iterations in a row.
   int decision_iterations = 3;
   /// Iterations on one still image before evaluate gives up (undecided).
   int max_iterations = 60;
