@@ -56,7 +56,7 @@ dynamics:                    # the recurrent loop, paper II-D to II-F; times in 
     tau2: 0.15
     h: -6.0                  # off even with full input ...
     boost: 4.0               # ... until the rotation field's peak releases this boost
-    beta: 1.5
+    beta: 3.0                # steep enough that hundreds of sub-threshold neurons do not add up
     input_gain: 4.0
     exc1: 1.0
     inh1: 0.5

@@ -108,7 +108,7 @@ struct NeuronParams {
   double tau1 = 0.1, tau2 = 0.15;  ///< [s]
   double h = -6.0;                 ///< resting level of both layers: off even with full input
   double boost = 4.0;              ///< h_boost: added once the rotation field has its peak
-  double beta = 1.5;               ///< graded outputs, so that layer 2 sees input differences
+  double beta = 3.0;               ///< steep enough that many sub-threshold neurons do not add up
   double input_gain = 4.0;         ///< layer 1 input: input_gain * s (s normalised to max 1)
   double exc1 = 1.0, inh1 = 0.5;   ///< layer 1: self-excitation, mutual inhibition
   double feed_gain = 4.0;          ///< layer 2 input: feed_gain * sigma(u1)
