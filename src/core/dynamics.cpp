@@ -60,10 +60,6 @@ cv::Mat1f sigmoid(const cv::Mat1f& u, double beta) {
   return out;
 }
 
-cv::Mat1f lateralKernel1d(const FieldParams& p, int radius) {
-  return gaussian1d(p.sigma_exc, radius) * p.c_exc - gaussian1d(p.sigma_inh, radius) * p.c_inh;
-}
-
 Field::Field(cv::Size size, const FieldParams& params, bool periodic)
     : params_(params), periodic_(periodic) {
   if (size.width < 1 || size.height < 1) throw Error("Field: empty size");

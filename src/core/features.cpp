@@ -80,6 +80,13 @@ cv::Mat1f SteerableBasis::orientation(double threshold) const {
   return out;
 }
 
+double wrapDegrees(double a) {
+  a = std::fmod(a, 360.0);
+  if (a <= -180.0) a += 360.0;
+  if (a > 180.0) a -= 360.0;
+  return a;
+}
+
 cv::Point2d FeatureMaps::toMap(cv::Point2d p) const {
   return {(p.x + 0.5) / scale_x - 0.5, (p.y + 0.5) / scale_y - 0.5};
 }

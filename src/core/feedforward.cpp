@@ -8,13 +8,6 @@
 
 namespace neurodyn {
 
-double wrapDegrees(double a) {
-  a = std::fmod(a, 360.0);
-  if (a <= -180.0) a += 360.0;
-  if (a > 180.0) a -= 360.0;
-  return a;
-}
-
 FeedForwardMatcher::FeedForwardMatcher(const Params& params) : params_(params) { validate(params_); }
 
 MatchResult FeedForwardMatcher::match(const FeatureMaps& maps, const Memory& memory) {
@@ -56,17 +49,21 @@ MatchResult FeedForwardMatcher::match(const GridFeatures& g, const FeatureMaps& 
   Eigen::MatrixXd sim(n, kChannels);
   const auto& hue_n = in.hist_norm2[kHue];
   const auto& patch_n = in.patch_norm2;
-  const auto dist = distanceFrom;
+  // Negative distance of view l (column col = l * rot + r) at grid cell pp, per channel (eq. 4).
+  auto similarities = [&](int l, Eigen::Index pp, Eigen::Index col, double* out) {
+    out[kHue] = -distanceFrom(hue_n(pp), m.hue_norm2(l), hue_dot(pp, l));
+    for (int c = 0; c < 3; ++c)
+      out[kY + c] = -distanceFrom(in.hist_norm2[kY + c](pp), m.orient_norm2[c](col), orient_dot[c](pp, col));
+    out[kShape] = -distanceFrom(patch_n(pp), m.template_norm2(col) / cells2, shape_dot(pp, col));
+  };
   for (int l = 0; l < n; ++l) {
     Eigen::Index p, r;
     shift.middleCols(l * rot, rot).maxCoeff(&p, &r);
-    const Eigen::Index col = l * rot + r;
     best_p[l] = p;
-    best_col[l] = col;
-    sim(l, kHue) = -dist(hue_n(p), m.hue_norm2(l), hue_dot(p, l));
-    for (int c = 0; c < 3; ++c)
-      sim(l, kY + c) = -dist(in.hist_norm2[kY + c](p), m.orient_norm2[c](col), orient_dot[c](p, col));
-    sim(l, kShape) = -dist(patch_n(p), m.template_norm2(col) / cells2, shape_dot(p, col));
+    best_col[l] = l * rot + r;
+    double s[kChannels];
+    similarities(l, p, best_col[l], s);
+    for (int c = 0; c < kChannels; ++c) sim(l, c) = s[c];
   }
   // Pattern match, equation (12): mean-free over the memory entries, weighted, summed.
   const Eigen::RowVectorXd mean = sim.colwise().mean();
@@ -86,11 +83,10 @@ MatchResult FeedForwardMatcher::match(const GridFeatures& g, const FeatureMaps& 
   const int p0 = static_cast<int>(best_p[l]);
   const int reach = params_.match.pose_refine_cells;
   auto pattern = [&](int pp, int rr) {
-    const int cc = static_cast<int>(l) * rot + rr;
-    double v = -gp[kHue] * dist(hue_n(pp), m.hue_norm2(l), hue_dot(pp, l));
-    for (int c = 0; c < 3; ++c)
-      v -= gp[kY + c] * dist(in.hist_norm2[kY + c](pp), m.orient_norm2[c](cc), orient_dot[c](pp, cc));
-    v -= gp[kShape] * dist(patch_n(pp), m.template_norm2(cc) / cells2, shape_dot(pp, cc));
+    double s[kChannels];
+    similarities(static_cast<int>(l), pp, l * rot + rr, s);
+    double v = 0;
+    for (int c = 0; c < kChannels; ++c) v += gp[c] * s[c];
     return v;
   };
   const int gc0 = p0 % cols, gr0 = p0 / cols;

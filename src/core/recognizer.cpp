@@ -6,7 +6,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include "neurodyn/core/error.h"
-#include "neurodyn/core/feedforward.h"
 #include "neurodyn/core/receptive_field.h"
 #include "neurodyn/core/shape.h"
 
@@ -50,9 +49,6 @@ Recognizer::Recognizer(const Params& params)
       rotation_(cv::Size(params.match.rotation_steps, 1), params.dynamics.rotation, true),
       neurons_(params.dynamics.pattern) {
   validate(params_);
-  if (dyn_.decision_iterations < 1) throw Error("dynamics.decision_iterations must be >= 1");
-  if (dyn_.max_iterations < 1) throw Error("dynamics.max_iterations must be >= 1");
-  if (!(dyn_.dt > 0)) throw Error("dynamics.dt must be > 0");
 }
 
 void Recognizer::reset() {
@@ -181,7 +177,6 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     s_pat(0) = 1.0f;  // nothing to compare with: a lone memory is matched wherever the fields peak
   } else {
     Eigen::MatrixXf sim(n, kChannels);
-    const double fs2 = fshape.squaredNorm() / cells2;
     for (int l = 0; l < n; ++l) {
       sim(l, kHue) = -static_cast<float>((f[kHue] - m.hue.col(l)).norm());
       for (int c = 0; c < 3; ++c) {
@@ -189,8 +184,7 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
         sim(l, kY + c) = -(f[kY + c] - mr).norm();
       }
       const Eigen::VectorXf tr = m.templates.middleCols(l * rot, rot) * wr;
-      sim(l, kShape) = -static_cast<float>(std::sqrt(std::max(0.0, fs2 + tr.squaredNorm() / cells2 -
-                                                                         2.0 * fshape.dot(tr) / cells2)));
+      sim(l, kShape) = -(fshape - tr).norm() / std::sqrt(cells2);  // per cell, as in the matcher
     }
     Eigen::VectorXf fused = Eigen::VectorXf::Zero(n);
     for (int c = 0; c < kChannels; ++c)

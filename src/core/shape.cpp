@@ -49,24 +49,6 @@ cv::Mat1f rotateTemplate(const cv::Mat1f& templ, double angle_deg) {
   return out;
 }
 
-cv::Mat1f correlateShapeNormed(const cv::Mat1f& grid_shape, const cv::Mat1f& templ) {
-  const int hx = templ.cols / 2, hy = templ.rows / 2;
-  cv::Mat1f padded;
-  cv::copyMakeBorder(grid_shape, padded, hy, hy, hx, hx, cv::BORDER_CONSTANT, 0);
-  cv::Mat1f num, energy;
-  cv::matchTemplate(padded, templ, num, cv::TM_CCORR);
-  cv::Mat1f sq = padded.mul(padded);
-  cv::matchTemplate(sq, cv::Mat1f::ones(templ.size()), energy, cv::TM_CCORR);
-  const double tnorm = cv::norm(templ);
-  cv::Mat1f out(num.size());
-  for (int r = 0; r < out.rows; ++r)
-    for (int c = 0; c < out.cols; ++c) {
-      const double d = tnorm * std::sqrt(std::max(0.0f, energy(r, c)));
-      out(r, c) = d > 1e-9 ? static_cast<float>(num(r, c) / d) : 0.0f;
-    }
-  return out;
-}
-
 double cosineSimilarity(const cv::Mat1f& a, const cv::Mat1f& b) {
   const double d = cv::norm(a) * cv::norm(b);
   return d > 1e-12 ? a.dot(b) / d : 0.0;

@@ -48,21 +48,6 @@ TEST(ShapeTemplate, RotationByZeroAndFullTurnIsIdentity) {
   EXPECT_NEAR(up(4, 7), 1.0f, 1e-4);
 }
 
-TEST(ShapeCorrelation, PeaksWhereTheTemplateSits) {
-  cv::Mat1f grid(20, 24, 0.0f);
-  cv::Mat1f t(5, 5, 0.0f);
-  t(1, 1) = 1;
-  t(2, 3) = 2;
-  t(4, 0) = 1;
-  t.copyTo(grid(cv::Rect(13 - 2, 6 - 2, 5, 5)));  // template centred on cell (13, 6)
-  const cv::Mat1f c = correlateShapeNormed(grid, t);
-  cv::Point best;
-  double v;
-  cv::minMaxLoc(c, nullptr, &v, nullptr, &best);
-  EXPECT_EQ(best, cv::Point(13, 6));
-  EXPECT_NEAR(v, 1.0, 1e-5);
-}
-
 TEST(RotateHistogram, CyclicShiftOfOrientations) {
   const std::vector<float> h = {1, 0, 0, 0, 0, 0, 0, 0};  // 8 bins over 180 degrees
   auto r = rotateHistogram(h, 22.5, 180);

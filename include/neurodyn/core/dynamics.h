@@ -21,8 +21,6 @@ inline double sigmoid(double u, double beta) { return 1.0 / (1.0 + std::exp(-bet
 cv::Mat1f sigmoid(const cv::Mat1f& u, double beta);
 
 
-/// The lateral kernel, normalised so that each Gaussian sums to its strength: (2 r + 1) cells per axis.
-cv::Mat1f lateralKernel1d(const FieldParams& p, int radius);
 
 class Field {
 public:

@@ -19,6 +19,9 @@ constexpr float kNoFeature = -1.0f;
 constexpr double kHueRange = 360.0;
 constexpr double kOrientationRange = 180.0;
 
+/// Wraps an angle to (-180, 180] degrees.
+double wrapDegrees(double a);
+
 /// First-derivative-of-Gaussian steerable basis (Freeman and Adelson): the response to an edge
 /// detector turned to direction theta is cos(theta) * dx + sin(theta) * dy.
 struct SteerableBasis {

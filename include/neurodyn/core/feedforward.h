@@ -30,9 +30,6 @@ struct MatchResult {
   std::vector<double> view_scores;  ///< the same for every view, at its own best shift and rotation
 };
 
-/// Wraps an angle to (-180, 180] degrees.
-double wrapDegrees(double a);
-
 class FeedForwardMatcher {
 public:
   explicit FeedForwardMatcher(const Params& params);

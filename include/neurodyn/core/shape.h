@@ -25,10 +25,6 @@ cv::Mat1f shapeTemplate(const cv::Mat1f& shape_map, cv::Point2d centre, double s
 /// The template of the same object turned by angle_deg (counter-clockwise as displayed).
 cv::Mat1f rotateTemplate(const cv::Mat1f& templ, double angle_deg);
 
-/// Normalised correlation (cosine, in [0, 1] for non-negative maps) of the template centred on each
-/// grid cell with the grid shape map: grid.rows x grid.cols. A window without edges gives 0.
-cv::Mat1f correlateShapeNormed(const cv::Mat1f& grid_shape, const cv::Mat1f& templ);
-
 /// Cosine similarity of two same-sized maps (0 where either is all zero).
 double cosineSimilarity(const cv::Mat1f& a, const cv::Mat1f& b);
 
