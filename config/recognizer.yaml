@@ -31,22 +31,24 @@ dynamics:                    # the recurrent loop, paper II-D to II-F; times in 
   max_iterations: 60         # evaluate gives up on a still image after this many (undecided)
   decision_iterations: 3     # a decision needs the same winning object this many iterations in a row
   gamma_shift: {hue: 5.0, y: 20.0, cr: 0.0, cb: 0.0, shape: 100.0}      # eq. (6) in the loop
-  gamma_rotation: {hue: 0.0, y: 100.0, cr: 0.0, cb: 0.0, shape: 1000.0} # hue carries no rotation
+  gamma_rotation: {hue: 0.0, y: 100.0, cr: 0.0, cb: 0.0, shape: 500.0} # hue carries no rotation
   shift_energy: 0.5          # shift input b'.h - energy * |h|^2, scaled by the match's selectivity
+  rotation_energy: 0.3       # rotation input f.m(r) - energy * |m(r)|^2 (0.5: negative squared distance)
+  forward_power: 8.0         # forward pathway weighted by (shift read-out)^power, L1-normalised
   rotation_after_shift: true # rotation input gated by the shift field's peak detector (cascade)
   backprojection: true       # once decided, the winner's shape at the estimated pose masks the input
   backprojection_threshold: 0.25   # template cells above this fraction of its maximum are the object
   backprojection_margin: 6   # the mask grows by this margin [map px]
   shift:                     # 2-D two-layer field on the receptive-field grid
-    layer1: {tau: 0.1, h: -3.0, beta: 4.0, c_exc: 2.0, sigma_exc: 1.0, c_inh: 1.0, sigma_inh: 3.0, c_glob: 0.0}
+    layer1: {tau: 0.1, h: -3.0, beta: 4.0, c_exc: 1.0, sigma_exc: 1.0, c_inh: 1.0, sigma_inh: 3.0, c_glob: 0.3}
     layer2: {tau: 0.15, h: -2.0, beta: 4.0, c_exc: 8.0, sigma_exc: 1.0, c_inh: 1.0, sigma_inh: 6.0, c_glob: 0.15}
-    input_gain: 4.0          # layer 1 input = input_gain * fused input (normalised to max 1)
+    input_gain: 5.0          # layer 1 input = input_gain * fused input (normalised to max 1)
     feed_gain: 10.0          # layer 2 input = feed_gain * smoothed sigma(u1)
     feed_sigma: 1.0          # smoothing of layer 1's output [cells]
     peak: {tau: 0.05, h: -1.0, gain: 1.0, beta: 4.0}   # eq. (9)
   rotation:                  # 1-D periodic two-layer field over 360 deg (match.rotation_steps cells)
     layer1: {tau: 0.1, h: -3.0, beta: 4.0, c_exc: 2.0, sigma_exc: 1.0, c_inh: 1.0, sigma_inh: 3.0, c_glob: 0.0}
-    layer2: {tau: 0.2, h: -2.0, beta: 4.0, c_exc: 8.0, sigma_exc: 1.0, c_inh: 1.0, sigma_inh: 6.0, c_glob: 0.15}
+    layer2: {tau: 0.2, h: -2.0, beta: 4.0, c_exc: 8.0, sigma_exc: 1.0, c_inh: 1.0, sigma_inh: 6.0, c_glob: 2.0}
     input_gain: 4.0
     feed_gain: 10.0
     feed_sigma: 1.0

@@ -6,6 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "neurodyn/core/bank.h"  // parabolicOffset
 #include "neurodyn/core/error.h"
 
 namespace neurodyn {
@@ -129,43 +130,23 @@ cv::Mat1f TwoLayerField::readout() const {
 }
 
 cv::Point2d TwoLayerField::peakLocation() const {
+  // The maximum of the read-out layer's activation, refined by a parabola through it and its two
+  // neighbours along each axis (wrapping a periodic field). The activation, not the output: the
+  // sigmoid flattens a peak's top, and the centroid of a flat top follows the region's outline.
   const Field& layer = hasPeak() ? l2_ : l1_;
-  const cv::Mat1f out = layer.output();
+  const cv::Mat1f& u = layer.activation();
   cv::Point best;
-  cv::minMaxLoc(out, nullptr, nullptr, nullptr, &best);
-  const int w = out.cols, h = out.rows;
-  // Grow the supra-threshold region around the maximum (4-neighbours); without one, the 3 x 3 cells
-  // around it. Coordinates are unwrapped relative to the maximum for a periodic field.
-  const bool supra = out(best) > 0.5f;
-  std::vector<cv::Point> stack{{0, 0}};
-  cv::Mat1b seen(h, w, uchar(0));
-  double sx = 0, sy = 0, sw = 0;
-  auto cellAt = [&](cv::Point off, cv::Point& cell) {
-    int x = best.x + off.x, y = best.y + off.y;
-    if (periodic_) x = ((x % w) + w) % w;
-    if (x < 0 || y < 0 || x >= w || y >= h) return false;
-    cell = {x, y};
-    return true;
-  };
-  while (!stack.empty()) {
-    const cv::Point off = stack.back();
-    stack.pop_back();
-    cv::Point cell;
-    if (!cellAt(off, cell) || seen(cell)) continue;
-    if (std::abs(off.x) > w / 2 && periodic_) continue;
-    const bool inside = supra ? out(cell) > 0.5f : (std::abs(off.x) <= 1 && std::abs(off.y) <= 1);
-    if (!inside) continue;
-    seen(cell) = 1;
-    sx += out(cell) * off.x;
-    sy += out(cell) * off.y;
-    sw += out(cell);
-    for (const cv::Point d : {cv::Point(1, 0), cv::Point(-1, 0), cv::Point(0, 1), cv::Point(0, -1)})
-      stack.push_back(off + d);
-  }
-  double x = best.x + (sw > 0 ? sx / sw : 0.0);
-  const double y = best.y + (sw > 0 ? sy / sw : 0.0);
+  cv::minMaxLoc(u, nullptr, nullptr, nullptr, &best);
+  const int w = u.cols, h = u.rows;
+  double dx = 0, dy = 0;
+  if (periodic_ && w >= 3)
+    dx = parabolicOffset(u(best.y, (best.x + w - 1) % w), u(best), u(best.y, (best.x + 1) % w));
+  else if (best.x > 0 && best.x + 1 < w)
+    dx = parabolicOffset(u(best.y, best.x - 1), u(best), u(best.y, best.x + 1));
+  if (best.y > 0 && best.y + 1 < h) dy = parabolicOffset(u(best.y - 1, best.x), u(best), u(best.y + 1, best.x));
+  double x = best.x + dx;
   if (periodic_) x = std::fmod(x + w, static_cast<double>(w));
-  return {x, y};
+  return {x, best.y + dy};
 }
 
 NeuronAssembly::NeuronAssembly(const NeuronParams& params, int count) : params_(params) {

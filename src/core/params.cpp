@@ -108,6 +108,8 @@ void describe(Params& p, Visitor& v) {
   v.gammas("gamma_shift", d.gamma_shift);
   v.gammas("gamma_rotation", d.gamma_rotation);
   v.key("shift_energy", d.shift_energy);
+  v.key("rotation_energy", d.rotation_energy);
+  v.key("forward_power", d.forward_power);
   v.key("rotation_after_shift", d.rotation_after_shift);
   v.key("backprojection", d.backprojection);
   v.key("backprojection_threshold", d.backprojection_threshold);

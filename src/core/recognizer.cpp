@@ -124,7 +124,13 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
 
   // Read-outs of the previous state weight this iteration's superpositions.
   const std::vector<double> wp = neurons_.readout();
-  const cv::Mat1f wr_mat = rotation_.readout(), ws_mat = shift_->readout();
+  const cv::Mat1f wr_mat = rotation_.readout();
+  cv::Mat1f ws_mat = shift_->readout();
+  if (dyn_.forward_power != 1.0) {
+    cv::pow(ws_mat, dyn_.forward_power, ws_mat);
+    const double total = cv::sum(ws_mat)[0];
+    if (total > 0) ws_mat /= total;
+  }
   const auto wr = asVector(wr_mat);
   const auto ws = asVector(ws_mat);
   Eigen::VectorXf w(n), omega(n * rot);
@@ -164,6 +170,15 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     for (int c = 0; c < 3; ++c)
       if (gr[kY + c] != 0) g += static_cast<float>(gr[kY + c]) * (f[kY + c].transpose() * m.orient[c]);
     if (gr[kShape] != 0) g += static_cast<float>(gr[kShape] / cells2) * (fshape.transpose() * m.templates);
+    if (dyn_.rotation_energy != 0) {
+      // Minus the energy of each turned memory: with 0.5, -|f - m(r)|^2 / 2 up to a constant, so a
+      // rotation that keeps more template cells in the square is not preferred for that alone.
+      Eigen::RowVectorXf energy = Eigen::RowVectorXf::Zero(n * rot);
+      for (int c = 0; c < 3; ++c)
+        if (gr[kY + c] != 0) energy += static_cast<float>(gr[kY + c]) * m.orient_norm2[c];
+      if (gr[kShape] != 0) energy += static_cast<float>(gr[kShape] / cells2) * m.template_norm2;
+      g -= static_cast<float>(dyn_.rotation_energy) * energy;
+    }
     for (int l = 0; l < n; ++l) s_rot += w(l) * g.segment(l * rot, rot).transpose();
   }
   meanFreeNormalised(s_rot);
@@ -195,13 +210,14 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
 
   // The dynamics: one Euler step each, from the same previous state.
   const double boost = rotation_.peakOutput();
-  cv::Mat1f shift_input(grid.grid.rows, grid.grid.cols);
-  std::copy(s_shift.data(), s_shift.data() + s_shift.size(), shift_input.ptr<float>());
-  cv::Mat1f rot_input(1, rot);
-  std::copy(s_rot.data(), s_rot.data() + rot, rot_input.ptr<float>());
-  shift_->step(shift_input, dt);
-  rotation_.step(rot_input, dt);
-  neurons_.step(std::vector<double>(s_pat.data(), s_pat.data() + n), boost, dt);
+  shift_input_.create(grid.grid.rows, grid.grid.cols);
+  std::copy(s_shift.data(), s_shift.data() + s_shift.size(), shift_input_.ptr<float>());
+  rotation_input_.create(1, rot);
+  std::copy(s_rot.data(), s_rot.data() + rot, rotation_input_.ptr<float>());
+  pattern_input_.assign(s_pat.data(), s_pat.data() + n);
+  shift_->step(shift_input_, dt);
+  rotation_.step(rotation_input_, dt);
+  neurons_.step(pattern_input_, boost, dt);
   ++iteration_;
 
   // Read out.

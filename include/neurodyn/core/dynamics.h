@@ -63,8 +63,8 @@ public:
   const Field& layer1() const { return l1_; }
   const Field& layer2() const { return l2_; }
   cv::Size size() const { return l1_.size(); }
-  /// Where the read-out peaks: the weighted centroid of the supra-threshold cells connected to the
-  /// maximum of the read-out layer (sub-cell precision; periodic fields wrap). Coordinates in cells.
+  /// Where the read-out peaks: the maximum of the read-out layer's activation, with a parabolic
+  /// sub-cell offset along each axis (periodic fields wrap). Coordinates in cells.
   cv::Point2d peakLocation() const;
 
 private:

@@ -116,7 +116,15 @@ struct NeuronParams {
 };
 
 struct DynamicsParams {
-  DynamicsParams() { shift.layer2.tau = 0.15; }  // a quicker shift field keeps up with motion
+  DynamicsParams() {
+    shift.layer2.tau = 0.15;     // a quicker shift field keeps up with motion
+    rotation.layer2.c_glob = 2.0;  // one angle only: the two of an edge's 180-degree ambiguity compete
+    // A narrower first shift layer: its supra-threshold region is the object's whole extent, and the
+    // second layer settles on that region's middle rather than on the input's maximum.
+    shift.layer1.c_exc = 1.0;
+    shift.layer1.c_glob = 0.3;
+    shift.input_gain = 5.0;
+  }
   TwoLayerFieldParams shift;
   TwoLayerFieldParams rotation;
   NeuronParams pattern;
@@ -125,12 +133,20 @@ struct DynamicsParams {
   /// so the shape channel carries the position; the histograms keep the peak on the right object.
   std::array<double, kChannels> gamma_shift{{5.0, 20.0, 0.0, 0.0, 100.0}};
   /// Fusion weights of the rotation estimate (hue carries no rotation): hue, y, cr, cb, shape.
-  std::array<double, kChannels> gamma_rotation{{0.0, 100.0, 0.0, 0.0, 1000.0}};
+  std::array<double, kChannels> gamma_rotation{{0.0, 100.0, 0.0, 0.0, 500.0}};
   /// The shift input is b'.h(x, y) - shift_energy * |h(x, y)|^2 (eq. 5 with an energy term): 0 is
   /// the paper's pure correlation, which favours places with more features; 0.5 makes it the negative
   /// squared distance up to a constant, which is largest where the memory sits exactly. It is scaled
   /// by how selective the pattern match already is (0 while all memories weigh alike).
   double shift_energy = 0.5;
+  /// The rotation input is sum_l w_l (f.m_l(r) - rotation_energy * |m_l(r)|^2): 0 is the paper's pure
+  /// correlation, which favours rotations at which a turned template keeps more of its cells (its
+  /// corners leave the square); 0.5 makes it the negative squared distance up to a constant.
+  double rotation_energy = 0.3;
+  /// The forward pathway weighs the input by the shift read-out raised to this power (L1-normalised
+  /// again): 1 is equation (3); larger values narrow the read-out's broad, saturated peak, whose width
+  /// otherwise blurs the summed shape template and makes it match turned memories better.
+  double forward_power = 8.0;
   /// Gate the rotation field's input by the shift field's peak detector (shift, then rotation).
   bool rotation_after_shift = true;
   /// A decision needs the same winning object (label) for this many iterations in a row.

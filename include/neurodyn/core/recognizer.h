@@ -57,6 +57,11 @@ public:
   const TwoLayerField* shiftField() const { return shift_.get(); }
   const TwoLayerField& rotationField() const { return rotation_; }
   const NeuronAssembly& neurons() const { return neurons_; }
+  /// The fused, normalised inputs of the last step: shift (grid rows x cols), rotation (1 x steps),
+  /// pattern match (one per memory entry).
+  const cv::Mat1f& shiftInput() const { return shift_input_; }
+  const cv::Mat1f& rotationInput() const { return rotation_input_; }
+  const std::vector<double>& patternInput() const { return pattern_input_; }
   /// The back-projection mask of the current decision, applied in the next step (map resolution;
   /// empty while undecided).
   const cv::Mat1b& mask() const { return mask_; }
@@ -78,6 +83,8 @@ private:
   cv::Point2d grid_pos_;         // last estimate, in grid cells
   double angle_ = 0;             // last rotation estimate [deg]
   cv::Mat1b mask_;
+  cv::Mat1f shift_input_, rotation_input_;
+  std::vector<double> pattern_input_;
   // The unmasked input's grid, kept while the same feature maps come again (a still image, or
   // several iterations per video frame): recomputed only when the maps or the mask change.
   std::uint64_t grid_source_ = 0;
