@@ -117,3 +117,32 @@ TEST(Neurons, SilentWithoutBoostThenSelectTheStrongest) {
   EXPECT_THROW(n.step({1.0}, 1.0, kDt), Error);
   EXPECT_THROW(n.step(input, 1.0, -kDt), Error);
 }
+
+// An edge looks the same turned by 180 degrees, so the rotation field's input has two nearly equal
+// bumps half a circle apart, too far for local inhibition to reach, and their balance shifts while the
+// other fields settle. With the recogniser's rotation parameters layer 2 keeps the peak it formed (the
+// opposite angle stays far weaker), and the read-out does not jump by half a circle.
+TEST(Field, RotationFieldKeepsOneOfTwoOppositeAngles) {
+  const DynamicsParams d;
+  TwoLayerField f({32, 1}, d.rotation, true);
+  const auto periodicBump = [](double at, double amplitude) {
+    cv::Mat1f m(1, 32);
+    for (int x = 0; x < 32; ++x) {
+      const double dx = std::remainder(x - at, 32.0);
+      m(x) = static_cast<float>(amplitude * std::exp(-0.5 * dx * dx / 2.25));
+    }
+    return m;
+  };
+  const cv::Mat1f first = periodicBump(28.4, 1.0) + periodicBump(12.4, 0.8);
+  const cv::Mat1f later = periodicBump(28.4, 0.95) + periodicBump(12.4, 1.0);
+  for (int i = 0; i < 40; ++i) f.step(first, 0.04);
+  ASSERT_TRUE(f.hasPeak());
+  ASSERT_NEAR(f.peakLocation().x, 28.4, 0.6);
+  for (int i = 0; i < 100; ++i) {
+    f.step(later, 0.04);
+    ASSERT_NEAR(f.peakLocation().x, 28.4, 0.6) << "iteration " << i;
+  }
+  const cv::Mat1f& u2 = f.layer2().activation();
+  EXPECT_GT(u2(28), 0.0f);
+  for (int x = 8; x <= 16; ++x) EXPECT_LT(u2(x), u2(28) - 2.0f) << "a rival peak at cell " << x;
+}
