@@ -62,6 +62,8 @@ void Recognizer::reset() {
   decided_at_ = -1;
   mask_.release();
   grid_.reset();
+  input_.reset();
+  grid_mask_.release();
   grid_source_ = 0;
 }
 
@@ -109,15 +111,21 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   // Back-projection: once decided, the winner's shape at the estimated pose (the mask made at the end
   // of the previous step) cuts away what does not belong to it.
   if (!mask_.empty() && mask_.size() != maps.size()) mask_.release();
-  if (!mask_.empty()) {
-    grid_ = std::make_unique<GridFeatures>(sampleGrid(masked(maps, mask_), params_.histograms));
-    grid_source_ = 0;
-  } else if (!grid_ || grid_source_ != maps.id || grid_->map_size != maps.size()) {
-    grid_ = std::make_unique<GridFeatures>(sampleGrid(maps, params_.histograms));
+  // The grid and its input bank are recomputed only when the maps or the mask change: a still image,
+  // or several iterations per video frame with a settled pose, reuse them.
+  const bool same_maps = grid_ && grid_source_ == maps.id && grid_->map_size == maps.size();
+  const bool same_mask = mask_.empty() ? grid_mask_.empty()
+                                       : (!grid_mask_.empty() && grid_mask_.size() == mask_.size() &&
+                                          cv::countNonZero(grid_mask_ != mask_) == 0);
+  if (!same_maps || !same_mask) {
+    grid_ = std::make_unique<GridFeatures>(
+        sampleGrid(mask_.empty() ? maps : masked(maps, mask_), params_.histograms));
+    input_ = std::make_unique<InputBank>(*grid_, params_);
     grid_source_ = maps.id;
+    grid_mask_ = mask_.empty() ? cv::Mat1b() : mask_.clone();
   }
   const GridFeatures& grid = *grid_;
-  const InputBank in(grid, params_);
+  const InputBank& in = *input_;
   if (!shift_ || shift_->size() != cv::Size(grid.grid.cols, grid.grid.rows)) {
     shift_ = std::make_unique<TwoLayerField>(cv::Size(grid.grid.cols, grid.grid.rows), dyn_.shift, false);
   }

@@ -85,10 +85,12 @@ private:
   cv::Mat1b mask_;
   cv::Mat1f shift_input_, rotation_input_;
   std::vector<double> pattern_input_;
-  // The unmasked input's grid, kept while the same feature maps come again (a still image, or
-  // several iterations per video frame): recomputed only when the maps or the mask change.
+  // The input's grid and bank, kept while the same feature maps and mask come again (a still image,
+  // or several iterations per video frame): recomputed only when the maps or the mask change.
   std::uint64_t grid_source_ = 0;
+  cv::Mat1b grid_mask_;
   std::unique_ptr<GridFeatures> grid_;
+  std::unique_ptr<InputBank> input_;
   const Memory* memory_ = nullptr;
   std::uint64_t memory_revision_ = 0;
 };
