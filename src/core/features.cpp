@@ -58,23 +58,25 @@ cv::Mat1f SteerableBasis::magnitude() const {
 }
 
 cv::Mat1f SteerableBasis::orientation(double threshold) const {
+  // cartToPolar is OpenCV's vectorised atan2 (about 0.3 degrees accurate, far below a bin's 15).
+  cv::Mat1f mag, ang;
+  cv::cartToPolar(dx, dy, mag, ang, true);
   cv::Mat1f out(dx.size());
+  const float thr = static_cast<float>(threshold);
   for (int y = 0; y < dx.rows; ++y) {
-    const float* gx = dx[y];
-    const float* gy = dy[y];
+    const float* m = mag[y];
+    const float* g = ang[y];
     float* o = out[y];
     for (int x = 0; x < dx.cols; ++x) {
-      const double m = std::hypot(gx[x], gy[x]);
-      if (m < threshold || m == 0.0) {
+      if (m[x] < thr || m[x] == 0.0f) {
         o[x] = kNoFeature;
         continue;
       }
       // The edge runs perpendicular to the gradient; an edge has no sign, so fold onto [0, 180).
-      double a = std::atan2(gy[x], gx[x]) * 180.0 / CV_PI + 90.0;
-      a = std::fmod(a, 180.0);
-      if (a < 0) a += 180.0;
-      if (a >= 180.0) a -= 180.0;
-      o[x] = static_cast<float>(a);
+      float a = g[x] + 90.0f;
+      while (a >= 180.0f) a -= 180.0f;
+      if (a < 0.0f) a = 0.0f;
+      o[x] = a;
     }
   }
   return out;
