@@ -25,6 +25,7 @@ match:                       # channel fusion and the feed-forward baseline
   shape_reference: 0.25      # edge magnitude of a full-contrast edge [intensity per map px]
   pose_refine_cells: 2       # winner's pose refined by pattern distance within this reach [grid cells]
   histogram_power: 0.5       # bins compared as h^power (0.5: Hellinger form, 1: raw)
+  rotation_blur: 0.6         # memory templates turned by Gaussian resampling, every angle alike [cells]
 
 dynamics:                    # the recurrent loop, paper II-D to II-F; times in s, field sizes in cells
   dt: 0.04                   # time step for still images and fixed-rate simulation [s]

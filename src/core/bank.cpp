@@ -58,7 +58,7 @@ void MemoryBank::update(const Memory& memory, const Params& params) {
         const std::vector<float> h = rotateHistogramBlocks(v.hist[kY + c], angle, kOrientationRange, extents);
         for (int j = 0; j < ob; ++j) orient[c](j, col) = std::pow(h[j], power);
       }
-      const cv::Mat1f t = rotateTemplate(v.shape, angle) / params.match.shape_reference;
+      const cv::Mat1f t = rotateTemplate(v.shape, angle, params.match.rotation_blur) / params.match.shape_reference;
       for (int i = 0; i < cells * cells; ++i) templates(i, col) = t(i / cells, i % cells);
     }
   }

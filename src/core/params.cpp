@@ -99,6 +99,7 @@ void describe(Params& p, Visitor& v) {
   v.key("shape_reference", m.shape_reference);
   v.key("histogram_power", m.histogram_power);
   v.key("pose_refine_cells", m.pose_refine_cells);
+  v.key("rotation_blur", m.rotation_blur);
   v.end();
   auto& d = p.dynamics;
   v.begin("dynamics");
@@ -250,6 +251,7 @@ void validate(const Params& p) {
   require(d.shift.peak.tau > 0 && d.rotation.peak.tau > 0, "dynamics peak detector tau > 0");
   require(d.pattern.tau1 > 0 && d.pattern.tau2 > 0 && d.pattern.beta > 0, "dynamics.pattern tau and beta > 0");
   require(m.histogram_power > 0 && m.histogram_power <= 2, "match.histogram_power in (0, 2]");
+  require(m.rotation_blur >= 0 && m.rotation_blur <= 3, "match.rotation_blur in [0, 3] grid cells");
 }
 
 Params parseParams(const std::string& text, const std::string& origin) {

@@ -41,11 +41,34 @@ cv::Mat1f shapeTemplate(const cv::Mat1f& shape_map, cv::Point2d centre, double s
   return t;
 }
 
-cv::Mat1f rotateTemplate(const cv::Mat1f& templ, double angle_deg) {
+cv::Mat1f rotateTemplate(const cv::Mat1f& templ, double angle_deg, double blur_cells) {
   const cv::Point2f c((templ.cols - 1) / 2.0f, (templ.rows - 1) / 2.0f);
-  const cv::Mat rot = cv::getRotationMatrix2D(c, angle_deg, 1.0);
-  cv::Mat1f out;
-  cv::warpAffine(templ, out, rot, templ.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
+  if (!(blur_cells > 0)) {
+    const cv::Mat rot = cv::getRotationMatrix2D(c, angle_deg, 1.0);
+    cv::Mat1f out;
+    cv::warpAffine(templ, out, rot, templ.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
+    return out;
+  }
+  // Each output cell takes the Gaussian-weighted mean of the input cells around the point warpAffine
+  // would sample (the same turn); cells outside the template count as zero.
+  const double a = angle_deg * CV_PI / 180.0, ca = std::cos(a), sa = std::sin(a);
+  const double inv2s2 = 0.5 / (blur_cells * blur_cells);
+  const int reach = static_cast<int>(std::ceil(3.0 * blur_cells));
+  cv::Mat1f out(templ.size(), 0.0f);
+  for (int r = 0; r < templ.rows; ++r)
+    for (int q = 0; q < templ.cols; ++q) {
+      const double x = q - c.x, y = r - c.y;
+      const double sx = ca * x - sa * y + c.x, sy = sa * x + ca * y + c.y;
+      const int x0 = static_cast<int>(std::lround(sx)), y0 = static_cast<int>(std::lround(sy));
+      double v = 0, wsum = 0;
+      for (int yy = y0 - reach; yy <= y0 + reach; ++yy)
+        for (int xx = x0 - reach; xx <= x0 + reach; ++xx) {
+          const double w = std::exp(-((xx - sx) * (xx - sx) + (yy - sy) * (yy - sy)) * inv2s2);
+          wsum += w;
+          if (xx >= 0 && yy >= 0 && xx < templ.cols && yy < templ.rows) v += w * templ(yy, xx);
+        }
+      out(r, q) = static_cast<float>(v / wsum);
+    }
   return out;
 }
 

@@ -35,6 +35,28 @@ TEST(ShapeTemplate, OfARotatedImageEqualsTheRotatedTemplate) {
   }
 }
 
+// Gaussian resampling turns the same way as bilinear rotation, and smooths every angle alike: the
+// energy of a turned point varies by some 20 % over the angles, where bilinear rotation keeps it whole at
+// right angles and spreads it over four cells elsewhere (half its energy at 45 degrees).
+TEST(ShapeTemplate, GaussianRotationSmoothsEveryAngleAlike) {
+  cv::Mat1f t(15, 15, 0.0f);
+  t(7, 11) = 1.0f;  // a point right of the centre
+  const double sigma = 0.6;
+  const cv::Mat1f up = rotateTemplate(t, 90.0, sigma);
+  cv::Point at;
+  cv::minMaxLoc(up, nullptr, nullptr, nullptr, &at);
+  EXPECT_EQ(at, cv::Point(7, 3)) << "turned counter-clockwise as displayed, like the bilinear rotation";
+  double lo = 1e9, hi = 0, lo_bilinear = 1e9, hi_bilinear = 0;
+  for (double a = 0; a < 360; a += 11.25) {
+    const double e = cv::norm(rotateTemplate(t, a, sigma), cv::NORM_L2SQR);
+    const double eb = cv::norm(rotateTemplate(t, a), cv::NORM_L2SQR);
+    lo = std::min(lo, e), hi = std::max(hi, e);
+    lo_bilinear = std::min(lo_bilinear, eb), hi_bilinear = std::max(hi_bilinear, eb);
+  }
+  EXPECT_LT(hi / lo, 1.25) << "Gaussian: " << hi / lo << ", bilinear: " << hi_bilinear / lo_bilinear;
+  EXPECT_GT(hi_bilinear / lo_bilinear, 2.0) << "bilinear: " << hi_bilinear / lo_bilinear;
+}
+
 TEST(ShapeTemplate, RotationByZeroAndFullTurnIsIdentity) {
   cv::Mat1f t(15, 15, 0.0f);
   t(3, 4) = 1.0f;

@@ -69,6 +69,9 @@ struct MatchParams {
   /// Histograms are compared after raising every bin to this power (0.5: the Hellinger / Bhattacharyya
   /// form, which keeps one large bin from outweighing many small ones; 1: the raw histograms).
   double histogram_power = 0.5;
+  /// Memory templates are turned by Gaussian resampling of this sigma [grid cells], which smooths
+  /// every angle alike (0: bilinear, sharp at right angles only, so that those are preferred).
+  double rotation_blur = 0.6;
 };
 
 // --- Dynamics (paper II-E): fields, peak detectors, neurons, and the recurrent loop --------------

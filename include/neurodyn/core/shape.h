@@ -22,8 +22,11 @@ cv::Mat1f sampleShapeGrid(const cv::Mat1f& shape_map, const Grid& grid);
 /// A cells x cells template of the shape map, centred at `centre` [map px], cells `step` map px apart.
 cv::Mat1f shapeTemplate(const cv::Mat1f& shape_map, cv::Point2d centre, double step, int cells);
 
-/// The template of the same object turned by angle_deg (counter-clockwise as displayed).
-cv::Mat1f rotateTemplate(const cv::Mat1f& templ, double angle_deg);
+/// The template of the same object turned by angle_deg (counter-clockwise as displayed). With
+/// blur_cells > 0 each cell is resampled with a Gaussian of that sigma instead of bilinearly: bilinear
+/// interpolation leaves right angles sharp and blurs the others, so that a comparison with the input
+/// would prefer some angles for that alone; the Gaussian smooths every angle alike.
+cv::Mat1f rotateTemplate(const cv::Mat1f& templ, double angle_deg, double blur_cells = 0.0);
 
 /// Cosine similarity of two same-sized maps (0 where either is all zero).
 double cosineSimilarity(const cv::Mat1f& a, const cv::Mat1f& b);
