@@ -8,15 +8,23 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
-find_package(catkin REQUIRED)
+# The ROS side: nodelet, messages, image transport. Only src/ros, src/nodelets and test/ros see it.
+set(NEURODYN_ROS_PACKAGES roscpp roslib nodelet image_transport cv_bridge sensor_msgs geometry_msgs
+    std_msgs std_srvs visualization_msgs)
+find_package(catkin REQUIRED COMPONENTS ${NEURODYN_ROS_PACKAGES} message_generation)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(ZLIB REQUIRED)
 
+add_message_files(FILES Recognition.msg)
+add_service_files(FILES Learn.srv Forget.srv List.srv SaveLoad.srv)
+generate_messages(DEPENDENCIES std_msgs sensor_msgs geometry_msgs)
+
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES neurodyn_core
+  LIBRARIES neurodyn_core neurodyn_ros
+  CATKIN_DEPENDS ${NEURODYN_ROS_PACKAGES} message_runtime
   DEPENDS OpenCV
 )
 
@@ -41,6 +49,19 @@ target_include_directories(neurodyn_core PUBLIC include ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(neurodyn_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen PRIVATE yaml-cpp ZLIB::ZLIB)
 
 # ---------------------------------------------------------------------------
+# Layer 2: the ROS edge (conversions, parameters, the recogniser on a stream)
+# and the nodelets that only wire it up. The core never sees a ROS header.
+# ---------------------------------------------------------------------------
+add_library(neurodyn_ros
+  src/ros/recognition_state.cpp
+  src/ros/memory_folder.cpp
+)
+target_include_directories(neurodyn_ros PUBLIC include ${catkin_INCLUDE_DIRS}
+  ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+target_link_libraries(neurodyn_ros PUBLIC neurodyn_core ${catkin_LIBRARIES})
+add_dependencies(neurodyn_ros ${PROJECT_NAME}_generate_messages_cpp)
+
+# ---------------------------------------------------------------------------
 # Command-line tools (rosrun neurodyn <tool>)
 # ---------------------------------------------------------------------------
 add_executable(evaluate src/tools/evaluate.cpp)
@@ -56,7 +77,7 @@ if(benchmark_FOUND)
   target_link_libraries(bench_recognizer neurodyn_core benchmark::benchmark)
 endif()
 
-install(TARGETS neurodyn_core
+install(TARGETS neurodyn_core neurodyn_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS evaluate coil_manifest RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -85,6 +106,10 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_core PRIVATE
     NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     NEURODYN_COIL_DIR="${NEURODYN_COIL_DIR}")
+
+  # The ROS edge's ROS-free helpers (linked with the edge library, but no roscore needed).
+  catkin_add_gtest(test_edge test/unit/main.cpp test/unit/test_edge.cpp)
+  target_link_libraries(test_edge neurodyn_ros)
 
   # The tools as a user runs them: bad manifests are refused, a small COIL run works.
   add_test(NAME cli_evaluate
