@@ -53,6 +53,7 @@ target_link_libraries(neurodyn_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen PRIVATE 
 # and the nodelets that only wire it up. The core never sees a ROS header.
 # ---------------------------------------------------------------------------
 add_library(neurodyn_ros
+  src/ros/recognizer_ros.cpp
   src/ros/recognition_state.cpp
   src/ros/memory_folder.cpp
 )
@@ -60,6 +61,13 @@ target_include_directories(neurodyn_ros PUBLIC include ${catkin_INCLUDE_DIRS}
   ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
 target_link_libraries(neurodyn_ros PUBLIC neurodyn_core ${catkin_LIBRARIES})
 add_dependencies(neurodyn_ros ${PROJECT_NAME}_generate_messages_cpp)
+
+add_library(neurodyn_nodelets SHARED src/nodelets/recognizer_nodelet.cpp)
+target_link_libraries(neurodyn_nodelets neurodyn_ros)
+
+add_executable(recognizer_node src/nodelets/recognizer_node.cpp)
+target_include_directories(recognizer_node PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(recognizer_node ${catkin_LIBRARIES})
 
 # ---------------------------------------------------------------------------
 # Command-line tools (rosrun neurodyn <tool>)
@@ -77,10 +85,11 @@ if(benchmark_FOUND)
   target_link_libraries(bench_recognizer neurodyn_core benchmark::benchmark)
 endif()
 
-install(TARGETS neurodyn_core neurodyn_ros
+install(TARGETS neurodyn_core neurodyn_ros neurodyn_nodelets
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
-install(TARGETS evaluate coil_manifest RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS evaluate coil_manifest recognizer_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(DIRECTORY include/neurodyn/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 

@@ -1,0 +1,93 @@
+// neurodyn ROS edge: the recogniser on a ROS image stream. Wiring only: images in, the core's
+// Recognizer stepped on them, its estimate out as messages; services that teach and manage the memory.
+// Every callback catches what the core (neurodyn::Error) and OpenCV throw, logs it throttled and goes
+// on. The nodelet (src/nodelets/recognizer_nodelet.cpp) only constructs this class.
+//
+// Topics (relative to the private node handle unless said otherwise):
+//   in   image (public; image_transport), camera_info (public; optional, only remembered)
+//   out  recognition (neurodyn/Recognition), markers (visualization_msgs/MarkerArray),
+//        debug/fields, debug/backprojection, debug/overlay (sensor_msgs/Image, drawn only when subscribed)
+// Services: learn, forget, list, save, load, reset.
+// Parameters: config (path of the core's parameter file, default the package's config/recognizer.yaml),
+//   iterations_per_frame (3), memory_dir ($ROS_HOME/neurodyn), lost_after_frames (10),
+//   image_timeout (1.0 s; 0 turns the check off).
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include <cv_bridge/cv_bridge.h>
+#include <image_transport/image_transport.h>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <std_srvs/Trigger.h>
+
+#include "neurodyn/Forget.h"
+#include "neurodyn/Learn.h"
+#include "neurodyn/List.h"
+#include "neurodyn/Recognition.h"
+#include "neurodyn/SaveLoad.h"
+#include "neurodyn/core/memory.h"
+#include "neurodyn/core/params.h"
+#include "neurodyn/core/recognizer.h"
+#include "neurodyn/ros/recognition_state.h"
+
+namespace neurodyn {
+
+class RecognizerRos {
+public:
+  /// Reads the parameters, loads the memory, advertises and subscribes. Throws neurodyn::Error for a
+  /// parameter file that cannot be read (the nodelet cannot work without one).
+  RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh);
+
+  static constexpr const char* kMemoryFile = "memory.ndm";
+
+private:
+  void imageCallback(const sensor_msgs::ImageConstPtr& msg);
+  void processImage(const sensor_msgs::ImageConstPtr& msg);
+  void cameraInfoCallback(const sensor_msgs::CameraInfoConstPtr& msg);
+  void timeoutCallback(const ros::WallTimerEvent& event);
+
+  bool learn(Learn::Request& req, Learn::Response& res);
+  bool forget(Forget::Request& req, Forget::Response& res);
+  bool list(List::Request& req, List::Response& res);
+  bool save(SaveLoad::Request& req, SaveLoad::Response& res);
+  bool load(SaveLoad::Request& req, SaveLoad::Response& res);
+  bool reset(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
+
+  void loadMemoryAtStart();
+  /// Saves the memory to memory_dir/memory.ndm; "" on success, else what went wrong (logged).
+  std::string persist();
+  void publish(const std_msgs::Header& header, RecognitionState state, const Estimate& estimate);
+  void publishDebug(const std_msgs::Header& header, const cv::Mat& image, const Estimate& estimate);
+
+  ros::NodeHandle nh_, pnh_;
+  image_transport::ImageTransport it_;
+  image_transport::Subscriber image_sub_;
+  ros::Subscriber info_sub_;
+  ros::Publisher recognition_pub_, markers_pub_;
+  image_transport::Publisher fields_pub_, backprojection_pub_, overlay_pub_;
+  ros::ServiceServer learn_srv_, forget_srv_, list_srv_, save_srv_, load_srv_, reset_srv_;
+  ros::WallTimer timeout_timer_;
+
+  // Everything below is guarded by mutex_ (a multi-threaded nodelet manager may run the image and
+  // service callbacks at once).
+  std::mutex mutex_;
+  Params params_;
+  Memory memory_;
+  Recognizer recognizer_;
+  StateTracker tracker_;
+  int iterations_per_frame_ = 3;
+  double image_timeout_ = 1.0;
+  std::string memory_dir_;
+  cv_bridge::CvImageConstPtr last_cv_;
+  cv::Mat last_image_;              // 8-bit BGR or mono, as the core takes it; its data is last_cv_'s
+  std_msgs::Header last_header_;
+  ros::WallTime last_image_time_;
+  Estimate last_estimate_;
+  sensor_msgs::CameraInfoConstPtr camera_info_;
+};
+
+}  // namespace neurodyn

@@ -1,0 +1,404 @@
+#include "neurodyn/ros/recognizer_ros.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+#include <opencv2/imgproc.hpp>
+#include <ros/package.h>
+#include <sensor_msgs/image_encodings.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include "neurodyn/core/error.h"
+#include "neurodyn/core/visualize.h"
+#include "neurodyn/ros/memory_folder.h"
+
+namespace neurodyn {
+
+namespace {
+
+namespace enc = sensor_msgs::image_encodings;
+constexpr double kThrottle = 2.0;  // [s] between repeats of one error
+
+Params readParams(const ros::NodeHandle& pnh) {
+  std::string path;
+  pnh.param<std::string>("config", path, ros::package::getPath("neurodyn") + "/config/recognizer.yaml");
+  Params p = loadParams(path);
+  validate(p);
+  ROS_INFO("neurodyn recogniser: parameters from %s", path.c_str());
+  return p;
+}
+
+std::string defaultMemoryDir() {
+  const char* ros_home = std::getenv("ROS_HOME");
+  if (ros_home && *ros_home) return std::string(ros_home) + "/neurodyn";
+  const char* home = std::getenv("HOME");
+  return std::string(home && *home ? home : "/tmp") + "/.ros/neurodyn";
+}
+
+/// The checks the image must pass before cv_bridge sees it; "" when it is fine.
+std::string imageFault(const sensor_msgs::Image& msg) {
+  if (msg.encoding != enc::BGR8 && msg.encoding != enc::RGB8 && msg.encoding != enc::MONO8)
+    return "unsupported encoding '" + msg.encoding + "' (bgr8, rgb8 or mono8)";
+  if (msg.width == 0 || msg.height == 0)
+    return "zero-size image (" + std::to_string(msg.width) + " x " + std::to_string(msg.height) + ")";
+  const std::size_t row = static_cast<std::size_t>(msg.width) * (msg.encoding == enc::MONO8 ? 1 : 3);
+  if (msg.step < row)
+    return "step " + std::to_string(msg.step) + " is shorter than a row of " + std::to_string(msg.width) +
+           " " + msg.encoding + " pixels (" + std::to_string(row) + " bytes)";
+  if (msg.data.size() != static_cast<std::size_t>(msg.step) * msg.height)
+    return "data holds " + std::to_string(msg.data.size()) + " bytes, step x height is " +
+           std::to_string(static_cast<std::size_t>(msg.step) * msg.height);
+  return "";
+}
+
+cv::Mat toBgr(const cv::Mat& image) {
+  if (image.channels() == 3) return image;
+  cv::Mat bgr;
+  cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
+  return bgr;
+}
+
+}  // namespace
+
+RecognizerRos::RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
+    : nh_(nh), pnh_(pnh), it_(nh), params_(readParams(pnh)), memory_(params_), recognizer_(params_) {
+  pnh_.param("iterations_per_frame", iterations_per_frame_, 3);
+  if (iterations_per_frame_ < 1) {
+    ROS_ERROR("neurodyn recogniser: iterations_per_frame must be at least 1, got %d; using 1",
+              iterations_per_frame_);
+    iterations_per_frame_ = 1;
+  }
+  int lost_after = 10;
+  pnh_.param("lost_after_frames", lost_after, 10);
+  tracker_.setLostAfterFrames(std::max(0, lost_after));
+  pnh_.param("image_timeout", image_timeout_, 1.0);
+  pnh_.param<std::string>("memory_dir", memory_dir_, "");
+  if (memory_dir_.empty()) memory_dir_ = defaultMemoryDir();
+  std::error_code ec;
+  std::filesystem::create_directories(memory_dir_, ec);
+  if (ec) ROS_ERROR("neurodyn recogniser: cannot create memory_dir %s: %s", memory_dir_.c_str(), ec.message().c_str());
+  loadMemoryAtStart();
+
+  image_transport::ImageTransport pit(pnh_);
+  recognition_pub_ = pnh_.advertise<Recognition>("recognition", 10);
+  markers_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("markers", 1);
+  fields_pub_ = pit.advertise("debug/fields", 1);
+  backprojection_pub_ = pit.advertise("debug/backprojection", 1);
+  overlay_pub_ = pit.advertise("debug/overlay", 1);
+  learn_srv_ = pnh_.advertiseService("learn", &RecognizerRos::learn, this);
+  forget_srv_ = pnh_.advertiseService("forget", &RecognizerRos::forget, this);
+  list_srv_ = pnh_.advertiseService("list", &RecognizerRos::list, this);
+  save_srv_ = pnh_.advertiseService("save", &RecognizerRos::save, this);
+  load_srv_ = pnh_.advertiseService("load", &RecognizerRos::load, this);
+  reset_srv_ = pnh_.advertiseService("reset", &RecognizerRos::reset, this);
+  image_sub_ = it_.subscribe("image", 2, &RecognizerRos::imageCallback, this);
+  info_sub_ = nh_.subscribe("camera_info", 1, &RecognizerRos::cameraInfoCallback, this);
+  if (image_timeout_ > 0)
+    timeout_timer_ = nh_.createWallTimer(ros::WallDuration(image_timeout_ / 4), &RecognizerRos::timeoutCallback, this);
+  ROS_INFO("neurodyn recogniser: %zu views of %zu objects, %d iterations per frame, memory in %s",
+           memory_.size(), memory_.labels().size(), iterations_per_frame_, memory_dir_.c_str());
+}
+
+void RecognizerRos::loadMemoryAtStart() {
+  const std::string path = memory_dir_ + "/" + kMemoryFile;
+  if (!std::filesystem::exists(path)) return;
+  try {
+    memory_.load(path);
+  } catch (const Error& e) {
+    memory_.clear();
+    try {
+      const std::string aside = setAside(path);
+      ROS_ERROR("neurodyn recogniser: %s; moved it aside to %s and started with an empty memory", e.what(),
+                aside.c_str());
+    } catch (const Error& e2) {
+      ROS_ERROR("neurodyn recogniser: %s; %s; started with an empty memory", e.what(), e2.what());
+    }
+  }
+}
+
+std::string RecognizerRos::persist() {
+  const std::string path = memory_dir_ + "/" + kMemoryFile;
+  try {
+    memory_.save(path);
+    return "";
+  } catch (const Error& e) {
+    ROS_ERROR("neurodyn recogniser: saving the memory failed (kept in memory, previous file untouched): %s",
+              e.what());
+    return e.what();
+  }
+}
+
+void RecognizerRos::cameraInfoCallback(const sensor_msgs::CameraInfoConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  camera_info_ = msg;
+}
+
+void RecognizerRos::imageCallback(const sensor_msgs::ImageConstPtr& msg) {
+  try {
+    processImage(msg);
+  } catch (const Error& e) {
+    ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped: %s", e.what());
+  } catch (const cv_bridge::Exception& e) {
+    ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped (cv_bridge): %s", e.what());
+  } catch (const cv::Exception& e) {
+    ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped (OpenCV): %s", e.what());
+  } catch (const std::exception& e) {
+    ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped: %s", e.what());
+  }
+}
+
+void RecognizerRos::processImage(const sensor_msgs::ImageConstPtr& msg) {
+  const std::string fault = imageFault(*msg);
+  if (!fault.empty()) {
+    ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped: %s", fault.c_str());
+    return;
+  }
+  // rgb8 is converted, bgr8 and mono8 are shared with the message (no copy).
+  const std::string target = msg->encoding == enc::MONO8 ? enc::MONO8 : enc::BGR8;
+  cv_bridge::CvImageConstPtr cv = cv_bridge::toCvShare(msg, target);
+
+  std::lock_guard<std::mutex> lock(mutex_);
+  last_cv_ = cv;  // keeps the message (or the conversion) alive while last_image_ points into it
+  last_image_ = cv->image;
+  last_header_ = msg->header;
+  last_image_time_ = ros::WallTime::now();
+
+  Estimate estimate;
+  if (!memory_.empty()) {
+    const FeatureMaps maps = computeFeatures(last_image_, params_.features);
+    for (int i = 0; i < iterations_per_frame_; ++i) estimate = recognizer_.step(maps, memory_, params_.dynamics.dt);
+  }
+  last_estimate_ = estimate;
+  const RecognitionState state = tracker_.update(estimate);
+  publish(msg->header, state, estimate);
+  publishDebug(msg->header, last_image_, estimate);
+}
+
+void RecognizerRos::timeoutCallback(const ros::WallTimerEvent&) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (last_image_time_.isZero() || (ros::WallTime::now() - last_image_time_).toSec() < image_timeout_) return;
+  if (tracker_.state() == RecognitionState::kLost || !tracker_.everRecognized()) return;
+  ROS_WARN("neurodyn recogniser: no image for %.1f s: the object is LOST", image_timeout_);
+  std_msgs::Header header = last_header_;
+  header.stamp = ros::Time::now();
+  publish(header, tracker_.timeout(), last_estimate_);
+}
+
+void RecognizerRos::publish(const std_msgs::Header& header, RecognitionState state, const Estimate& estimate) {
+  // LOST reports the last decision; the other states what this frame read out.
+  const Estimate& e = state == RecognitionState::kLost ? tracker_.lastDecision() : estimate;
+  auto msg = boost::make_shared<Recognition>();
+  msg->header = header;
+  msg->state = static_cast<std::uint8_t>(state);
+  msg->label = e.label;
+  msg->confidence = state == RecognitionState::kLost ? 0.0 : e.confidence;
+  msg->x = e.position.x;
+  msg->y = e.position.y;
+  msg->angle = e.angle_deg * M_PI / 180.0;
+  msg->iterations = estimate.iteration;
+  msg->activations = estimate.activations;
+  msg->labels.reserve(memory_.size());
+  for (const View& v : memory_.views()) msg->labels.push_back(v.label);
+  if (msg->activations.size() != msg->labels.size()) msg->activations.assign(msg->labels.size(), 0.0);
+  recognition_pub_.publish(msg);
+
+  if (markers_pub_.getNumSubscribers() == 0) return;
+  // Markers in the image's frame, 1 px = 1 mm, z = 0 (a picture of the estimate until the camera
+  // model and the table plane give a metric pose).
+  visualization_msgs::MarkerArray markers;
+  visualization_msgs::Marker arrow;
+  arrow.header = header;
+  arrow.ns = "neurodyn";
+  arrow.id = 0;
+  arrow.type = visualization_msgs::Marker::ARROW;
+  arrow.action = (state == RecognitionState::kRecognized) ? visualization_msgs::Marker::ADD
+                                                           : visualization_msgs::Marker::DELETE;
+  arrow.pose.position.x = e.position.x * 1e-3;
+  arrow.pose.position.y = e.position.y * 1e-3;
+  // Counter-clockwise as displayed is clockwise about the optical axis in image coordinates (y down).
+  arrow.pose.orientation.z = std::sin(-msg->angle / 2);
+  arrow.pose.orientation.w = std::cos(-msg->angle / 2);
+  arrow.scale.x = 0.05;
+  arrow.scale.y = arrow.scale.z = 0.005;
+  arrow.color.g = 1.0;
+  arrow.color.a = 1.0;
+  visualization_msgs::Marker text = arrow;
+  text.id = 1;
+  text.type = visualization_msgs::Marker::TEXT_VIEW_FACING;
+  text.text = e.label;
+  text.pose.orientation = geometry_msgs::Quaternion();
+  text.pose.orientation.w = 1.0;
+  text.scale.z = 0.02;
+  text.color.r = text.color.b = 1.0;
+  markers.markers = {arrow, text};
+  markers_pub_.publish(markers);
+}
+
+void RecognizerRos::publishDebug(const std_msgs::Header& header, const cv::Mat& image, const Estimate& estimate) {
+  const bool fields = fields_pub_.getNumSubscribers() > 0;
+  const bool backprojection = backprojection_pub_.getNumSubscribers() > 0;
+  const bool overlay = overlay_pub_.getNumSubscribers() > 0;
+  if (!fields && !backprojection && !overlay) return;
+  const cv::Mat bgr = toBgr(image);
+  if (fields && !memory_.empty())
+    fields_pub_.publish(cv_bridge::CvImage(header, enc::BGR8,
+                                           drawRecognizerState(bgr, recognizer_, estimate, memory_)).toImageMsg());
+  if (backprojection) {
+    // The input where the mask lets it through, a quarter of it elsewhere (all of it while undecided).
+    cv::Mat out = bgr.clone();
+    if (!recognizer_.mask().empty()) {
+      cv::Mat mask;
+      cv::resize(recognizer_.mask(), mask, bgr.size(), 0, 0, cv::INTER_NEAREST);
+      cv::Mat dim = bgr * 0.25;
+      dim.copyTo(out, mask == 0);
+    }
+    backprojection_pub_.publish(cv_bridge::CvImage(header, enc::BGR8, out).toImageMsg());
+  }
+  if (overlay) {
+    cv::Mat out = bgr.clone();
+    if (!estimate.label.empty())
+      drawEstimate(out, estimate, estimate.decided ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 200, 255));
+    overlay_pub_.publish(cv_bridge::CvImage(header, enc::BGR8, out).toImageMsg());
+  }
+}
+
+// --- Services --------------------------------------------------------------------------------------
+
+bool RecognizerRos::learn(Learn::Request& req, Learn::Response& res) {
+  res.success = false;
+  try {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (req.label.empty()) {
+      res.message = "learn: the label is empty";
+    } else if (last_image_.empty()) {
+      res.message = "learn: no image received yet";
+    } else {
+      const cv::Size size = last_image_.size();
+      cv::Point2d centre;
+      if (req.roi.width > 0 && req.roi.height > 0) {
+        const auto& r = req.roi;
+        if (static_cast<long>(r.x_offset) + r.width > size.width ||
+            static_cast<long>(r.y_offset) + r.height > size.height) {
+          res.message = "learn: region " + std::to_string(r.width) + "x" + std::to_string(r.height) + "+" +
+                        std::to_string(r.x_offset) + "+" + std::to_string(r.y_offset) + " leaves the " +
+                        std::to_string(size.width) + "x" + std::to_string(size.height) + " image";
+        }
+        centre = {r.x_offset + (r.width - 1) / 2.0, r.y_offset + (r.height - 1) / 2.0};
+      } else if (req.use_point) {
+        if (!(req.point.x >= 0 && req.point.y >= 0 && req.point.x <= size.width - 1 &&
+              req.point.y <= size.height - 1))
+          res.message = "learn: point (" + std::to_string(req.point.x) + ", " + std::to_string(req.point.y) +
+                        ") is outside the " + std::to_string(size.width) + "x" + std::to_string(size.height) +
+                        " image";
+        centre = {req.point.x, req.point.y};
+      } else if (last_estimate_.shift_peak) {
+        centre = last_estimate_.position;
+      } else {
+        centre = {(size.width - 1) / 2.0, (size.height - 1) / 2.0};
+      }
+      if (res.message.empty()) {
+        memory_.learn(last_image_, req.label, centre);
+        const std::string fault = persist();
+        res.success = true;
+        char where[64];
+        std::snprintf(where, sizeof where, "(%.1f, %.1f)", centre.x, centre.y);
+        res.message = "learned '" + req.label + "' at " + where + "; " + std::to_string(memory_.size()) +
+                      " views" + (fault.empty() ? "" : "; NOT saved: " + fault);
+      }
+    }
+  } catch (const Error& e) {
+    res.message = std::string("learn: ") + e.what();
+  } catch (const cv::Exception& e) {
+    res.message = std::string("learn (OpenCV): ") + e.what();
+  } catch (const std::exception& e) {
+    res.message = std::string("learn: ") + e.what();
+  }
+  if (!res.success) ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: %s", res.message.c_str());
+  else ROS_INFO("neurodyn recogniser: %s", res.message.c_str());
+  return true;
+}
+
+bool RecognizerRos::forget(Forget::Request& req, Forget::Response& res) {
+  res.success = false;
+  try {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const std::size_t n = memory_.forget(req.label);
+    if (n == 0) {
+      res.message = "forget: no object '" + req.label + "' in the memory";
+    } else {
+      const std::string fault = persist();
+      res.success = true;
+      res.message = "forgot " + std::to_string(n) + " views of '" + req.label + "'" +
+                    (fault.empty() ? "" : "; NOT saved: " + fault);
+    }
+  } catch (const std::exception& e) {
+    res.message = std::string("forget: ") + e.what();
+  }
+  if (!res.success) ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: %s", res.message.c_str());
+  else ROS_INFO("neurodyn recogniser: %s", res.message.c_str());
+  return true;
+}
+
+bool RecognizerRos::list(List::Request&, List::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::map<std::string, int> counts;
+  for (const View& v : memory_.views()) ++counts[v.label];
+  for (const auto& [label, n] : counts) {
+    res.labels.push_back(label);
+    res.views.push_back(n);
+  }
+  res.total_views = static_cast<int>(memory_.size());
+  return true;
+}
+
+bool RecognizerRos::save(SaveLoad::Request& req, SaveLoad::Response& res) {
+  res.success = false;
+  try {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const std::string path = resolveInFolder(memory_dir_, req.name);
+    memory_.save(path);
+    res.success = true;
+    res.message = "saved " + std::to_string(memory_.size()) + " views to " + path;
+  } catch (const std::exception& e) {
+    res.message = std::string("save: ") + e.what();
+  }
+  if (!res.success) ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: %s", res.message.c_str());
+  else ROS_INFO("neurodyn recogniser: %s", res.message.c_str());
+  return true;
+}
+
+bool RecognizerRos::load(SaveLoad::Request& req, SaveLoad::Response& res) {
+  res.success = false;
+  try {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const std::string path = resolveInFolder(memory_dir_, req.name);
+    memory_.load(path);  // keeps the content when it throws
+    recognizer_.reset();
+    tracker_.reset();
+    last_estimate_ = Estimate();
+    // memory.ndm mirrors what is in use, so that a restart comes back with it.
+    const std::string fault = persist();
+    res.success = true;
+    res.message = "loaded " + std::to_string(memory_.size()) + " views from " + path +
+                  (fault.empty() ? "" : "; NOT saved as " + std::string(kMemoryFile) + ": " + fault);
+  } catch (const std::exception& e) {
+    res.message = std::string("load: ") + e.what();
+  }
+  if (!res.success) ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: %s", res.message.c_str());
+  else ROS_INFO("neurodyn recogniser: %s", res.message.c_str());
+  return true;
+}
+
+bool RecognizerRos::reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  recognizer_.reset();
+  tracker_.reset();
+  last_estimate_ = Estimate();
+  res.success = true;
+  res.message = "fields at rest";
+  return true;
+}
+
+}  // namespace neurodyn
