@@ -120,6 +120,16 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_edge test/unit/main.cpp test/unit/test_edge.cpp)
   target_link_libraries(test_edge neurodyn_ros)
 
+  # The nodelet on a live topic (rostest: its own master on a free port; COIL images, skips without them).
+  find_package(rostest REQUIRED)
+  add_rostest_gtest(test_recognizer_node test/ros/recognizer_node.test test/ros/test_recognizer_node.cpp)
+  target_include_directories(test_recognizer_node PRIVATE ${catkin_INCLUDE_DIRS}
+    ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+  target_link_libraries(test_recognizer_node ${catkin_LIBRARIES} ${OpenCV_LIBS})
+  target_compile_definitions(test_recognizer_node PRIVATE NEURODYN_COIL_DIR="${NEURODYN_COIL_DIR}")
+  add_dependencies(test_recognizer_node ${PROJECT_NAME}_generate_messages_cpp)
+  add_dependencies(tests neurodyn_nodelets)
+
   # The tools as a user runs them: bad manifests are refused, a small COIL run works.
   add_test(NAME cli_evaluate
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/test_evaluate.sh
