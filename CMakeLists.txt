@@ -85,6 +85,13 @@ if(benchmark_FOUND)
   target_link_libraries(bench_recognizer neurodyn_core benchmark::benchmark)
 endif()
 
+# The nodelet's latency, image message to recognition message (make bench-node).
+add_executable(bench_node_latency bench/bench_node_latency.cpp)
+target_include_directories(bench_node_latency PRIVATE ${catkin_INCLUDE_DIRS}
+  ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+target_link_libraries(bench_node_latency ${catkin_LIBRARIES} ${OpenCV_LIBS})
+add_dependencies(bench_node_latency ${PROJECT_NAME}_generate_messages_cpp)
+
 install(TARGETS neurodyn_core neurodyn_ros neurodyn_nodelets
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})

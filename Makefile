@@ -15,7 +15,7 @@ OUT ?= out
 # The ROS tools need Debian's python3 (a pyenv python3 on PATH lacks the ROS modules).
 export PATH := /usr/bin:$(PATH)
 
-.PHONY: all deps configure build test demo eval-coil bench clean
+.PHONY: all deps configure build test demo eval-coil bench bench-node clean
 
 all: build
 
@@ -50,6 +50,12 @@ bench: build
 	@mkdir -p $(OUT)
 	taskset -c 0 $(DEVEL)/lib/neurodyn/bench_recognizer --benchmark_out=$(OUT)/bench.json \
 	  --benchmark_out_format=json
+
+# The nodelet's latency, image message to recognition message, 640 x 480, 30 learned views, 1000
+# frames (printed, never asserted). roslaunch gets a master of its own on a port that is free now.
+bench-node: build
+	source $(DEVEL)/setup.bash && port=$$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("", 0)); print(s.getsockname()[1])') && \
+	  ROS_MASTER_URI=http://localhost:$$port roslaunch -p $$port bench/node_latency.launch coil:=$(COIL)
 
 clean:
 	rm -rf $(BUILD) $(DEVEL)
