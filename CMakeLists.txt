@@ -135,7 +135,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_recognizer_node ${catkin_LIBRARIES} ${OpenCV_LIBS})
   target_compile_definitions(test_recognizer_node PRIVATE NEURODYN_COIL_DIR="${NEURODYN_COIL_DIR}")
   add_dependencies(test_recognizer_node ${PROJECT_NAME}_generate_messages_cpp)
-  add_dependencies(tests neurodyn_nodelets)
+  add_dependencies(tests neurodyn_nodelets recognizer_node)
+  add_rostest(test/ros/recognizer_standalone.test DEPENDENCIES test_recognizer_node)
 
   # The tools as a user runs them: bad manifests are refused, a small COIL run works.
   add_test(NAME cli_evaluate

@@ -5,7 +5,7 @@
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "recognizer");
-  nodelet::Loader loader;
+  nodelet::Loader loader(false);  // no manager services: this process runs one nodelet
   nodelet::M_string remappings(ros::names::getRemappings());
   nodelet::V_string my_argv(argv + 1, argv + argc);
   if (!loader.load(ros::this_node::getName(), "neurodyn/Recognizer", remappings, my_argv)) {
