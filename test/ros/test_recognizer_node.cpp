@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -22,6 +23,7 @@
 #include <opencv2/imgproc.hpp>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
+#include <visualization_msgs/MarkerArray.h>
 #include <std_srvs/Trigger.h>
 
 #include "neurodyn/Forget.h"
@@ -292,6 +294,50 @@ TEST_F(RecognizerNode, FollowsAMovingObject) {
   EXPECT_TRUE(caught_up) << "at " << truth(at) << " reported (" << r.x << ", " << r.y << ")";
   std::cout << "[ tracking   ] moved " << travelled << " px in 25 frames, the estimate " << followed
             << " px, worst lag " << worst << " px\n";
+}
+
+// The debug images come once somebody subscribes (they cost nothing before), and the markers with them.
+TEST_F(RecognizerNode, PublishesDebugImagesToSubscribers) {
+  learnAll();
+  std::map<std::string, sensor_msgs::Image> got;
+  std::vector<ros::Subscriber> subs;
+  for (const char* topic : {"fields", "backprojection", "overlay"})
+    subs.push_back(nh_->subscribe<sensor_msgs::Image>(
+        std::string("/recognizer/debug/") + topic, 1,
+        [&got, topic](const sensor_msgs::Image::ConstPtr& m) { got[topic] = *m; }));
+  bool markers = false;
+  subs.push_back(nh_->subscribe<visualization_msgs::MarkerArray>(
+      "/recognizer/markers", 1, [&markers](const visualization_msgs::MarkerArray::ConstPtr& m) {
+        markers = !m->markers.empty();
+      }));
+  ASSERT_TRUE(waitFor([&] { return std::all_of(subs.begin(), subs.end(), [](const ros::Subscriber& s) {
+                              return s.getNumPublishers() > 0; }); }, 10));
+  Recognition r;
+  const cv::Point at(128, 128);
+  recognize(0, at);
+  EXPECT_TRUE(waitFor([&] { return got.size() == 3 && markers; }, 10))
+      << got.size() << " of 3 debug images, markers " << markers;
+  for (const auto& [topic, image] : got) {
+    EXPECT_EQ(image.encoding, "bgr8") << topic;
+    EXPECT_GT(image.width * image.height, 0u) << topic;
+  }
+  // The overlay and the back-projection are drawn on the input, in its size.
+  EXPECT_EQ(got["overlay"].width, static_cast<uint32_t>(kCanvas.width));
+  EXPECT_EQ(got["backprojection"].height, static_cast<uint32_t>(kCanvas.height));
+}
+
+// Without images for image_timeout (1.5 s in recognizer_node.test), what was recognised is LOST,
+// with the last decision's label.
+TEST_F(RecognizerNode, ReportsLostWhenImagesStop) {
+  learnAll();
+  const Recognition seen = recognize(1, {128, 128});
+  ASSERT_EQ(seen.state, Recognition::RECOGNIZED);
+  const std::size_t before = received_.size();
+  ASSERT_TRUE(waitFor([&] { return received_.size() > before; }, 10)) << "no LOST message";
+  const Recognition& lost = received_.back();
+  EXPECT_EQ(lost.state, Recognition::LOST);
+  EXPECT_EQ(lost.label, kObjects[1].label);
+  EXPECT_NEAR(lost.x, seen.x, 10);
 }
 
 // Hides the object (an empty canvas) for `hidden` frames; during and after, no other label may be
