@@ -29,6 +29,7 @@
   <depend>std_msgs</depend>
   <depend>std_srvs</depend>
   <depend>visualization_msgs</depend>
+  <depend>diagnostic_updater</depend>
 
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>

@@ -63,7 +63,13 @@ cv::Mat toBgr(const cv::Mat& image) {
 }  // namespace
 
 RecognizerRos::RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
-    : nh_(nh), pnh_(pnh), it_(nh), params_(readParams(pnh)), memory_(params_), recognizer_(params_) {
+    : nh_(nh),
+      pnh_(pnh),
+      it_(nh),
+      diagnostics_(nh, pnh, pnh.getNamespace()),
+      params_(readParams(pnh)),
+      memory_(params_),
+      recognizer_(params_) {
   pnh_.param("iterations_per_frame", iterations_per_frame_, 3);
   if (iterations_per_frame_ < 1) {
     ROS_ERROR("neurodyn recogniser: iterations_per_frame must be at least 1, got %d; using 1",
@@ -97,6 +103,16 @@ RecognizerRos::RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   info_sub_ = nh_.subscribe("camera_info", 1, &RecognizerRos::cameraInfoCallback, this);
   if (image_timeout_ > 0)
     timeout_timer_ = nh_.createWallTimer(ros::WallDuration(image_timeout_ / 4), &RecognizerRos::timeoutCallback, this);
+  diagnostics_.setHardwareID("none");
+  diagnostics_.add("recognizer", this, &RecognizerRos::diagnose);
+  figures_.since = ros::WallTime::now();
+  diagnostics_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) {
+    try {
+      diagnostics_.update();
+    } catch (const std::exception& e) {
+      ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: diagnostics: %s", e.what());
+    }
+  });
   ROS_INFO("neurodyn recogniser: %zu views of %zu objects, %d iterations per frame, memory in %s",
            memory_.size(), memory_.labels().size(), iterations_per_frame_, memory_dir_.c_str());
 }
@@ -139,12 +155,16 @@ void RecognizerRos::imageCallback(const sensor_msgs::ImageConstPtr& msg) {
   try {
     processImage(msg);
   } catch (const Error& e) {
+    countDropped();
     ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped: %s", e.what());
   } catch (const cv_bridge::Exception& e) {
+    countDropped();
     ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped (cv_bridge): %s", e.what());
   } catch (const cv::Exception& e) {
+    countDropped();
     ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped (OpenCV): %s", e.what());
   } catch (const std::exception& e) {
+    countDropped();
     ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped: %s", e.what());
   }
 }
@@ -152,6 +172,7 @@ void RecognizerRos::imageCallback(const sensor_msgs::ImageConstPtr& msg) {
 void RecognizerRos::processImage(const sensor_msgs::ImageConstPtr& msg) {
   const std::string fault = imageFault(*msg);
   if (!fault.empty()) {
+    countDropped();
     ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped: %s", fault.c_str());
     return;
   }
@@ -166,10 +187,17 @@ void RecognizerRos::processImage(const sensor_msgs::ImageConstPtr& msg) {
   last_image_time_ = ros::WallTime::now();
 
   Estimate estimate;
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point t0 = Clock::now();
   if (!memory_.empty()) {
     const FeatureMaps maps = computeFeatures(last_image_, params_.features);
+    const Clock::time_point t1 = Clock::now();
     for (int i = 0; i < iterations_per_frame_; ++i) estimate = recognizer_.step(maps, memory_, params_.dynamics.dt);
+    figures_.iterations += iterations_per_frame_;
+    figures_.iteration_ms += std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
   }
+  ++figures_.frames;
+  figures_.frame_ms += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   last_estimate_ = estimate;
   const RecognitionState state = tracker_.update(estimate);
   publish(msg->header, state, estimate);
@@ -184,6 +212,33 @@ void RecognizerRos::timeoutCallback(const ros::WallTimerEvent&) {
   std_msgs::Header header = last_header_;
   header.stamp = ros::Time::now();
   publish(header, tracker_.timeout(), last_estimate_);
+}
+
+void RecognizerRos::countDropped() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++figures_.dropped;
+}
+
+void RecognizerRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const double seconds = std::max(1e-9, (ros::WallTime::now() - figures_.since).toSec());
+  const Figures& f = figures_;
+  if (f.frames == 0) status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no images");
+  else if (f.dropped > 0) status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "images dropped");
+  else if (memory_.empty()) status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "nothing learned yet");
+  else status.summary(diagnostic_msgs::DiagnosticStatus::OK, stateName(tracker_.state()));
+  status.add("input rate [Hz]", f.frames / seconds);
+  status.add("frames dropped", f.dropped);
+  status.add("time per frame [ms]", f.frames ? f.frame_ms / f.frames : 0.0);
+  status.add("time per iteration [ms]", f.iterations ? f.iteration_ms / f.iterations : 0.0);
+  status.add("iterations per frame", iterations_per_frame_);
+  status.add("views", memory_.size());
+  status.add("objects", memory_.labels().size());
+  status.add("state", stateName(tracker_.state()));
+  status.add("label", tracker_.state() == RecognitionState::kLost ? tracker_.lastDecision().label
+                                                                 : last_estimate_.label);
+  figures_ = Figures();
+  figures_.since = ros::WallTime::now();
 }
 
 void RecognizerRos::publish(const std_msgs::Header& header, RecognitionState state, const Estimate& estimate) {

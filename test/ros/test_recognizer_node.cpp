@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <nodelet/NodeletLoad.h>
 #include <nodelet/NodeletUnload.h>
@@ -324,6 +325,27 @@ TEST_F(RecognizerNode, PublishesDebugImagesToSubscribers) {
   // The overlay and the back-projection are drawn on the input, in its size.
   EXPECT_EQ(got["overlay"].width, static_cast<uint32_t>(kCanvas.width));
   EXPECT_EQ(got["backprojection"].height, static_cast<uint32_t>(kCanvas.height));
+}
+
+// Once a second, /diagnostics says how the recogniser runs: rate, time per iteration, views, state.
+TEST_F(RecognizerNode, ReportsDiagnostics) {
+  learnAll();
+  std::map<std::string, std::string> values;
+  ros::Subscriber sub = nh_->subscribe<diagnostic_msgs::DiagnosticArray>(
+      "/diagnostics", 5, [&values](const diagnostic_msgs::DiagnosticArray::ConstPtr& m) {
+        for (const auto& st : m->status)
+          if (st.name.find("recognizer") != std::string::npos)
+            for (const auto& kv : st.values) values[kv.key] = kv.value;
+      });
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(5);
+  while (values.empty() && ros::WallTime::now() < deadline) ASSERT_TRUE(sendObject(0, {128, 128}));
+  ASSERT_FALSE(values.empty()) << "no diagnostics from the recogniser";
+  EXPECT_EQ(values["views"], "3");
+  EXPECT_EQ(values["objects"], "3");
+  for (const char* key : {"input rate [Hz]", "time per iteration [ms]", "state", "frames dropped"})
+    EXPECT_TRUE(values.count(key)) << key;
+  std::cout << "[ diagnostics] " << values["input rate [Hz]"] << " Hz, " << values["time per frame [ms]"]
+            << " ms per frame, " << values["time per iteration [ms]"] << " ms per iteration\n";
 }
 
 // Without images for image_timeout (1.5 s in recognizer_node.test), what was recognised is LOST,

@@ -7,7 +7,8 @@
 //   in   image (public; image_transport), camera_info (public; optional, only remembered)
 //   out  recognition (neurodyn/Recognition), markers (visualization_msgs/MarkerArray),
 //        debug/fields, debug/backprojection, debug/overlay (sensor_msgs/Image, drawn only when subscribed)
-// Services: learn, forget, list, save, load, reset.
+// Services: learn, forget, list, save, load, reset. Diagnostics (/diagnostics, once a second): input
+// rate, time per frame and per iteration, views and objects learned, state, frames dropped.
 // Parameters: config (path of the core's parameter file, default the package's config/recognizer.yaml),
 //   iterations_per_frame (3), memory_dir ($ROS_HOME/neurodyn), lost_after_frames (10),
 //   image_timeout (1.0 s; 0 turns the check off).
@@ -18,6 +19,7 @@
 #include <string>
 
 #include <cv_bridge/cv_bridge.h>
+#include <diagnostic_updater/diagnostic_updater.h>
 #include <image_transport/image_transport.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -49,6 +51,8 @@ private:
   void processImage(const sensor_msgs::ImageConstPtr& msg);
   void cameraInfoCallback(const sensor_msgs::CameraInfoConstPtr& msg);
   void timeoutCallback(const ros::WallTimerEvent& event);
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
+  void countDropped();
 
   bool learn(Learn::Request& req, Learn::Response& res);
   bool forget(Forget::Request& req, Forget::Response& res);
@@ -70,7 +74,8 @@ private:
   ros::Publisher recognition_pub_, markers_pub_;
   image_transport::Publisher fields_pub_, backprojection_pub_, overlay_pub_;
   ros::ServiceServer learn_srv_, forget_srv_, list_srv_, save_srv_, load_srv_, reset_srv_;
-  ros::WallTimer timeout_timer_;
+  ros::WallTimer timeout_timer_, diagnostics_timer_;
+  diagnostic_updater::Updater diagnostics_;
 
   // Everything below is guarded by mutex_ (a multi-threaded nodelet manager may run the image and
   // service callbacks at once).
@@ -88,6 +93,12 @@ private:
   ros::WallTime last_image_time_;
   Estimate last_estimate_;
   sensor_msgs::CameraInfoConstPtr camera_info_;
+  // Figures since the last diagnostics report.
+  struct Figures {
+    int frames = 0, dropped = 0, iterations = 0;
+    double frame_ms = 0, iteration_ms = 0;  // summed
+    ros::WallTime since;
+  } figures_;
 };
 
 }  // namespace neurodyn
