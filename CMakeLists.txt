@@ -10,7 +10,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 # The ROS side: nodelet, messages, image transport. Only src/ros, src/nodelets and test/ros see it.
 set(NEURODYN_ROS_PACKAGES roscpp roslib nodelet image_transport cv_bridge sensor_msgs geometry_msgs
-    std_msgs std_srvs visualization_msgs diagnostic_updater)
+    std_msgs std_srvs visualization_msgs diagnostic_updater dynamic_reconfigure)
 find_package(catkin REQUIRED COMPONENTS ${NEURODYN_ROS_PACKAGES} message_generation)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -20,6 +20,7 @@ find_package(ZLIB REQUIRED)
 add_message_files(FILES Recognition.msg)
 add_service_files(FILES Learn.srv Forget.srv List.srv SaveLoad.srv)
 generate_messages(DEPENDENCIES std_msgs sensor_msgs geometry_msgs)
+generate_dynamic_reconfigure_options(cfg/Recognizer.cfg)
 
 catkin_package(
   INCLUDE_DIRS include
@@ -60,7 +61,7 @@ add_library(neurodyn_ros
 target_include_directories(neurodyn_ros PUBLIC include ${catkin_INCLUDE_DIRS}
   ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
 target_link_libraries(neurodyn_ros PUBLIC neurodyn_core ${catkin_LIBRARIES})
-add_dependencies(neurodyn_ros ${PROJECT_NAME}_generate_messages_cpp)
+add_dependencies(neurodyn_ros ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
 
 add_library(neurodyn_nodelets SHARED src/nodelets/recognizer_nodelet.cpp)
 target_link_libraries(neurodyn_nodelets neurodyn_ros)

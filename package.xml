@@ -30,6 +30,7 @@
   <depend>std_srvs</depend>
   <depend>visualization_msgs</depend>
   <depend>diagnostic_updater</depend>
+  <depend>dynamic_reconfigure</depend>
 
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>

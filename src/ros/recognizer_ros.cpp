@@ -76,9 +76,9 @@ RecognizerRos::RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
               iterations_per_frame_);
     iterations_per_frame_ = 1;
   }
-  int lost_after = 10;
-  pnh_.param("lost_after_frames", lost_after, 10);
-  tracker_.setLostAfterFrames(std::max(0, lost_after));
+  pnh_.param("lost_after_frames", lost_after_frames_, 10);
+  lost_after_frames_ = std::max(0, lost_after_frames_);
+  tracker_.setLostAfterFrames(lost_after_frames_);
   pnh_.param("image_timeout", image_timeout_, 1.0);
   pnh_.param<std::string>("memory_dir", memory_dir_, "");
   if (memory_dir_.empty()) memory_dir_ = defaultMemoryDir();
@@ -113,6 +113,10 @@ RecognizerRos::RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
       ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: diagnostics: %s", e.what());
     }
   });
+  // The server starts from the values loaded (the YAML file stays the one source), then listens.
+  reconfigure_ = std::make_unique<dynamic_reconfigure::Server<RecognizerConfig>>(reconfigure_mutex_, pnh_);
+  reconfigure_->updateConfig(currentConfig());
+  reconfigure_->setCallback([this](RecognizerConfig& config, uint32_t level) { reconfigure(config, level); });
   ROS_INFO("neurodyn recogniser: %zu views of %zu objects, %d iterations per frame, memory in %s",
            memory_.size(), memory_.labels().size(), iterations_per_frame_, memory_dir_.c_str());
 }
@@ -212,6 +216,85 @@ void RecognizerRos::timeoutCallback(const ros::WallTimerEvent&) {
   std_msgs::Header header = last_header_;
   header.stamp = ros::Time::now();
   publish(header, tracker_.timeout(), last_estimate_);
+}
+
+namespace {
+
+// The channel weights of the configuration, in the core's channel order (hue, y, cr, cb, shape).
+template <class Config> std::array<double*, kChannels> weights(Config& c, const std::string& estimate) {
+  if (estimate == "shift")
+    return {&c.gamma_shift_hue, &c.gamma_shift_y, &c.gamma_shift_cr, &c.gamma_shift_cb, &c.gamma_shift_shape};
+  if (estimate == "rotation")
+    return {&c.gamma_rotation_hue, &c.gamma_rotation_y, &c.gamma_rotation_cr, &c.gamma_rotation_cb,
+            &c.gamma_rotation_shape};
+  return {&c.gamma_pattern_hue, &c.gamma_pattern_y, &c.gamma_pattern_cr, &c.gamma_pattern_cb,
+          &c.gamma_pattern_shape};
+}
+
+// The one mapping between the configuration and the parameters, both ways.
+template <class P, class C> void mirror(P& p, C& c, bool to_config) {
+  auto link = [to_config](auto& param, auto& field) {
+    if (to_config) field = param;
+    else param = field;
+  };
+  link(p.features.hue_min_saturation, c.hue_min_saturation);
+  link(p.features.hue_min_value, c.hue_min_value);
+  link(p.features.edge_threshold_y, c.edge_threshold_y);
+  link(p.features.edge_threshold_c, c.edge_threshold_c);
+  const auto shift = weights(c, "shift"), rotation = weights(c, "rotation"), pattern = weights(c, "pattern");
+  for (int k = 0; k < kChannels; ++k) {
+    link(p.dynamics.gamma_shift[k], *shift[k]);
+    link(p.dynamics.gamma_rotation[k], *rotation[k]);
+    link(p.match.gamma_pattern[k], *pattern[k]);
+  }
+  auto& d = p.dynamics;
+  link(d.backprojection_threshold, c.backprojection_threshold);
+  link(d.shift.layer1.h, c.shift_h1);
+  link(d.shift.layer2.h, c.shift_h2);
+  link(d.rotation.layer1.h, c.rotation_h1);
+  link(d.rotation.layer2.h, c.rotation_h2);
+  link(d.pattern.h, c.neuron_h);
+  link(d.shift.layer1.tau, c.shift_tau1);
+  link(d.shift.layer2.tau, c.shift_tau2);
+  link(d.rotation.layer1.tau, c.rotation_tau1);
+  link(d.rotation.layer2.tau, c.rotation_tau2);
+  link(d.pattern.tau1, c.neuron_tau1);
+  link(d.pattern.tau2, c.neuron_tau2);
+}
+
+}  // namespace
+
+RecognizerConfig RecognizerRos::currentConfig() const {
+  RecognizerConfig c = RecognizerConfig::__getDefault__();
+  Params p = params_;
+  mirror(p, c, true);
+  c.iterations_per_frame = iterations_per_frame_;
+  c.lost_after_frames = lost_after_frames_;
+  return c;
+}
+
+void RecognizerRos::reconfigure(RecognizerConfig& config, uint32_t level) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  iterations_per_frame_ = std::max(1, config.iterations_per_frame);
+  lost_after_frames_ = std::max(0, config.lost_after_frames);
+  tracker_.setLostAfterFrames(lost_after_frames_);
+  Params p = params_;
+  mirror(p, config, false);
+  if (toYaml(p) == toYaml(params_)) return;
+  try {
+    validate(p);
+    Recognizer fresh(p);
+    Memory memory(p);  // the same views; learning from now on with the new feature thresholds
+    for (const View& v : memory_.views()) memory.add(v);
+    params_ = p;
+    recognizer_ = std::move(fresh);
+    memory_ = std::move(memory);
+    tracker_.reset();
+    last_estimate_ = Estimate();
+    ROS_INFO("neurodyn recogniser: reconfigured; the fields are at rest");
+  } catch (const std::exception& e) {
+    ROS_ERROR("neurodyn recogniser: reconfiguration refused, the previous parameters stay: %s", e.what());
+  }
 }
 
 void RecognizerRos::countDropped() {

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include <diagnostic_msgs/DiagnosticArray.h>
+#include <dynamic_reconfigure/Reconfigure.h>
 #include <gtest/gtest.h>
 #include <nodelet/NodeletLoad.h>
 #include <nodelet/NodeletUnload.h>
@@ -346,6 +347,39 @@ TEST_F(RecognizerNode, ReportsDiagnostics) {
     EXPECT_TRUE(values.count(key)) << key;
   std::cout << "[ diagnostics] " << values["input rate [Hz]"] << " Hz, " << values["time per frame [ms]"]
             << " ms per frame, " << values["time per iteration [ms]"] << " ms per iteration\n";
+}
+
+// dynamic_reconfigure starts from the loaded parameters, and a change takes effect at the next frame;
+// a change of a core parameter rebuilds the core, which still recognises.
+TEST_F(RecognizerNode, Reconfigures) {
+  learnAll();
+  double threshold = 0;
+  ASSERT_TRUE(waitFor([&] { return ros::param::get("/recognizer/edge_threshold_y", threshold); }, 5));
+  EXPECT_DOUBLE_EQ(threshold, 0.03) << "the value of config/recognizer.yaml";
+  auto set = [](const std::string& name, double value) {
+    dynamic_reconfigure::Reconfigure srv;
+    if (name == "iterations_per_frame") {
+      dynamic_reconfigure::IntParameter p;
+      p.name = name;
+      p.value = static_cast<int>(value);
+      srv.request.config.ints.push_back(p);
+    } else {
+      dynamic_reconfigure::DoubleParameter p;
+      p.name = name;
+      p.value = value;
+      srv.request.config.doubles.push_back(p);
+    }
+    EXPECT_TRUE(ros::service::call("/recognizer/set_parameters", srv)) << name;
+  };
+  set("iterations_per_frame", 1);
+  Recognition a, b;
+  ASSERT_TRUE(sendObject(0, {128, 128}, &a));
+  ASSERT_TRUE(sendObject(0, {128, 128}, &b));
+  EXPECT_EQ(b.iterations - a.iterations, 1);
+  set("iterations_per_frame", 3);
+  set("gamma_pattern_hue", 60.0);
+  expectRecognized(0, {128, 128});
+  set("gamma_pattern_hue", 54.0);
 }
 
 // Without images for image_timeout (1.5 s in recognizer_node.test), what was recognised is LOST,

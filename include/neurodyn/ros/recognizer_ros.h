@@ -9,6 +9,9 @@
 //        debug/fields, debug/backprojection, debug/overlay (sensor_msgs/Image, drawn only when subscribed)
 // Services: learn, forget, list, save, load, reset. Diagnostics (/diagnostics, once a second): input
 // rate, time per frame and per iteration, views and objects learned, state, frames dropped.
+// dynamic_reconfigure (cfg/Recognizer.cfg): iterations per frame, feature thresholds, channel weights,
+// resting levels and time constants; it starts from the values loaded, and a change of a core
+// parameter rebuilds the core's recogniser (fields to rest, learned views kept).
 // Parameters: config (path of the core's parameter file, default the package's config/recognizer.yaml),
 //   iterations_per_frame (3), memory_dir ($ROS_HOME/neurodyn), lost_after_frames (10),
 //   image_timeout (1.0 s; 0 turns the check off).
@@ -19,7 +22,9 @@
 #include <string>
 
 #include <cv_bridge/cv_bridge.h>
+#include <boost/thread/recursive_mutex.hpp>
 #include <diagnostic_updater/diagnostic_updater.h>
+#include <dynamic_reconfigure/server.h>
 #include <image_transport/image_transport.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -30,6 +35,7 @@
 #include "neurodyn/Learn.h"
 #include "neurodyn/List.h"
 #include "neurodyn/Recognition.h"
+#include "neurodyn/RecognizerConfig.h"
 #include "neurodyn/SaveLoad.h"
 #include "neurodyn/core/memory.h"
 #include "neurodyn/core/params.h"
@@ -53,6 +59,8 @@ private:
   void timeoutCallback(const ros::WallTimerEvent& event);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
   void countDropped();
+  RecognizerConfig currentConfig() const;
+  void reconfigure(RecognizerConfig& config, uint32_t level);
 
   bool learn(Learn::Request& req, Learn::Response& res);
   bool forget(Forget::Request& req, Forget::Response& res);
@@ -76,6 +84,8 @@ private:
   ros::ServiceServer learn_srv_, forget_srv_, list_srv_, save_srv_, load_srv_, reset_srv_;
   ros::WallTimer timeout_timer_, diagnostics_timer_;
   diagnostic_updater::Updater diagnostics_;
+  boost::recursive_mutex reconfigure_mutex_;
+  std::unique_ptr<dynamic_reconfigure::Server<RecognizerConfig>> reconfigure_;
 
   // Everything below is guarded by mutex_ (a multi-threaded nodelet manager may run the image and
   // service callbacks at once).
@@ -85,6 +95,7 @@ private:
   Recognizer recognizer_;
   StateTracker tracker_;
   int iterations_per_frame_ = 3;
+  int lost_after_frames_ = 10;
   double image_timeout_ = 1.0;
   std::string memory_dir_;
   cv_bridge::CvImageConstPtr last_cv_;
