@@ -53,9 +53,10 @@ bench: build
 
 # The nodelet's latency, image message to recognition message, 640 x 480, 30 learned views, 1000
 # frames (printed, never asserted). roslaunch gets a master of its own on a port that is free now.
+# BENCH_ARGS="iterations_per_frame:=1 frames:=200" changes the launch file's arguments.
 bench-node: build
 	source $(DEVEL)/setup.bash && port=$$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("", 0)); print(s.getsockname()[1])') && \
-	  ROS_MASTER_URI=http://localhost:$$port roslaunch -p $$port bench/node_latency.launch coil:=$(COIL)
+	  ROS_MASTER_URI=http://localhost:$$port roslaunch -p $$port bench/node_latency.launch coil:=$(COIL) $(BENCH_ARGS)
 
 clean:
 	rm -rf $(BUILD) $(DEVEL)

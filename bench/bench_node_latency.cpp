@@ -12,12 +12,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
@@ -36,6 +39,24 @@ struct Bench {
   ros::Time waiting_for;
   bool answered = false;
   neurodyn::Recognition last;
+  // The nodelet's own account (diagnostics), summed over the measured reports.
+  ros::Subscriber diag = nh.subscribe("/diagnostics", 10, &Bench::onDiagnostics, this);
+  bool measuring = false;
+  std::map<std::string, std::vector<double>> figures;
+
+  void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& m) {
+    if (!measuring) return;
+    for (const auto& st : m->status)
+      if (st.name.find("recognizer") != std::string::npos)
+        for (const auto& kv : st.values) figures[kv.key].push_back(std::atof(kv.value.c_str()));
+  }
+  double meanFigure(const std::string& key) const {
+    const auto it = figures.find(key);
+    if (it == figures.end() || it->second.empty()) return -1;
+    double sum = 0;
+    for (double v : it->second) sum += v;
+    return sum / it->second.size();
+  }
 
   void onRecognition(const neurodyn::Recognition::ConstPtr& m) {
     if (m->header.stamp == waiting_for) {
@@ -146,7 +167,10 @@ int main(int argc, char** argv) {
   const ros::WallTime start = ros::WallTime::now();
   ros::WallTime measured_start = start;
   for (int i = 0; i < warmup + frames && ros::ok(); ++i) {
-    if (i == warmup) measured_start = ros::WallTime::now();
+    if (i == warmup) {
+      measured_start = ros::WallTime::now();
+      b.measuring = true;
+    }
     const int k = (i / 200) % views;
     const cv::Point at(centre.x + static_cast<int>(80 * std::sin(i * 0.02)), centre.y + static_cast<int>(50 * std::cos(i * 0.03)));
     const double ms = b.send(frame(k, at));
@@ -169,5 +193,8 @@ int main(int argc, char** argv) {
               percentile(latencies, 0.99), sum / latencies.size(), percentile(latencies, 1.0));
   std::printf("  sustained %.1f frames/s; %d frames unanswered; RECOGNIZED in %.0f %% of the frames\n",
               latencies.size() / seconds, lost, 100.0 * recognized / latencies.size());
+  std::printf("  in the nodelet (diagnostics): %.2f ms per frame, %.2f ms per iteration, %.0f iterations per frame\n",
+              b.meanFigure("time per frame [ms]"), b.meanFigure("time per iteration [ms]"),
+              b.meanFigure("iterations per frame"));
   return 0;
 }
