@@ -37,20 +37,27 @@ std::string defaultMemoryDir() {
   return std::string(home && *home ? home : "/tmp") + "/.ros/neurodyn";
 }
 
-/// The checks the image must pass before cv_bridge sees it; "" when it is fine.
-std::string imageFault(const sensor_msgs::Image& msg) {
+/// The checks the image must pass before cv_bridge sees it.
+enum class Fault { kNone, kEncoding, kSize, kStep, kData };
+struct ImageFault {
+  Fault kind = Fault::kNone;
+  std::string text;
+};
+
+ImageFault imageFault(const sensor_msgs::Image& msg) {
   if (msg.encoding != enc::BGR8 && msg.encoding != enc::RGB8 && msg.encoding != enc::MONO8)
-    return "unsupported encoding '" + msg.encoding + "' (bgr8, rgb8 or mono8)";
+    return {Fault::kEncoding, "unsupported encoding '" + msg.encoding + "' (bgr8, rgb8 or mono8)"};
   if (msg.width == 0 || msg.height == 0)
-    return "zero-size image (" + std::to_string(msg.width) + " x " + std::to_string(msg.height) + ")";
+    return {Fault::kSize, "zero-size image (" + std::to_string(msg.width) + " x " + std::to_string(msg.height) + ")"};
   const std::size_t row = static_cast<std::size_t>(msg.width) * (msg.encoding == enc::MONO8 ? 1 : 3);
   if (msg.step < row)
-    return "step " + std::to_string(msg.step) + " is shorter than a row of " + std::to_string(msg.width) +
-           " " + msg.encoding + " pixels (" + std::to_string(row) + " bytes)";
+    return {Fault::kStep, "step " + std::to_string(msg.step) + " is shorter than a row of " +
+                              std::to_string(msg.width) + " " + msg.encoding + " pixels (" + std::to_string(row) +
+                              " bytes)"};
   if (msg.data.size() != static_cast<std::size_t>(msg.step) * msg.height)
-    return "data holds " + std::to_string(msg.data.size()) + " bytes, step x height is " +
-           std::to_string(static_cast<std::size_t>(msg.step) * msg.height);
-  return "";
+    return {Fault::kData, "data holds " + std::to_string(msg.data.size()) + " bytes, step x height is " +
+                              std::to_string(static_cast<std::size_t>(msg.step) * msg.height)};
+  return {};
 }
 
 cv::Mat toBgr(const cv::Mat& image) {
@@ -174,10 +181,17 @@ void RecognizerRos::imageCallback(const sensor_msgs::ImageConstPtr& msg) {
 }
 
 void RecognizerRos::processImage(const sensor_msgs::ImageConstPtr& msg) {
-  const std::string fault = imageFault(*msg);
-  if (!fault.empty()) {
+  const ImageFault fault = imageFault(*msg);
+  if (fault.kind != Fault::kNone) {
     countDropped();
-    ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped: %s", fault.c_str());
+    // One throttled log per kind of fault, so that a second kind is not hidden behind the first.
+    const char* text = fault.text.c_str();
+    switch (fault.kind) {
+      case Fault::kEncoding: ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped: %s", text); break;
+      case Fault::kSize: ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped: %s", text); break;
+      case Fault::kStep: ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped: %s", text); break;
+      default: ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped: %s", text); break;
+    }
     return;
   }
   // rgb8 is converted, bgr8 and mono8 are shared with the message (no copy).

@@ -485,6 +485,26 @@ TEST_F(RecognizerNode, BadInputLeavesNodeAndMemoryIntact) {
   EXPECT_TRUE(send(toMsg(rgb, "rgb8"), &r));
 }
 
+// A save that fails (here: memory.ndm is a directory, so the rename onto it fails) is reported and
+// logged; the view stays learned and what was at memory.ndm is untouched.
+TEST_F(RecognizerNode, FailedSaveKeepsMemoryAndPreviousFile) {
+  learnAll();
+  const std::string target = memoryDir() + "/memory.ndm";
+  ASSERT_TRUE(fs::remove(target));
+  fs::create_directory(target);
+  std::ofstream(target + "/sentinel") << "previous";
+  const auto res = learn(0);
+  EXPECT_TRUE(res.success) << res.message;
+  EXPECT_NE(res.message.find("NOT saved"), std::string::npos) << res.message;
+  EXPECT_EQ(list().total_views, 4) << "the view is learned all the same";
+  EXPECT_TRUE(fs::exists(target + "/sentinel"));
+  for (const auto& entry : fs::directory_iterator(memoryDir()))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp."), std::string::npos) << "left behind: " << entry.path();
+  fs::remove_all(target);
+  learnAll();  // forgets and learns again, saving each time
+  EXPECT_TRUE(fs::is_regular_file(target));
+}
+
 // A memory saved, changed, loaded again, and kept across a restart of the nodelet recognises the same
 // objects; a corrupt memory file at start is set aside and the nodelet starts empty.
 TEST_F(RecognizerNode, SaveLoadAndRestart) {
