@@ -10,7 +10,8 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 # The ROS side: nodelet, messages, image transport. Only src/ros, src/nodelets and test/ros see it.
 set(NEURODYN_ROS_PACKAGES roscpp roslib nodelet image_transport cv_bridge sensor_msgs geometry_msgs
-    std_msgs std_srvs visualization_msgs diagnostic_updater dynamic_reconfigure)
+    std_msgs std_srvs visualization_msgs diagnostic_updater dynamic_reconfigure
+    tf2 tf2_ros tf2_geometry_msgs image_geometry)
 find_package(catkin REQUIRED COMPONENTS ${NEURODYN_ROS_PACKAGES} message_generation)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -31,6 +31,10 @@
   <depend>visualization_msgs</depend>
   <depend>diagnostic_updater</depend>
   <depend>dynamic_reconfigure</depend>
+  <depend>tf2</depend>
+  <depend>tf2_ros</depend>
+  <depend>tf2_geometry_msgs</depend>
+  <depend>image_geometry</depend>
 
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>

@@ -13,6 +13,9 @@
   <arg name="iterations_per_frame" default="3" />
   <arg name="lost_after_frames" default="10" />
   <arg name="image_timeout" default="1.0" />
+  <!-- ~object_pose: the frame whose plane z = table_z the objects lie on ("" turns it off) -->
+  <arg name="workspace_frame" default="" />
+  <arg name="table_z" default="0.0" />
   <arg name="manager" default="recognizer_manager" />
   <arg name="start_manager" default="true" />
 
@@ -27,5 +30,7 @@
     <param name="iterations_per_frame" value="$(arg iterations_per_frame)" />
     <param name="lost_after_frames" value="$(arg lost_after_frames)" />
     <param name="image_timeout" value="$(arg image_timeout)" />
+    <param name="workspace_frame" value="$(arg workspace_frame)" />
+    <param name="table_z" value="$(arg table_z)" />
   </node>
 </launch>

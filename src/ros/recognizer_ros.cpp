@@ -6,7 +6,11 @@
 #include <map>
 
 #include <opencv2/imgproc.hpp>
+#include <image_geometry/pinhole_camera_model.h>
 #include <ros/package.h>
+#include <tf2/LinearMath/Quaternion.h>
+#include <tf2/LinearMath/Transform.h>
+#include <tf2_geometry_msgs/tf2_geometry_msgs.h>
 #include <sensor_msgs/image_encodings.h>
 #include <visualization_msgs/MarkerArray.h>
 
@@ -89,6 +93,8 @@ RecognizerRos::RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   pnh_.param("image_timeout", image_timeout_, 1.0);
   pnh_.param<std::string>("memory_dir", memory_dir_, "");
   if (memory_dir_.empty()) memory_dir_ = defaultMemoryDir();
+  pnh_.param<std::string>("workspace_frame", workspace_frame_, "");
+  pnh_.param("table_z", table_z_, 0.0);
   std::error_code ec;
   std::filesystem::create_directories(memory_dir_, ec);
   if (ec) ROS_ERROR("neurodyn recogniser: cannot create memory_dir %s: %s", memory_dir_.c_str(), ec.message().c_str());
@@ -97,6 +103,11 @@ RecognizerRos::RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   image_transport::ImageTransport pit(pnh_);
   recognition_pub_ = pnh_.advertise<Recognition>("recognition", 10);
   markers_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("markers", 1);
+  if (!workspace_frame_.empty()) {
+    pose_pub_ = pnh_.advertise<geometry_msgs::PoseStamped>("object_pose", 10);
+    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_, nh_, false);  // no thread of its own
+    tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
+  }
   fields_pub_ = pit.advertise("debug/fields", 1);
   backprojection_pub_ = pit.advertise("debug/backprojection", 1);
   overlay_pub_ = pit.advertise("debug/overlay", 1);
@@ -356,6 +367,24 @@ void RecognizerRos::publish(const std_msgs::Header& header, RecognitionState sta
   if (msg->activations.size() != msg->labels.size()) msg->activations.assign(msg->labels.size(), 0.0);
   recognition_pub_.publish(msg);
 
+  if (tf_broadcaster_ && state == RecognitionState::kRecognized) {
+    geometry_msgs::PoseStamped pose;
+    std::string why;
+    if (objectPose(header, e, pose, why)) {
+      pose_pub_.publish(pose);
+      geometry_msgs::TransformStamped t;
+      t.header = pose.header;
+      t.child_frame_id = "neurodyn_" + e.label;
+      t.transform.translation.x = pose.pose.position.x;
+      t.transform.translation.y = pose.pose.position.y;
+      t.transform.translation.z = pose.pose.position.z;
+      t.transform.rotation = pose.pose.orientation;
+      tf_broadcaster_->sendTransform(t);
+    } else {
+      ROS_WARN_THROTTLE(10.0, "neurodyn recogniser: no object_pose: %s", why.c_str());
+    }
+  }
+
   if (markers_pub_.getNumSubscribers() == 0) return;
   // Markers in the image's frame, 1 px = 1 mm, z = 0 (a picture of the estimate until the camera
   // model and the table plane give a metric pose).
@@ -386,6 +415,60 @@ void RecognizerRos::publish(const std_msgs::Header& header, RecognitionState sta
   text.color.r = text.color.b = 1.0;
   markers.markers = {arrow, text};
   markers_pub_.publish(markers);
+}
+
+bool RecognizerRos::objectPose(const std_msgs::Header& header, const Estimate& e, geometry_msgs::PoseStamped& pose,
+                               std::string& why) {
+  if (!camera_info_) {
+    why = "no camera_info yet";
+    return false;
+  }
+  const std::string camera_frame = header.frame_id.empty() ? camera_info_->header.frame_id : header.frame_id;
+  geometry_msgs::TransformStamped w_T_c;
+  try {
+    w_T_c = tf_buffer_.lookupTransform(workspace_frame_, camera_frame, header.stamp);
+  } catch (const tf2::TransformException&) {
+    try {
+      w_T_c = tf_buffer_.lookupTransform(workspace_frame_, camera_frame, ros::Time(0));  // the latest
+    } catch (const tf2::TransformException& ex) {
+      why = ex.what();
+      return false;
+    }
+  }
+  image_geometry::PinholeCameraModel camera;
+  if (!camera.fromCameraInfo(camera_info_) || camera.fx() <= 0) {
+    why = "camera_info has no usable projection";
+    return false;
+  }
+  tf2::Transform w_M_c;
+  tf2::fromMsg(w_T_c.transform, w_M_c);
+  // The viewing ray of an image point, intersected with the plane z = table_z of the workspace frame.
+  auto onTable = [&](cv::Point2d px, tf2::Vector3& p) {
+    const cv::Point3d r = camera.projectPixelTo3dRay(camera.rectifyPoint(px));
+    const tf2::Vector3 o = w_M_c.getOrigin(), d = w_M_c.getBasis() * tf2::Vector3(r.x, r.y, r.z);
+    if (std::abs(d.z()) < 1e-9) return false;
+    const double t = (table_z_ - o.z()) / d.z();
+    if (t <= 0) return false;
+    p = o + t * d;
+    return true;
+  };
+  // Yaw: the direction on the table of the image direction at the object's angle (counter-clockwise as
+  // displayed, from the image's x axis; image y points down).
+  const double a = e.angle_deg * M_PI / 180.0;
+  tf2::Vector3 p, q;
+  if (!onTable(e.position, p) || !onTable(e.position + 20.0 * cv::Point2d(std::cos(a), -std::sin(a)), q)) {
+    why = "the viewing ray does not meet the table plane";
+    return false;
+  }
+  tf2::Quaternion yaw;
+  yaw.setRPY(0, 0, std::atan2(q.y() - p.y(), q.x() - p.x()));
+  pose.header.stamp = header.stamp;
+  pose.header.frame_id = workspace_frame_;
+  pose.pose.position.x = p.x();
+  pose.pose.position.y = p.y();
+  pose.pose.position.z = p.z();
+  pose.pose.orientation = tf2::toMsg(yaw);
+  return true;
 }
 
 void RecognizerRos::publishDebug(const std_msgs::Header& header, const cv::Mat& image, const Estimate& estimate) {

@@ -26,7 +26,10 @@
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
 #include <visualization_msgs/MarkerArray.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <sensor_msgs/CameraInfo.h>
 #include <std_srvs/Trigger.h>
+#include <tf2_ros/static_transform_broadcaster.h>
 
 #include "neurodyn/Forget.h"
 #include "neurodyn/Learn.h"
@@ -380,6 +383,52 @@ TEST_F(RecognizerNode, Reconfigures) {
   set("gamma_pattern_hue", 60.0);
   expectRecognized(0, {128, 128});
   set("gamma_pattern_hue", 54.0);
+}
+
+// With the camera 1 m above the table looking straight down (tf2) and its intrinsics (camera_info),
+// ~object_pose is the recognised position on the table, within the 10 px of the image test.
+TEST_F(RecognizerNode, PublishesTheObjectPoseOnTheTable) {
+  learnAll();
+  tf2_ros::StaticTransformBroadcaster broadcaster;
+  geometry_msgs::TransformStamped t;
+  t.header.stamp = ros::Time::now();
+  t.header.frame_id = "table";
+  t.child_frame_id = "camera";
+  t.transform.translation.z = 1.0;
+  t.transform.rotation.x = 1.0;  // half a turn about x: the optical axis points down, image y along -y
+  broadcaster.sendTransform(t);
+  const double f = 256, c = 127.5;  // [px]
+  sensor_msgs::CameraInfo info;
+  info.header.frame_id = "camera";
+  info.width = kCanvas.width;
+  info.height = kCanvas.height;
+  info.distortion_model = "plumb_bob";
+  info.D = {0, 0, 0, 0, 0};
+  info.K = {f, 0, c, 0, f, c, 0, 0, 1};
+  info.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  info.P = {f, 0, c, 0, 0, f, c, 0, 0, 0, 1, 0};
+  ros::Publisher info_pub = nh_->advertise<sensor_msgs::CameraInfo>("/camera_info", 1, true);
+  info_pub.publish(info);
+  std::vector<geometry_msgs::PoseStamped> poses;
+  ros::Subscriber sub = nh_->subscribe<geometry_msgs::PoseStamped>(
+      "/recognizer/object_pose", 10, [&poses](const geometry_msgs::PoseStamped::ConstPtr& m) { poses.push_back(*m); });
+  ASSERT_TRUE(waitFor([&] { return info_pub.getNumSubscribers() > 0 && sub.getNumPublishers() > 0; }, 10));
+
+  const cv::Point at(140, 118);
+  expectRecognized(0, at);
+  Recognition r;
+  ASSERT_TRUE(waitFor([&] {
+    if (!sendObject(0, at, &r)) return false;
+    return !poses.empty() && poses.back().header.stamp == r.header.stamp;
+  }, 10)) << "no object_pose";
+  const geometry_msgs::PoseStamped& pose = poses.back();
+  EXPECT_EQ(pose.header.frame_id, "table");
+  EXPECT_NEAR(pose.pose.position.x, (truth(at).x - c) / f, 10 / f);
+  EXPECT_NEAR(pose.pose.position.y, -(truth(at).y - c) / f, 10 / f);
+  EXPECT_NEAR(pose.pose.position.z, 0.0, 1e-9);
+  const double yaw = 2 * std::atan2(pose.pose.orientation.z, pose.pose.orientation.w);
+  EXPECT_NEAR(std::remainder(yaw - r.angle, 2 * M_PI), 0.0, 1e-6)
+      << "looking straight down, the angle on the table is the angle in the image";
 }
 
 // Without images for image_timeout (1.5 s in recognizer_node.test), what was recognised is LOST,

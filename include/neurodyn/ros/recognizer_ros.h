@@ -6,6 +6,9 @@
 // Topics (relative to the private node handle unless said otherwise):
 //   in   image (public; image_transport), camera_info (public; optional, only remembered)
 //   out  recognition (neurodyn/Recognition), markers (visualization_msgs/MarkerArray),
+//        object_pose (geometry_msgs/PoseStamped in workspace_frame, and a tf frame
+//        "neurodyn_<label>", while recognised, when workspace_frame is set, camera_info has come and tf2
+//        knows the camera in the workspace: the viewing ray of (x, y) on the plane z = table_z),
 //        debug/fields, debug/backprojection, debug/overlay (sensor_msgs/Image, drawn only when subscribed)
 // Services: learn, forget, list, save, load, reset. Diagnostics (/diagnostics, once a second): input
 // rate, time per frame and per iteration, views and objects learned, state, frames dropped.
@@ -14,7 +17,7 @@
 // parameter rebuilds the core's recogniser (fields to rest, learned views kept).
 // Parameters: config (path of the core's parameter file, default the package's config/recognizer.yaml),
 //   iterations_per_frame (3), memory_dir ($ROS_HOME/neurodyn), lost_after_frames (10),
-//   image_timeout (1.0 s; 0 turns the check off).
+//   image_timeout (1.0 s; 0 turns the check off), workspace_frame ("": no pose), table_z (0 m).
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -25,11 +28,15 @@
 #include <boost/thread/recursive_mutex.hpp>
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <dynamic_reconfigure/server.h>
+#include <geometry_msgs/PoseStamped.h>
 #include <image_transport/image_transport.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <std_srvs/Trigger.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_broadcaster.h>
+#include <tf2_ros/transform_listener.h>
 
 #include "neurodyn/Forget.h"
 #include "neurodyn/Learn.h"
@@ -73,13 +80,19 @@ private:
   /// Saves the memory to memory_dir/memory.ndm; "" on success, else what went wrong (logged).
   std::string persist();
   void publish(const std_msgs::Header& header, RecognitionState state, const Estimate& estimate);
+  /// The recognised object on the table plane; false (and why) when it cannot be had.
+  bool objectPose(const std_msgs::Header& header, const Estimate& estimate, geometry_msgs::PoseStamped& pose,
+                  std::string& why);
   void publishDebug(const std_msgs::Header& header, const cv::Mat& image, const Estimate& estimate);
 
   ros::NodeHandle nh_, pnh_;
   image_transport::ImageTransport it_;
   image_transport::Subscriber image_sub_;
   ros::Subscriber info_sub_;
-  ros::Publisher recognition_pub_, markers_pub_;
+  ros::Publisher recognition_pub_, markers_pub_, pose_pub_;
+  tf2_ros::Buffer tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
   image_transport::Publisher fields_pub_, backprojection_pub_, overlay_pub_;
   ros::ServiceServer learn_srv_, forget_srv_, list_srv_, save_srv_, load_srv_, reset_srv_;
   ros::WallTimer timeout_timer_, diagnostics_timer_;
@@ -97,6 +110,8 @@ private:
   int iterations_per_frame_ = 3;
   int lost_after_frames_ = 10;
   double image_timeout_ = 1.0;
+  std::string workspace_frame_;
+  double table_z_ = 0;
   std::string memory_dir_;
   cv_bridge::CvImageConstPtr last_cv_;
   cv::Mat last_image_;              // 8-bit BGR or mono, as the core takes it; its data is last_cv_'s
