@@ -103,11 +103,12 @@ RecognizerRos::RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   image_transport::ImageTransport pit(pnh_);
   recognition_pub_ = pnh_.advertise<Recognition>("recognition", 10);
   markers_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("markers", 1);
+  tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_, nh_, false);  // no thread of its own
   if (!workspace_frame_.empty()) {
     pose_pub_ = pnh_.advertise<geometry_msgs::PoseStamped>("object_pose", 10);
-    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_, nh_, false);  // no thread of its own
     tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
   }
+  click_sub_ = nh_.subscribe("/clicked_point", 1, &RecognizerRos::clickedPointCallback, this);
   fields_pub_ = pit.advertise("debug/fields", 1);
   backprojection_pub_ = pit.advertise("debug/backprojection", 1);
   overlay_pub_ = pit.advertise("debug/overlay", 1);
@@ -501,6 +502,55 @@ void RecognizerRos::publishDebug(const std_msgs::Header& header, const cv::Mat& 
 
 // --- Services --------------------------------------------------------------------------------------
 
+std::string RecognizerRos::learnAt(const std::string& label, cv::Point2d centre) {
+  memory_.learn(last_image_, label, centre);
+  const std::string fault = persist();
+  char where[64];
+  std::snprintf(where, sizeof where, "(%.1f, %.1f)", centre.x, centre.y);
+  return "learned '" + label + "' at " + where + "; " + std::to_string(memory_.size()) + " views" +
+         (fault.empty() ? "" : "; NOT saved: " + fault);
+}
+
+void RecognizerRos::clickedPointCallback(const geometry_msgs::PointStampedConstPtr& msg) {
+  try {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!camera_info_ || last_image_.empty()) {
+      ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: clicked point ignored: no camera_info or image yet");
+      return;
+    }
+    const std::string camera_frame = last_header_.frame_id.empty() ? camera_info_->header.frame_id : last_header_.frame_id;
+    geometry_msgs::TransformStamped c_T_w;
+    try {
+      c_T_w = tf_buffer_.lookupTransform(camera_frame, msg->header.frame_id, msg->header.stamp);
+    } catch (const tf2::TransformException&) {
+      c_T_w = tf_buffer_.lookupTransform(camera_frame, msg->header.frame_id, ros::Time(0));  // the latest
+    }
+    geometry_msgs::Point p;
+    tf2::doTransform(msg->point, p, c_T_w);
+    image_geometry::PinholeCameraModel camera;
+    camera.fromCameraInfo(camera_info_);
+    const cv::Point2d px = camera.unrectifyPoint(camera.project3dToPixel(cv::Point3d(p.x, p.y, p.z)));
+    const cv::Size size = last_image_.size();
+    if (!(p.z > 0) || !(px.x >= 0 && px.y >= 0 && px.x <= size.width - 1 && px.y <= size.height - 1)) {
+      ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: clicked point is not in the image (%.1f, %.1f)", px.x, px.y);
+      return;
+    }
+    std::string label;
+    pnh_.getParam("teach_label", label);
+    if (label.empty()) {
+      pending_click_ = px;
+      ROS_INFO("neurodyn recogniser: clicked point at (%.1f, %.1f) px; the next learn without a region or point "
+               "learns there", px.x, px.y);
+      return;
+    }
+    ROS_INFO("neurodyn recogniser: %s", learnAt(label, px).c_str());
+  } catch (const tf2::TransformException& e) {
+    ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: clicked point ignored: %s", e.what());
+  } catch (const std::exception& e) {
+    ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: clicked point ignored: %s", e.what());
+  }
+}
+
 bool RecognizerRos::learn(Learn::Request& req, Learn::Response& res) {
   res.success = false;
   try {
@@ -528,19 +578,17 @@ bool RecognizerRos::learn(Learn::Request& req, Learn::Response& res) {
                         ") is outside the " + std::to_string(size.width) + "x" + std::to_string(size.height) +
                         " image";
         centre = {req.point.x, req.point.y};
+      } else if (pending_click_) {
+        centre = *pending_click_;
+        pending_click_.reset();
       } else if (last_estimate_.shift_peak) {
         centre = last_estimate_.position;
       } else {
         centre = {(size.width - 1) / 2.0, (size.height - 1) / 2.0};
       }
       if (res.message.empty()) {
-        memory_.learn(last_image_, req.label, centre);
-        const std::string fault = persist();
+        res.message = learnAt(req.label, centre);
         res.success = true;
-        char where[64];
-        std::snprintf(where, sizeof where, "(%.1f, %.1f)", centre.x, centre.y);
-        res.message = "learned '" + req.label + "' at " + where + "; " + std::to_string(memory_.size()) +
-                      " views" + (fault.empty() ? "" : "; NOT saved: " + fault);
       }
     }
   } catch (const Error& e) {

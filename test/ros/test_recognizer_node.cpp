@@ -26,7 +26,9 @@
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
 #include <visualization_msgs/MarkerArray.h>
+#include <geometry_msgs/PointStamped.h>
 #include <geometry_msgs/PoseStamped.h>
+#include <rosgraph_msgs/Log.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/static_transform_broadcaster.h>
@@ -239,6 +241,34 @@ protected:
     connect();
   }
 
+  // A camera 1 m above the table looking straight down (tf2: table -> camera), focal length kF px.
+  static constexpr double kF = 256, kC = 127.5;
+  void publishCamera() {
+    geometry_msgs::TransformStamped t;
+    t.header.stamp = ros::Time::now();
+    t.header.frame_id = "table";
+    t.child_frame_id = "camera";
+    t.transform.translation.z = 1.0;
+    t.transform.rotation.x = 1.0;  // half a turn about x: the optical axis points down, image y along -y
+    broadcaster_.sendTransform(t);
+    sensor_msgs::CameraInfo info;
+    info.header.frame_id = "camera";
+    info.width = kCanvas.width;
+    info.height = kCanvas.height;
+    info.distortion_model = "plumb_bob";
+    info.D = {0, 0, 0, 0, 0};
+    info.K = {kF, 0, kC, 0, kF, kC, 0, 0, 1};
+    info.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    info.P = {kF, 0, kC, 0, 0, kF, kC, 0, 0, 0, 1, 0};
+    info_pub_ = nh_->advertise<sensor_msgs::CameraInfo>("/camera_info", 1, true);
+    info_pub_.publish(info);
+    ASSERT_TRUE(waitFor([&] { return info_pub_.getNumSubscribers() > 0; }, 10));
+  }
+  /// Where the camera above sees an image point on the table [m].
+  static cv::Point2d onTable(cv::Point2d px) { return {(px.x - kC) / kF, -(px.y - kC) / kF}; }
+
+  tf2_ros::StaticTransformBroadcaster broadcaster_;
+  ros::Publisher info_pub_;
   std::vector<cv::Mat> images_;
   static ros::NodeHandle* nh_;
   static ros::Publisher* image_pub_;
@@ -389,30 +419,11 @@ TEST_F(RecognizerNode, Reconfigures) {
 // ~object_pose is the recognised position on the table, within the 10 px of the image test.
 TEST_F(RecognizerNode, PublishesTheObjectPoseOnTheTable) {
   learnAll();
-  tf2_ros::StaticTransformBroadcaster broadcaster;
-  geometry_msgs::TransformStamped t;
-  t.header.stamp = ros::Time::now();
-  t.header.frame_id = "table";
-  t.child_frame_id = "camera";
-  t.transform.translation.z = 1.0;
-  t.transform.rotation.x = 1.0;  // half a turn about x: the optical axis points down, image y along -y
-  broadcaster.sendTransform(t);
-  const double f = 256, c = 127.5;  // [px]
-  sensor_msgs::CameraInfo info;
-  info.header.frame_id = "camera";
-  info.width = kCanvas.width;
-  info.height = kCanvas.height;
-  info.distortion_model = "plumb_bob";
-  info.D = {0, 0, 0, 0, 0};
-  info.K = {f, 0, c, 0, f, c, 0, 0, 1};
-  info.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-  info.P = {f, 0, c, 0, 0, f, c, 0, 0, 0, 1, 0};
-  ros::Publisher info_pub = nh_->advertise<sensor_msgs::CameraInfo>("/camera_info", 1, true);
-  info_pub.publish(info);
+  publishCamera();
   std::vector<geometry_msgs::PoseStamped> poses;
   ros::Subscriber sub = nh_->subscribe<geometry_msgs::PoseStamped>(
       "/recognizer/object_pose", 10, [&poses](const geometry_msgs::PoseStamped::ConstPtr& m) { poses.push_back(*m); });
-  ASSERT_TRUE(waitFor([&] { return info_pub.getNumSubscribers() > 0 && sub.getNumPublishers() > 0; }, 10));
+  ASSERT_TRUE(waitFor([&] { return sub.getNumPublishers() > 0; }, 10));
 
   const cv::Point at(140, 118);
   expectRecognized(0, at);
@@ -423,12 +434,58 @@ TEST_F(RecognizerNode, PublishesTheObjectPoseOnTheTable) {
   }, 10)) << "no object_pose";
   const geometry_msgs::PoseStamped& pose = poses.back();
   EXPECT_EQ(pose.header.frame_id, "table");
-  EXPECT_NEAR(pose.pose.position.x, (truth(at).x - c) / f, 10 / f);
-  EXPECT_NEAR(pose.pose.position.y, -(truth(at).y - c) / f, 10 / f);
+  EXPECT_NEAR(pose.pose.position.x, onTable(truth(at)).x, 10 / kF);
+  EXPECT_NEAR(pose.pose.position.y, onTable(truth(at)).y, 10 / kF);
   EXPECT_NEAR(pose.pose.position.z, 0.0, 1e-9);
   const double yaw = 2 * std::atan2(pose.pose.orientation.z, pose.pose.orientation.w);
   EXPECT_NEAR(std::remainder(yaw - r.angle, 2 * M_PI), 0.0, 1e-6)
       << "looking straight down, the angle on the table is the angle in the image";
+}
+
+// Teaching by pointing: a point clicked in rviz (PointStamped on /clicked_point, in the table frame)
+// is projected into the image and learned there, as ~teach_label or by the next bare learn call.
+TEST_F(RecognizerNode, TeachesAtAClickedPoint) {
+  learnAll();
+  publishCamera();
+  const cv::Point at(100, 150);
+  ASSERT_TRUE(sendObject(2, at));
+  ros::Publisher click = nh_->advertise<geometry_msgs::PointStamped>("/clicked_point", 1);
+  ASSERT_TRUE(waitFor([&] { return click.getNumSubscribers() > 0; }, 10));
+  geometry_msgs::PointStamped p;
+  p.header.frame_id = "table";
+  p.point.x = onTable(truth(at)).x;
+  p.point.y = onTable(truth(at)).y;
+
+  ros::param::set("/recognizer/teach_label", "clicked-toy");
+  click.publish(p);
+  auto has = [](const std::string& label) {
+    const auto l = list();
+    return std::find(l.labels.begin(), l.labels.end(), label) != l.labels.end();
+  };
+  EXPECT_TRUE(waitFor([&] { return has("clicked-toy"); }, 10)) << "not learned at the clicked point";
+  ros::param::del("/recognizer/teach_label");
+
+  // No teach_label: kept for the next learn call without region or point. The click has no reply; the
+  // nodelet's log line on /rosout says it has taken it.
+  bool taken = false;
+  ros::Subscriber log = nh_->subscribe<rosgraph_msgs::Log>("/rosout", 50, [&taken](const rosgraph_msgs::Log::ConstPtr& m) {
+    taken |= m->msg.find("the next learn without a region or point learns there") != std::string::npos;
+  });
+  ASSERT_TRUE(waitFor([&] { return log.getNumPublishers() > 0; }, 10));
+  ASSERT_TRUE(waitFor([&] {
+    click.publish(p);
+    return waitFor([&] { return taken; }, 0.5);
+  }, 10)) << "the click was not taken";
+  neurodyn::Learn learn;
+  learn.request.label = "clicked-later";
+  const auto res = call("learn", learn).response;
+  EXPECT_TRUE(res.success) << res.message;
+  EXPECT_NE(res.message.find("(99.5, 149.5)"), std::string::npos) << res.message;
+  for (const char* label : {"clicked-toy", "clicked-later"}) {
+    neurodyn::Forget f;
+    f.request.label = label;
+    EXPECT_TRUE(call("forget", f).response.success) << label;
+  }
 }
 
 // Without images for image_timeout (1.5 s in recognizer_node.test), what was recognised is LOST,

@@ -4,7 +4,10 @@
 // on. The nodelet (src/nodelets/recognizer_nodelet.cpp) only constructs this class.
 //
 // Topics (relative to the private node handle unless said otherwise):
-//   in   image (public; image_transport), camera_info (public; optional, only remembered)
+//   in   image (public; image_transport), camera_info (public; optional), /clicked_point
+//        (geometry_msgs/PointStamped, rviz's Publish Point: projected into the image through tf2 and
+//        camera_info, then learned as ~teach_label if that parameter is set, else by the next learn
+//        call that gives neither region nor point)
 //   out  recognition (neurodyn/Recognition), markers (visualization_msgs/MarkerArray),
 //        object_pose (geometry_msgs/PoseStamped in workspace_frame, and a tf frame
 //        "neurodyn_<label>", while recognised, when workspace_frame is set, camera_info has come and tf2
@@ -22,12 +25,14 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include <cv_bridge/cv_bridge.h>
 #include <boost/thread/recursive_mutex.hpp>
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <dynamic_reconfigure/server.h>
+#include <geometry_msgs/PointStamped.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <image_transport/image_transport.h>
 #include <ros/ros.h>
@@ -62,6 +67,9 @@ public:
 private:
   void imageCallback(const sensor_msgs::ImageConstPtr& msg);
   void processImage(const sensor_msgs::ImageConstPtr& msg);
+  void clickedPointCallback(const geometry_msgs::PointStampedConstPtr& msg);
+  /// Learns a view on the last image (mutex_ held); the message for the caller.
+  std::string learnAt(const std::string& label, cv::Point2d centre);
   void cameraInfoCallback(const sensor_msgs::CameraInfoConstPtr& msg);
   void timeoutCallback(const ros::WallTimerEvent& event);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
@@ -88,7 +96,7 @@ private:
   ros::NodeHandle nh_, pnh_;
   image_transport::ImageTransport it_;
   image_transport::Subscriber image_sub_;
-  ros::Subscriber info_sub_;
+  ros::Subscriber info_sub_, click_sub_;
   ros::Publisher recognition_pub_, markers_pub_, pose_pub_;
   tf2_ros::Buffer tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
@@ -118,6 +126,7 @@ private:
   std_msgs::Header last_header_;
   ros::WallTime last_image_time_;
   Estimate last_estimate_;
+  std::optional<cv::Point2d> pending_click_;  // a clicked point waiting for the next learn call [px]
   sensor_msgs::CameraInfoConstPtr camera_info_;
   // Figures since the last diagnostics report.
   struct Figures {
