@@ -140,9 +140,22 @@ RecognizerRos::RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
            memory_.size(), memory_.labels().size(), iterations_per_frame_, memory_dir_.c_str());
 }
 
+RecognizerRos::~RecognizerRos() {
+  image_sub_.shutdown();
+  info_sub_.shutdown();
+  click_sub_.shutdown();
+  timeout_timer_.stop();
+  diagnostics_timer_.stop();
+  for (ros::ServiceServer* s : {&learn_srv_, &forget_srv_, &list_srv_, &save_srv_, &load_srv_, &reset_srv_})
+    s->shutdown();
+  reconfigure_.reset();
+  std::lock_guard<std::mutex> lock(mutex_);  // a callback that was already running has finished
+}
+
 void RecognizerRos::loadMemoryAtStart() {
   const std::string path = memory_dir_ + "/" + kMemoryFile;
-  if (!std::filesystem::exists(path)) return;
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return;
   try {
     memory_.load(path);
   } catch (const Error& e) {

@@ -514,7 +514,9 @@ protected:
     Recognition r;
     for (int f = 0; f < hidden; ++f) {
       ASSERT_TRUE(send(empty, &r));
-      if (r.state == Recognition::RECOGNIZED) EXPECT_EQ(r.label, kObjects[2].label) << "hidden frame " << f;
+      if (r.state == Recognition::RECOGNIZED) {
+        EXPECT_EQ(r.label, kObjects[2].label) << "hidden frame " << f;
+      }
     }
     bool back = false;
     for (int f = 0; f < kMaxFramesToRecognize && !back; ++f) {
@@ -573,8 +575,9 @@ TEST_F(RecognizerNode, BadInputLeavesNodeAndMemoryIntact) {
     neurodyn::SaveLoad sl;
     sl.request.name = name;
     EXPECT_FALSE(call("load", sl).response.success) << "load '" << name << "'";
-    if (std::string(name) != "no-such-file.ndm")
+    if (std::string(name) != "no-such-file.ndm") {
       EXPECT_FALSE(call("save", sl).response.success) << "save '" << name << "'";
+    }
   }
   EXPECT_FALSE(fs::exists(fs::path(memoryDir()).parent_path() / "escape.ndm"));
 

@@ -61,6 +61,8 @@ public:
   /// Reads the parameters, loads the memory, advertises and subscribes. Throws neurodyn::Error for a
   /// parameter file that cannot be read (the nodelet cannot work without one).
   RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh);
+  /// Stops every callback first, so that none can run while the state below is destroyed.
+  ~RecognizerRos();
 
   static constexpr const char* kMemoryFile = "memory.ndm";
 
