@@ -193,6 +193,10 @@ int main(int argc, char** argv) {
               percentile(latencies, 0.99), sum / latencies.size(), percentile(latencies, 1.0));
   std::printf("  sustained %.1f frames/s; %d frames unanswered; RECOGNIZED in %.0f %% of the frames\n",
               latencies.size() / seconds, lost, 100.0 * recognized / latencies.size());
+  // The memory folder is this run's own (node_latency.launch); nothing of it is kept.
+  std::string dir;
+  if (ros::param::get("recognizer/memory_dir", dir) && dir.rfind("/tmp/neurodyn_bench_", 0) == 0)
+    std::filesystem::remove_all(dir);
   std::printf("  in the nodelet (diagnostics): %.2f ms per frame, %.2f ms per iteration, %.0f iterations per frame\n",
               b.meanFigure("time per frame [ms]"), b.meanFigure("time per iteration [ms]"),
               b.meanFigure("iterations per frame"));
