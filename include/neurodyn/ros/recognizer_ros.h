@@ -1,0 +1,141 @@
+// neurodyn ROS edge: the recogniser on a ROS image stream. Wiring only: images in, the core's
+// Recognizer stepped on them, its estimate out as messages; services that teach and manage the memory.
+// Every callback catches what the core (neurodyn::Error) and OpenCV throw, logs it throttled and goes
+// on. The nodelet (src/nodelets/recognizer_nodelet.cpp) only constructs this class.
+//
+// Topics (relative to the private node handle unless said otherwise):
+//   in   image (public; image_transport), camera_info (public; optional), /clicked_point
+//        (geometry_msgs/PointStamped, rviz's Publish Point: projected into the image through tf2 and
+//        camera_info, then learned as ~teach_label if that parameter is set, else by the next learn
+//        call that gives neither region nor point)
+//   out  recognition (neurodyn/Recognition), markers (visualization_msgs/MarkerArray),
+//        object_pose (geometry_msgs/PoseStamped in workspace_frame, and a tf frame
+//        "neurodyn_<label>", while recognised, when workspace_frame is set, camera_info has come and tf2
+//        knows the camera in the workspace: the viewing ray of (x, y) on the plane z = table_z),
+//        debug/fields, debug/backprojection, debug/overlay (sensor_msgs/Image, drawn only when subscribed)
+// Services: learn, forget, list, save, load, reset. Diagnostics (/diagnostics, once a second): input
+// rate, time per frame and per iteration, views and objects learned, state, frames dropped.
+// dynamic_reconfigure (cfg/Recognizer.cfg): iterations per frame, feature thresholds, channel weights,
+// resting levels and time constants; it starts from the values loaded, and a change of a core
+// parameter rebuilds the core's recogniser (fields to rest, learned views kept).
+// Parameters: config (path of the core's parameter file, default the package's config/recognizer.yaml),
+//   iterations_per_frame (3), memory_dir ($ROS_HOME/neurodyn), lost_after_frames (10),
+//   image_timeout (1.0 s; 0 turns the check off), workspace_frame ("": no pose), table_z (0 m).
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include <cv_bridge/cv_bridge.h>
+#include <boost/thread/recursive_mutex.hpp>
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <dynamic_reconfigure/server.h>
+#include <geometry_msgs/PointStamped.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <image_transport/image_transport.h>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_broadcaster.h>
+#include <tf2_ros/transform_listener.h>
+
+#include "neurodyn/Forget.h"
+#include "neurodyn/Learn.h"
+#include "neurodyn/List.h"
+#include "neurodyn/Recognition.h"
+#include "neurodyn/RecognizerConfig.h"
+#include "neurodyn/SaveLoad.h"
+#include "neurodyn/core/memory.h"
+#include "neurodyn/core/params.h"
+#include "neurodyn/core/recognizer.h"
+#include "neurodyn/ros/recognition_state.h"
+
+namespace neurodyn {
+
+class RecognizerRos {
+public:
+  /// Reads the parameters, loads the memory, advertises and subscribes. Throws neurodyn::Error for a
+  /// parameter file that cannot be read (the nodelet cannot work without one).
+  RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh);
+  /// Stops every callback first, so that none can run while the state below is destroyed.
+  ~RecognizerRos();
+
+  static constexpr const char* kMemoryFile = "memory.ndm";
+
+private:
+  void imageCallback(const sensor_msgs::ImageConstPtr& msg);
+  void processImage(const sensor_msgs::ImageConstPtr& msg);
+  void clickedPointCallback(const geometry_msgs::PointStampedConstPtr& msg);
+  /// Learns a view on the last image (mutex_ held); the message for the caller.
+  std::string learnAt(const std::string& label, cv::Point2d centre);
+  void cameraInfoCallback(const sensor_msgs::CameraInfoConstPtr& msg);
+  void timeoutCallback(const ros::WallTimerEvent& event);
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
+  void countDropped();
+  RecognizerConfig currentConfig() const;
+  void reconfigure(RecognizerConfig& config, uint32_t level);
+
+  bool learn(Learn::Request& req, Learn::Response& res);
+  bool forget(Forget::Request& req, Forget::Response& res);
+  bool list(List::Request& req, List::Response& res);
+  bool save(SaveLoad::Request& req, SaveLoad::Response& res);
+  bool load(SaveLoad::Request& req, SaveLoad::Response& res);
+  bool reset(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
+
+  void loadMemoryAtStart();
+  /// Saves the memory to memory_dir/memory.ndm; "" on success, else what went wrong (logged).
+  std::string persist();
+  void publish(const std_msgs::Header& header, RecognitionState state, const Estimate& estimate);
+  /// The recognised object on the table plane; false (and why) when it cannot be had.
+  bool objectPose(const std_msgs::Header& header, const Estimate& estimate, geometry_msgs::PoseStamped& pose,
+                  std::string& why);
+  void publishDebug(const std_msgs::Header& header, const cv::Mat& image, const Estimate& estimate);
+
+  ros::NodeHandle nh_, pnh_;
+  image_transport::ImageTransport it_;
+  image_transport::Subscriber image_sub_;
+  ros::Subscriber info_sub_, click_sub_;
+  ros::Publisher recognition_pub_, markers_pub_, pose_pub_;
+  tf2_ros::Buffer tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
+  image_transport::Publisher fields_pub_, backprojection_pub_, overlay_pub_;
+  ros::ServiceServer learn_srv_, forget_srv_, list_srv_, save_srv_, load_srv_, reset_srv_;
+  ros::WallTimer timeout_timer_, diagnostics_timer_;
+  diagnostic_updater::Updater diagnostics_;
+  boost::recursive_mutex reconfigure_mutex_;
+  std::unique_ptr<dynamic_reconfigure::Server<RecognizerConfig>> reconfigure_;
+
+  // Everything below is guarded by mutex_ (a multi-threaded nodelet manager may run the image and
+  // service callbacks at once).
+  std::mutex mutex_;
+  Params params_;
+  Memory memory_;
+  Recognizer recognizer_;
+  StateTracker tracker_;
+  int iterations_per_frame_ = 3;
+  int lost_after_frames_ = 10;
+  double image_timeout_ = 1.0;
+  std::string workspace_frame_;
+  double table_z_ = 0;
+  std::string memory_dir_;
+  cv_bridge::CvImageConstPtr last_cv_;
+  cv::Mat last_image_;              // 8-bit BGR or mono, as the core takes it; its data is last_cv_'s
+  std_msgs::Header last_header_;
+  ros::WallTime last_image_time_;
+  Estimate last_estimate_;
+  std::optional<cv::Point2d> pending_click_;  // a clicked point waiting for the next learn call [px]
+  sensor_msgs::CameraInfoConstPtr camera_info_;
+  // Figures since the last diagnostics report.
+  struct Figures {
+    int frames = 0, dropped = 0, iterations = 0;
+    double frame_ms = 0, iteration_ms = 0;  // summed
+    ros::WallTime since;
+  } figures_;
+};
+
+}  // namespace neurodyn
