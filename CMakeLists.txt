@@ -11,7 +11,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 # The ROS side: nodelet, messages, image transport. Only src/ros, src/nodelets and test/ros see it.
 set(NEURODYN_ROS_PACKAGES roscpp roslib nodelet image_transport cv_bridge sensor_msgs geometry_msgs
     std_msgs std_srvs visualization_msgs diagnostic_updater dynamic_reconfigure
-    tf2 tf2_ros tf2_geometry_msgs image_geometry)
+    tf2 tf2_ros tf2_geometry_msgs tf2_eigen image_geometry)
 find_package(catkin REQUIRED COMPONENTS ${NEURODYN_ROS_PACKAGES} message_generation)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -58,6 +58,7 @@ add_library(neurodyn_ros
   src/ros/recognizer_ros.cpp
   src/ros/recognition_state.cpp
   src/ros/memory_folder.cpp
+  src/ros/table_geometry.cpp
 )
 target_include_directories(neurodyn_ros PUBLIC include ${catkin_INCLUDE_DIRS}
   ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
@@ -126,7 +127,7 @@ if(CATKIN_ENABLE_TESTING)
     NEURODYN_COIL_DIR="${NEURODYN_COIL_DIR}")
 
   # The ROS edge's ROS-free helpers (linked with the edge library, but no roscore needed).
-  catkin_add_gtest(test_edge test/unit/main.cpp test/unit/test_edge.cpp)
+  catkin_add_gtest(test_edge test/unit/main.cpp test/unit/test_edge.cpp test/unit/test_table_geometry.cpp)
   target_link_libraries(test_edge neurodyn_ros)
 
   # The nodelet on a live topic (rostest: its own master on a free port; COIL images, skips without them).

@@ -8,7 +8,7 @@ PACKAGES=(
   libnodelet-dev libnodeletlib-dev libnodeletlib-tools pluginlib-dev libimage-transport-dev libcv-bridge-dev
   libsensor-msgs-dev libgeometry-msgs-dev libstd-msgs-dev libstd-srvs-dev libvisualization-msgs-dev
   libdiagnostic-updater-dev libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
-  libtf2-dev libtf2-ros-dev libtf2-geometry-msgs-dev libimage-geometry-dev
+  libtf2-dev libtf2-ros-dev libtf2-geometry-msgs-dev libtf2-eigen-dev libimage-geometry-dev
   python3-roslaunch rosbash python3-std-msgs python3-geometry-msgs python3-sensor-msgs python3-std-srvs
   libopencv-dev libeigen3-dev libyaml-cpp-dev zlib1g-dev
   googletest libgtest-dev python3-rostest librostest-dev

@@ -10,6 +10,7 @@
 #include <ros/package.h>
 #include <tf2/LinearMath/Quaternion.h>
 #include <tf2/LinearMath/Transform.h>
+#include <tf2_eigen/tf2_eigen.h>
 #include <tf2_geometry_msgs/tf2_geometry_msgs.h>
 #include <sensor_msgs/image_encodings.h>
 #include <visualization_msgs/MarkerArray.h>
@@ -17,6 +18,7 @@
 #include "neurodyn/core/error.h"
 #include "neurodyn/core/visualize.h"
 #include "neurodyn/ros/memory_folder.h"
+#include "neurodyn/ros/table_geometry.h"
 
 namespace neurodyn {
 
@@ -454,28 +456,16 @@ bool RecognizerRos::objectPose(const std_msgs::Header& header, const Estimate& e
     why = "camera_info has no usable projection";
     return false;
   }
-  tf2::Transform w_M_c;
-  tf2::fromMsg(w_T_c.transform, w_M_c);
-  // The viewing ray of an image point, intersected with the plane z = table_z of the workspace frame.
-  auto onTable = [&](cv::Point2d px, tf2::Vector3& p) {
-    const cv::Point3d r = camera.projectPixelTo3dRay(camera.rectifyPoint(px));
-    const tf2::Vector3 o = w_M_c.getOrigin(), d = w_M_c.getBasis() * tf2::Vector3(r.x, r.y, r.z);
-    if (std::abs(d.z()) < 1e-9) return false;
-    const double t = (table_z_ - o.z()) / d.z();
-    if (t <= 0) return false;
-    p = o + t * d;
-    return true;
-  };
-  // Yaw: the direction on the table of the image direction at the object's angle (counter-clockwise as
-  // displayed, from the image's x axis; image y points down).
-  const double a = e.angle_deg * M_PI / 180.0;
-  tf2::Vector3 p, q;
-  if (!onTable(e.position, p) || !onTable(e.position + 20.0 * cv::Point2d(std::cos(a), -std::sin(a)), q)) {
-    why = "the viewing ray does not meet the table plane";
+  const Eigen::Isometry3d w_M_c = tf2::transformToEigen(w_T_c);
+  const ros_edge::TablePose on_table =
+      ros_edge::imageToTable(camera, w_M_c, e.position, e.angle_deg * M_PI / 180.0, table_z_);
+  if (!on_table.valid) {
+    why = on_table.error;
     return false;
   }
+  const Eigen::Vector3d& p = on_table.position;
   tf2::Quaternion yaw;
-  yaw.setRPY(0, 0, std::atan2(q.y() - p.y(), q.x() - p.x()));
+  yaw.setRPY(0, 0, on_table.yaw);
   pose.header.stamp = header.stamp;
   pose.header.frame_id = workspace_frame_;
   pose.pose.position.x = p.x();
@@ -542,12 +532,13 @@ void RecognizerRos::clickedPointCallback(const geometry_msgs::PointStampedConstP
     tf2::doTransform(msg->point, p, c_T_w);
     image_geometry::PinholeCameraModel camera;
     camera.fromCameraInfo(camera_info_);
-    const cv::Point2d px = camera.unrectifyPoint(camera.project3dToPixel(cv::Point3d(p.x, p.y, p.z)));
-    const cv::Size size = last_image_.size();
-    if (!(p.z > 0) || !(px.x >= 0 && px.y >= 0 && px.x <= size.width - 1 && px.y <= size.height - 1)) {
-      ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: clicked point is not in the image (%.1f, %.1f)", px.x, px.y);
+    const auto seen = ros_edge::cameraPointToImage(camera, Eigen::Vector3d(p.x, p.y, p.z));
+    if (!seen || seen->x > last_image_.cols - 1 || seen->y > last_image_.rows - 1) {
+      ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: clicked point (%.3f, %.3f, %.3f) in the camera frame is "
+                         "not in the image", p.x, p.y, p.z);
       return;
     }
+    const cv::Point2d px = *seen;
     std::string label;
     pnh_.getParam("teach_label", label);
     if (label.empty()) {
