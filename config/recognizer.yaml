@@ -40,6 +40,8 @@ dynamics:                    # the recurrent loop, paper II-D to II-F; times in 
   backprojection: true       # once decided, the winner's shape at the estimated pose masks the input
   backprojection_threshold: 0.25   # template cells above this fraction of its maximum are the object
   backprojection_margin: 6   # the mask grows by this margin [map px]
+  backprojection_move_cells: 0.25  # the mask is redrawn when the pose moved more than this [grid cells]
+  backprojection_turn_deg: 3.0     # ... or turned more than this [deg]
   shift:                     # 2-D two-layer field on the receptive-field grid
     layer1: {tau: 0.1, h: -3.0, beta: 4.0, c_exc: 1.0, sigma_exc: 1.0, c_inh: 1.0, sigma_inh: 3.0, c_glob: 0.3}
     layer2: {tau: 0.15, h: -2.0, beta: 4.0, c_exc: 8.0, sigma_exc: 1.0, c_inh: 1.0, sigma_inh: 6.0, c_glob: 0.15}

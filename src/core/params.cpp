@@ -115,6 +115,8 @@ void describe(Params& p, Visitor& v) {
   v.key("backprojection", d.backprojection);
   v.key("backprojection_threshold", d.backprojection_threshold);
   v.key("backprojection_margin", d.backprojection_margin);
+  v.key("backprojection_move_cells", d.backprojection_move_cells);
+  v.key("backprojection_turn_deg", d.backprojection_turn_deg);
   describe(d.shift, v, "shift");
   describe(d.rotation, v, "rotation");
   auto& n = d.pattern;
@@ -244,6 +246,8 @@ void validate(const Params& p) {
   require(d.max_iterations >= 1 && d.decision_iterations >= 1, "dynamics iteration counts must be >= 1");
   require(d.backprojection_threshold >= 0 && d.backprojection_threshold < 1, "dynamics.backprojection_threshold in [0, 1)");
   require(d.backprojection_margin >= 0 && d.backprojection_margin <= 64, "dynamics.backprojection_margin in 0..64 map px");
+  require(d.backprojection_move_cells >= 0 && d.backprojection_move_cells <= 4, "dynamics.backprojection_move_cells in [0, 4]");
+  require(d.backprojection_turn_deg >= 0 && d.backprojection_turn_deg <= 45, "dynamics.backprojection_turn_deg in [0, 45]");
   for (const auto* t : {&d.shift, &d.rotation})
     for (const auto* f : {&t->layer1, &t->layer2})
       require(f->tau > 0 && f->beta > 0 && f->sigma_exc >= 0 && f->sigma_inh >= 0,

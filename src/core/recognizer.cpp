@@ -262,10 +262,19 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   }
   e.decided = decided_;
   e.decided_at = decided_ ? decided_at_ : -1;
-  if (decided_ && dyn_.backprojection)
-    mask_ = backprojectionMask(memory.views()[winner], maps.size());
-  else
+  if (decided_ && dyn_.backprojection) {
+    const bool moved = mask_.empty() || mask_view_ != winner || mask_.size() != maps.size() ||
+                       cv::norm(grid_pos_ - mask_pos_) > dyn_.backprojection_move_cells ||
+                       std::abs(wrapDegrees(angle_ - mask_angle_)) > dyn_.backprojection_turn_deg;
+    if (moved) {
+      mask_ = backprojectionMask(memory.views()[winner], maps.size());
+      mask_view_ = winner;
+      mask_pos_ = grid_pos_;
+      mask_angle_ = angle_;
+    }
+  } else {
     mask_.release();
+  }
   return e;
 }
 

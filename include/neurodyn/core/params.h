@@ -162,6 +162,11 @@ struct DynamicsParams {
   double backprojection_threshold = 0.25;
   /// The mask is grown by this margin [map px].
   int backprojection_margin = 6;
+  /// The mask is redrawn only when the pose estimate has moved by more than this [grid cells] or
+  /// turned by more than backprojection_turn_deg since it was drawn: a mask that follows sub-pixel
+  /// jitter would make every iteration recompute the input's grid histograms.
+  double backprojection_move_cells = 0.25;
+  double backprojection_turn_deg = 3.0;
   bool backprojection = true;
 };
 

@@ -83,6 +83,9 @@ private:
   cv::Point2d grid_pos_;         // last estimate, in grid cells
   double angle_ = 0;             // last rotation estimate [deg]
   cv::Mat1b mask_;
+  int mask_view_ = -1;           // the view, position [cells] and angle [deg] the mask was drawn for
+  cv::Point2d mask_pos_;
+  double mask_angle_ = 0;
   cv::Mat1f shift_input_, rotation_input_;
   std::vector<double> pattern_input_;
   // The input's grid and bank, kept while the same feature maps and mask come again (a still image,
