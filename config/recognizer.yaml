@@ -36,6 +36,7 @@ dynamics:                    # the recurrent loop, paper II-D to II-F; times in 
   shift_energy: 0.5          # shift input b'.h - energy * |h|^2, scaled by the match's selectivity
   rotation_energy: 0.3       # rotation input f.m(r) - energy * |m(r)|^2 (0.5: negative squared distance)
   forward_power: 8.0         # forward pathway weighted by (shift read-out)^power, L1-normalised
+  evidence_fraction: 0.25    # inputs weaken below this fraction of a memory's feature mass (0: off)
   rotation_after_shift: true # rotation input gated by the shift field's peak detector (cascade)
   backprojection: true       # once decided, the winner's shape at the estimated pose masks the input
   backprojection_threshold: 0.25   # template cells above this fraction of its maximum are the object

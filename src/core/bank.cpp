@@ -65,6 +65,14 @@ void MemoryBank::update(const Memory& memory, const Params& params) {
   hue_norm2 = hue.colwise().squaredNorm();
   for (int c = 0; c < 3; ++c) orient_norm2[c] = orient[c].colwise().squaredNorm();
   template_norm2 = templates.colwise().squaredNorm();
+  // With histogram_power 0.5 a histogram's squared norm is its mass; turning does not change it, so
+  // the unturned columns (r = 0) stand for each view.
+  double mass = 0;
+  for (int l = 0; l < n; ++l) {
+    mass += hue_norm2(l);
+    for (int c = 0; c < 3; ++c) mass += orient_norm2[c](l * rot);
+  }
+  mean_mass = n > 0 ? static_cast<float>(mass / n) : 0.0f;
   views = n;
   rotations = rot;
   cells2 = cells * cells;

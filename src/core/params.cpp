@@ -112,6 +112,7 @@ void describe(Params& p, Visitor& v) {
   v.key("rotation_energy", d.rotation_energy);
   v.key("forward_power", d.forward_power);
   v.key("rotation_after_shift", d.rotation_after_shift);
+  v.key("evidence_fraction", d.evidence_fraction);
   v.key("backprojection", d.backprojection);
   v.key("backprojection_threshold", d.backprojection_threshold);
   v.key("backprojection_margin", d.backprojection_margin);
@@ -247,6 +248,7 @@ void validate(const Params& p) {
   require(d.backprojection_threshold >= 0 && d.backprojection_threshold < 1, "dynamics.backprojection_threshold in [0, 1)");
   require(d.backprojection_margin >= 0 && d.backprojection_margin <= 64, "dynamics.backprojection_margin in 0..64 map px");
   require(d.backprojection_move_cells >= 0 && d.backprojection_move_cells <= 4, "dynamics.backprojection_move_cells in [0, 4]");
+  require(d.evidence_fraction >= 0 && d.evidence_fraction <= 1, "dynamics.evidence_fraction in [0, 1]");
   require(d.backprojection_turn_deg >= 0 && d.backprojection_turn_deg <= 45, "dynamics.backprojection_turn_deg in [0, 45]");
   for (const auto* t : {&d.shift, &d.rotation})
     for (const auto* f : {&t->layer1, &t->layer2})

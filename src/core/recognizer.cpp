@@ -167,11 +167,26 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     s_shift -= static_cast<float>(dyn_.shift_energy) * selectivity * energy;
   }
   meanFreeNormalised(s_shift);
+  // Evidence gates: inputs normalised to a maximum of 1 would turn an empty view into full-strength
+  // noise. Each input is scaled down once the feature mass present falls below evidence_fraction of
+  // what a memory holds on average (the squared norm of a Hellinger histogram is its mass): an object
+  // in view, even half hidden or masked, passes unchanged; a hidden one leaves the fields to their own
+  // self-sustained state.
+  const float expected_mass = static_cast<float>(dyn_.evidence_fraction) * m.mean_mass;
+  auto gate = [&](float mass) { return expected_mass > 0 ? std::min(1.0f, mass / expected_mass) : 1.0f; };
+  {
+    Eigen::VectorXf mass = Eigen::VectorXf::Zero(in.positions);
+    for (int c = 0; c < kHistogramChannels; ++c) mass += in.hist_norm2[c];
+    s_shift *= gate(mass.maxCoeff());
+  }
 
   // Forward pathway (eq. 3), compared with the memories turned by every rotation (cascade, II-D).
   std::array<Eigen::VectorXf, kHistogramChannels> f;
   for (int c = 0; c < kHistogramChannels; ++c) f[c] = in.hist[c].transpose() * ws;
   const Eigen::VectorXf fshape = in.patches.transpose() * ws;
+  float forward_mass = 0;
+  for (int c = 0; c < kHistogramChannels; ++c) forward_mass += f[c].squaredNorm();
+  const float evidence = gate(forward_mass);
   Eigen::VectorXf s_rot = Eigen::VectorXf::Zero(rot);
   {
     Eigen::RowVectorXf g = Eigen::RowVectorXf::Zero(n * rot);
@@ -193,6 +208,7 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   // The cascade: the rotation is estimated on what the shift estimate selects, so its input grows
   // as the shift field forms its peak.
   if (dyn_.rotation_after_shift) s_rot *= static_cast<float>(shift_->peakOutput());
+  s_rot *= evidence;
 
   // Pattern match (eq. 4, 12): the forward vectors against each memory turned by the rotation estimate.
   Eigen::VectorXf s_pat(n);
@@ -214,6 +230,7 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
       fused += static_cast<float>(gp[c]) * (sim.col(c).array() - sim.col(c).mean()).matrix();
     s_pat = fused;
     meanFreeNormalised(s_pat);
+    s_pat *= evidence;
   }
 
   // The dynamics: one Euler step each, from the same previous state.

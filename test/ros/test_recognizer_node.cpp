@@ -533,10 +533,9 @@ protected:
 // Two frames (6 iterations, 0.24 s of field time) of nothing: the decision holds.
 TEST_F(Occlusion, KeepsTheLabelThroughABriefOcclusion) { run(2); }
 
-// Known limit of the core's dynamics as tuned now (not of the nodelet): after about 9 iterations on an
-// empty image the pattern neurons settle on another memory (here blue-hook at 0.97), and that label is
-// decided when the object comes back. Enable with --gtest_also_run_disabled_tests to reproduce.
-TEST_F(Occlusion, DISABLED_KeepsTheLabelThroughFourHiddenFrames) { run(4); }
+// Four frames (12 iterations) of nothing. Without the core's evidence gate the pattern neurons,
+// fed an empty view normalised to full strength, settled on another memory after about 9 iterations.
+TEST_F(Occlusion, KeepsTheLabelThroughFourHiddenFrames) { run(4); }
 
 // Each bad input is refused with the node still running and the memory as it was.
 TEST_F(RecognizerNode, BadInputLeavesNodeAndMemoryIntact) {

@@ -99,3 +99,24 @@ TEST(Recognizer, ResetReturnsToRestAndBadCallsAreErrors) {
   EXPECT_THROW(rec.step(maps, memory, 0.0), Error);
   EXPECT_THROW(rec.step(maps, memory, std::nan("")), Error);
 }
+
+// Hidden for 30 iterations (an empty view), the decided object is not replaced by another: the
+// evidence gate keeps an empty view from driving the neurons at full strength. Back in view, it is
+// decided again as itself.
+TEST(Recognizer, AHiddenObjectIsNotReplacedByAnother) {
+  const Params p;
+  const Memory memory = learnAll(p);
+  Recognizer rec(p);
+  const Obj& o = kObjects[2];
+  const FeatureMaps seen =
+      computeFeatures(neurodyn_test::syntheticObject({256, 256}, {120, 130}, 0, o.a, o.b, o.variant), p.features);
+  const FeatureMaps empty = computeFeatures(cv::Mat(256, 256, CV_8UC3, cv::Scalar::all(0)), p.features);
+  ASSERT_TRUE(runToDecision(rec, seen, memory).decided);
+  for (int i = 0; i < 30; ++i) {
+    const Estimate e = rec.step(empty, memory, p.dynamics.dt);
+    if (e.decided) EXPECT_EQ(e.label, o.label) << "hidden iteration " << i;
+  }
+  const Estimate back = runToDecision(rec, seen, memory);
+  ASSERT_TRUE(back.decided);
+  EXPECT_EQ(back.label, o.label);
+}

@@ -25,6 +25,7 @@ struct MemoryBank {
   std::array<RowMatrix, 3> orient;       ///< bins x (views * rotations): Y, Cr, Cb, turned
   RowMatrix templates;                   ///< cells^2 x (views * rotations), turned, / shape_reference
   Eigen::RowVectorXf hue_norm2, template_norm2;  ///< squared column norms
+  float mean_mass = 0;  ///< histogram mass of a view (hue and orientation), averaged over the views
   std::array<Eigen::RowVectorXf, 3> orient_norm2;
 
   /// Rebuilds when `memory` is another object or has changed; cheap otherwise.

@@ -150,6 +150,10 @@ struct DynamicsParams {
   /// again): 1 is equation (3); larger values narrow the read-out's broad, saturated peak, whose width
   /// otherwise blurs the summed shape template and makes it match turned memories better.
   double forward_power = 8.0;
+  /// The fields' and neurons' inputs are scaled down where less feature mass is present than this
+  /// fraction of a memory's (mass / (fraction * memory mass), at most 1), so that an empty or hidden
+  /// view does not drive them at full strength. 0: no gate.
+  double evidence_fraction = 0.25;
   /// Gate the rotation field's input by the shift field's peak detector (shift, then rotation).
   bool rotation_after_shift = true;
   /// A decision needs the same winning object (label) for this many iterations in a row.
