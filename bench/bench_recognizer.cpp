@@ -9,6 +9,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "neurodyn/core/bank.h"
 #include "neurodyn/core/feedforward.h"
 #include "neurodyn/core/recognizer.h"
 
@@ -57,6 +58,7 @@ void BM_IterationNewFrame(benchmark::State& state) {
   Recognizer rec(p);
   std::vector<FeatureMaps> maps;
   for (int i = 0; i < 4; ++i) maps.push_back(computeFeatures(frame({640, 480}, 10 + i), p.features));
+  rec.step(maps[3], m, 0.04);  // the memory's bank is built once, outside the timing (BM_PrepareViews)
   int k = 0;
   for (auto _ : state) benchmark::DoNotOptimize(rec.step(maps[k++ % 4], m, 0.04));
   state.SetComplexityN(state.range(0));
@@ -70,10 +72,24 @@ void BM_IterationSameFrame(benchmark::State& state) {
   const Memory& m = cachedMemory(static_cast<int>(state.range(0)));
   Recognizer rec(p);
   const FeatureMaps maps = computeFeatures(frame({640, 480}, 10), p.features);
+  rec.step(maps, m, 0.04);  // bank and grid built once, outside the timing
   for (auto _ : state) benchmark::DoNotOptimize(rec.step(maps, m, 0.04));
   state.SetComplexityN(state.range(0));
 }
 BENCHMARK(BM_IterationSameFrame)->Arg(1)->Arg(30)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond)->Complexity();
+
+// What a learn or load costs the next iteration: every view turned through all rotation steps.
+void BM_PrepareViews(benchmark::State& state) {
+  const Params p;
+  const Memory& m = cachedMemory(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    MemoryBank bank;
+    bank.update(m, p);
+    benchmark::DoNotOptimize(bank.templates.data());
+  }
+  state.SetComplexityN(state.range(0));
+}
+BENCHMARK(BM_PrepareViews)->Arg(30)->Arg(1000)->Unit(benchmark::kMillisecond)->Complexity();
 
 void BM_FeedForward30(benchmark::State& state) {
   const Params p;

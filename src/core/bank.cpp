@@ -48,6 +48,11 @@ void MemoryBank::update(const Memory& memory, const Params& params) {
   hue.resize(hb, n);
   for (auto& o : orient) o.resize(ob, n * rot);
   templates.resize(cells * cells, n * rot);
+  // Gaussian resampling weights per rotation, computed once for all views.
+  std::vector<TemplateRotation> turns;
+  if (params.match.rotation_blur > 0)
+    for (int r = 0; r < rot; ++r)
+      turns.emplace_back(cv::Size(cells, cells), r * 360.0 / rot, params.match.rotation_blur);
   for (int l = 0; l < n; ++l) {
     const View& v = list[l];
     for (int j = 0; j < hb; ++j) hue(j, l) = std::pow(v.hist[kHue][j], power);
@@ -58,7 +63,8 @@ void MemoryBank::update(const Memory& memory, const Params& params) {
         const std::vector<float> h = rotateHistogramBlocks(v.hist[kY + c], angle, kOrientationRange, extents);
         for (int j = 0; j < ob; ++j) orient[c](j, col) = std::pow(h[j], power);
       }
-      const cv::Mat1f t = rotateTemplate(v.shape, angle, params.match.rotation_blur) / params.match.shape_reference;
+      const cv::Mat1f t = (turns.empty() ? rotateTemplate(v.shape, angle) : turns[r].apply(v.shape)) /
+                          params.match.shape_reference;
       for (int i = 0; i < cells * cells; ++i) templates(i, col) = t(i / cells, i % cells);
     }
   }

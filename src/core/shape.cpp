@@ -41,34 +41,57 @@ cv::Mat1f shapeTemplate(const cv::Mat1f& shape_map, cv::Point2d centre, double s
   return t;
 }
 
-cv::Mat1f rotateTemplate(const cv::Mat1f& templ, double angle_deg, double blur_cells) {
-  const cv::Point2f c((templ.cols - 1) / 2.0f, (templ.rows - 1) / 2.0f);
-  if (!(blur_cells > 0)) {
-    const cv::Mat rot = cv::getRotationMatrix2D(c, angle_deg, 1.0);
-    cv::Mat1f out;
-    cv::warpAffine(templ, out, rot, templ.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
-    return out;
-  }
+TemplateRotation::TemplateRotation(cv::Size size, double angle_deg, double blur_cells) : size_(size) {
+  if (!(blur_cells > 0)) throw Error("TemplateRotation: blur_cells must be > 0");
   // Each output cell takes the Gaussian-weighted mean of the input cells around the point warpAffine
-  // would sample (the same turn); cells outside the template count as zero.
+  // would sample (the same turn); cells outside the template count as zero. The weights depend only
+  // on the size, angle and blur, so they are computed once and applied to every template.
+  const double cx = (size.width - 1) / 2.0, cy = (size.height - 1) / 2.0;
   const double a = angle_deg * CV_PI / 180.0, ca = std::cos(a), sa = std::sin(a);
   const double inv2s2 = 0.5 / (blur_cells * blur_cells);
   const int reach = static_cast<int>(std::ceil(3.0 * blur_cells));
-  cv::Mat1f out(templ.size(), 0.0f);
-  for (int r = 0; r < templ.rows; ++r)
-    for (int q = 0; q < templ.cols; ++q) {
-      const double x = q - c.x, y = r - c.y;
-      const double sx = ca * x - sa * y + c.x, sy = sa * x + ca * y + c.y;
+  start_.push_back(0);
+  for (int r = 0; r < size.height; ++r)
+    for (int q = 0; q < size.width; ++q) {
+      const double x = q - cx, y = r - cy;
+      const double sx = ca * x - sa * y + cx, sy = sa * x + ca * y + cy;
       const int x0 = static_cast<int>(std::lround(sx)), y0 = static_cast<int>(std::lround(sy));
-      double v = 0, wsum = 0;
+      double wsum = 0;
+      const std::size_t first = weights_.size();
       for (int yy = y0 - reach; yy <= y0 + reach; ++yy)
         for (int xx = x0 - reach; xx <= x0 + reach; ++xx) {
           const double w = std::exp(-((xx - sx) * (xx - sx) + (yy - sy) * (yy - sy)) * inv2s2);
           wsum += w;
-          if (xx >= 0 && yy >= 0 && xx < templ.cols && yy < templ.rows) v += w * templ(yy, xx);
+          if (xx >= 0 && yy >= 0 && xx < size.width && yy < size.height && w > 1e-6) {
+            index_.push_back(xx + yy * size.width);
+            weights_.push_back(static_cast<float>(w));
+          }
         }
-      out(r, q) = static_cast<float>(v / wsum);
+      for (std::size_t k = first; k < weights_.size(); ++k) weights_[k] = static_cast<float>(weights_[k] / wsum);
+      start_.push_back(static_cast<int>(weights_.size()));
     }
+}
+
+cv::Mat1f TemplateRotation::apply(const cv::Mat1f& templ) const {
+  if (templ.size() != size_) throw Error("TemplateRotation: template of another size");
+  CV_Assert(templ.isContinuous());
+  cv::Mat1f out(size_);
+  const float* in = templ.ptr<float>();
+  float* o = out.ptr<float>();
+  for (int cell = 0; cell < size_.area(); ++cell) {
+    float v = 0;
+    for (int k = start_[cell]; k < start_[cell + 1]; ++k) v += weights_[k] * in[index_[k]];
+    o[cell] = v;
+  }
+  return out;
+}
+
+cv::Mat1f rotateTemplate(const cv::Mat1f& templ, double angle_deg, double blur_cells) {
+  if (blur_cells > 0) return TemplateRotation(templ.size(), angle_deg, blur_cells).apply(templ);
+  const cv::Point2f c((templ.cols - 1) / 2.0f, (templ.rows - 1) / 2.0f);
+  const cv::Mat rot = cv::getRotationMatrix2D(c, angle_deg, 1.0);
+  cv::Mat1f out;
+  cv::warpAffine(templ, out, rot, templ.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
   return out;
 }
 

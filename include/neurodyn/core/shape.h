@@ -28,6 +28,19 @@ cv::Mat1f shapeTemplate(const cv::Mat1f& shape_map, cv::Point2d centre, double s
 /// would prefer some angles for that alone; the Gaussian smooths every angle alike.
 cv::Mat1f rotateTemplate(const cv::Mat1f& templ, double angle_deg, double blur_cells = 0.0);
 
+/// rotateTemplate's Gaussian resampling for one size, angle and blur, computed once: a sparse map
+/// from input to output cells, applied to any number of templates.
+class TemplateRotation {
+public:
+  TemplateRotation(cv::Size size, double angle_deg, double blur_cells);
+  cv::Mat1f apply(const cv::Mat1f& templ) const;
+
+private:
+  cv::Size size_;
+  std::vector<int> start_, index_;  // output cell c uses entries start_[c] .. start_[c + 1]
+  std::vector<float> weights_;
+};
+
 /// Cosine similarity of two same-sized maps (0 where either is all zero).
 double cosineSimilarity(const cv::Mat1f& a, const cv::Mat1f& b);
 
