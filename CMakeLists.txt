@@ -56,6 +56,30 @@ if(benchmark_FOUND)
   target_link_libraries(bench_recognizer neurodyn_core benchmark::benchmark)
 endif()
 
+# ===========================================================================
+# Issue 5: the simulation (renderer, robot kinematics, synthetic camera nodelet, datasets).
+# Kept in this one block so that merges with other branches touch few lines above.
+# ===========================================================================
+find_package(OpenGL REQUIRED COMPONENTS OpenGL)
+find_library(OSMESA_LIBRARY OSMesa REQUIRED)
+find_path(OSMESA_INCLUDE_DIR GL/osmesa.h REQUIRED)
+
+# Layer 3: the ROS-free OSMesa renderer, scene model, object catalogue and scenarios.
+add_library(neurodyn_sim
+  src/sim/camera.cpp
+  src/sim/mesh.cpp
+  src/sim/catalogue.cpp
+  src/sim/renderer.cpp
+)
+target_include_directories(neurodyn_sim PUBLIC include ${OpenCV_INCLUDE_DIRS} PRIVATE ${OSMESA_INCLUDE_DIR})
+target_link_libraries(neurodyn_sim PUBLIC ${OpenCV_LIBS} Eigen3::Eigen PRIVATE ${OSMESA_LIBRARY} yaml-cpp)
+
+add_executable(render_scene src/tools/render_scene.cpp)
+target_link_libraries(render_scene neurodyn_sim)
+# ===========================================================================
+# End of issue 5's block.
+# ===========================================================================
+
 install(TARGETS neurodyn_core
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})

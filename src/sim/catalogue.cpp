@@ -1,0 +1,241 @@
+#include "neurodyn/sim/catalogue.h"
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <sstream>
+
+#include <opencv2/imgproc.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "neurodyn/core/error.h"
+#include "neurodyn/sim/mesh.h"
+
+namespace neurodyn::sim {
+namespace {
+
+constexpr int kTextureSize = 256;  // [texels] square
+
+cv::Vec3b readColour(const YAML::Node& n, const std::string& where) {
+  if (!n.IsSequence() || n.size() != 3) throw Error(where + ": a colour is [r, g, b] in 0..255");
+  cv::Vec3b c;
+  for (int i = 0; i < 3; ++i) {
+    const int v = n[i].as<int>();
+    if (v < 0 || v > 255) throw Error(where + ": colour component outside 0..255");
+    c[i] = static_cast<unsigned char>(v);
+  }
+  return c;
+}
+
+Shape parseShape(const std::string& s, const std::string& where) {
+  if (s == "box") return Shape::kBox;
+  if (s == "cylinder" || s == "can") return Shape::kCylinder;
+  if (s == "bottle") return Shape::kBottle;
+  if (s == "mug") return Shape::kMug;
+  if (s == "ball") return Shape::kBall;
+  if (s == "cone") return Shape::kCone;
+  throw Error(where + ": unknown shape '" + s + "' (box, cylinder, bottle, mug, ball, cone)");
+}
+
+Pattern parsePattern(const std::string& s, const std::string& where) {
+  if (s == "plain") return Pattern::kPlain;
+  if (s == "label") return Pattern::kLabel;
+  if (s == "stripes") return Pattern::kStripes;
+  if (s == "checks") return Pattern::kChecks;
+  if (s == "dots") return Pattern::kDots;
+  if (s == "text") return Pattern::kText;
+  throw Error(where + ": unknown pattern '" + s + "' (plain, label, stripes, checks, dots, text)");
+}
+
+cv::Scalar bgrOf(const cv::Vec3b& rgb) { return cv::Scalar(rgb[0], rgb[1], rgb[2]); }  // texture is RGB
+
+// Dark or light ink, whichever shows on `bg`.
+cv::Scalar ink(const cv::Vec3b& bg) {
+  const double luma = 0.299 * bg[0] + 0.587 * bg[1] + 0.114 * bg[2];
+  return luma > 110 ? cv::Scalar(25, 25, 25) : cv::Scalar(245, 245, 245);
+}
+
+void putCentred(cv::Mat& img, const std::string& text, cv::Point centre, double scale, cv::Scalar c,
+                int thick) {
+  int base = 0;
+  const cv::Size sz = cv::getTextSize(text, cv::FONT_HERSHEY_DUPLEX, scale, thick, &base);
+  cv::putText(img, text, {centre.x - sz.width / 2, centre.y + sz.height / 2}, cv::FONT_HERSHEY_DUPLEX,
+              scale, c, thick, cv::LINE_AA);
+}
+
+// Fits the text into `width` texels.
+double fitScale(const std::string& text, int width, int thick) {
+  int base = 0;
+  const cv::Size sz = cv::getTextSize(text, cv::FONT_HERSHEY_DUPLEX, 1.0, thick, &base);
+  return std::min(1.6, width / std::max(1.0, double(sz.width)));
+}
+
+}  // namespace
+
+const ObjectSpec& Catalogue::find(const std::string& name) const {
+  for (const auto& o : objects)
+    if (o.name == name) return o;
+  throw Error("object '" + name + "' is not in the catalogue");
+}
+
+ObjectSpec handSpec() {
+  ObjectSpec h;
+  h.name = "hand";
+  h.shape = Shape::kHand;
+  h.size = {0.41, 0.104, 0.035};
+  h.colour = {222, 171, 140};
+  h.colour2 = {190, 140, 115};
+  return h;
+}
+
+Catalogue parseCatalogue(const std::string& text, const std::string& origin) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw Error(origin + ": " + e.what());
+  }
+  if (!root["objects"] || !root["objects"].IsSequence()) throw Error(origin + ": needs a list 'objects'");
+  Catalogue cat;
+  std::set<std::string> names;
+  int i = 0;
+  for (const auto& n : root["objects"]) {
+    const std::string where = origin + ": object " + std::to_string(++i);
+    try {
+      ObjectSpec s;
+      for (const auto& kv : n) {
+        const auto k = kv.first.as<std::string>();
+        static const std::set<std::string> known{"name", "shape", "size", "colour", "colour2", "pattern",
+                                                 "text", "rest"};
+        if (!known.count(k)) throw Error(where + ": unknown key '" + k + "'");
+      }
+      if (!n["name"] || !n["shape"] || !n["size"]) throw Error(where + ": needs name, shape and size");
+      s.name = n["name"].as<std::string>();
+      if (s.name.empty() || s.name == "hand") throw Error(where + ": name empty or reserved ('hand')");
+      if (!names.insert(s.name).second) throw Error(where + ": name '" + s.name + "' twice");
+      s.shape = parseShape(n["shape"].as<std::string>(), where);
+      const auto sz = n["size"].as<std::vector<double>>();
+      if (s.shape == Shape::kBox) {
+        if (sz.size() != 3) throw Error(where + ": a box's size is [x, y, z]");
+        s.size = {sz[0], sz[1], sz[2]};
+      } else if (s.shape == Shape::kBall) {
+        if (sz.size() != 1) throw Error(where + ": a ball's size is [diameter]");
+        s.size = {sz[0], sz[0], sz[0]};
+      } else {
+        if (sz.size() != 2) throw Error(where + ": a round shape's size is [diameter, height]");
+        s.size = {sz[0], sz[0], sz[1]};
+      }
+      for (int a = 0; a < 3; ++a)
+        if (!(s.size[a] > 0.005 && s.size[a] < 2.0)) throw Error(where + ": sizes must be in 0.005..2 m");
+      if (n["colour"]) s.colour = readColour(n["colour"], where);
+      if (n["colour2"]) s.colour2 = readColour(n["colour2"], where);
+      if (n["pattern"]) s.pattern = parsePattern(n["pattern"].as<std::string>(), where);
+      s.text = n["text"] ? n["text"].as<std::string>() : s.name;
+      if (n["rest"]) {
+        const auto r = n["rest"].as<std::string>();
+        if (r == "upright") s.rest = Rest::kUpright;
+        else if (r == "side") s.rest = Rest::kSide;
+        else throw Error(where + ": rest is upright or side, not '" + r + "'");
+      }
+      cat.objects.push_back(s);
+    } catch (const YAML::Exception& e) {
+      throw Error(where + ": " + e.what());
+    }
+  }
+  cat.objects.push_back(handSpec());
+  return cat;
+}
+
+Catalogue loadCatalogue(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot read the object catalogue");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parseCatalogue(ss.str(), path);
+}
+
+cv::Mat makeTexture(const ObjectSpec& s) {
+  const int N = kTextureSize;
+  cv::Mat t(N, N, CV_8UC3, bgrOf(s.colour));
+  const cv::Scalar c2 = bgrOf(s.colour2);
+  // A seed from the name, so that marks differ between objects and never between runs.
+  unsigned seed = 2166136261u;
+  for (char ch : s.name) seed = (seed ^ static_cast<unsigned char>(ch)) * 16777619u;
+  cv::RNG rng(seed);
+  switch (s.pattern) {
+    case Pattern::kPlain:
+      break;
+    case Pattern::kLabel: {
+      cv::rectangle(t, cv::Rect(0, N * 3 / 10, N, N * 4 / 10), c2, cv::FILLED);
+      cv::rectangle(t, cv::Rect(0, N * 3 / 10, N, 6), ink(s.colour2), cv::FILLED);
+      cv::rectangle(t, cv::Rect(0, N * 7 / 10 - 6, N, 6), ink(s.colour2), cv::FILLED);
+      putCentred(t, s.text, {N / 2, N / 2}, fitScale(s.text, N * 4 / 5, 2), ink(s.colour2), 2);
+      break;
+    }
+    case Pattern::kStripes: {
+      const int n = 4 + static_cast<int>(seed % 4);
+      for (int i = 0; i < n; ++i)
+        if (i % 2) cv::rectangle(t, cv::Rect(0, i * N / n, N, N / n), c2, cv::FILLED);
+      putCentred(t, s.text, {N / 2, N / n / 2}, fitScale(s.text, N / 2, 1) * 0.6, ink(s.colour), 1);
+      break;
+    }
+    case Pattern::kChecks: {
+      const int n = 8;
+      for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x)
+          if ((x + y) % 2) cv::rectangle(t, cv::Rect(x * N / n, y * N / n, N / n, N / n), c2, cv::FILLED);
+      break;
+    }
+    case Pattern::kDots: {
+      for (int y = 0; y < 5; ++y)
+        for (int x = 0; x < 5; ++x)
+          cv::circle(t, {x * N / 5 + N / 10 + (y % 2) * N / 20, y * N / 5 + N / 10}, N / 18, c2,
+                     cv::FILLED, cv::LINE_AA);
+      break;
+    }
+    case Pattern::kText: {
+      for (int line = 0; line < 6; ++line) {
+        const int y = N / 12 + line * N / 6;
+        if (line == 2) {
+          putCentred(t, s.text, {N / 2, y}, fitScale(s.text, N * 4 / 5, 2), c2, 2);
+          continue;
+        }
+        // Lines of "small print": word-like dashes of random lengths.
+        for (int x = 8; x < N - 8;) {
+          const int w = 6 + rng.uniform(0, 22);
+          cv::rectangle(t, cv::Rect(x, y - 4, std::min(w, N - 8 - x), 8), c2, cv::FILLED);
+          x += w + 6;
+        }
+      }
+      break;
+    }
+  }
+  return t;
+}
+
+Eigen::Isometry3d restTransform(const ObjectSpec& s) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  if (s.rest == Rest::kUpright || s.shape == Shape::kBall || s.shape == Shape::kHand) return t;
+  // Own z -> pose x (the long axis), own y -> pose z (up), own x -> pose y; centred on the origin.
+  Eigen::Matrix3d r;
+  r.col(0) = Eigen::Vector3d::UnitY();
+  r.col(1) = Eigen::Vector3d::UnitZ();
+  r.col(2) = Eigen::Vector3d::UnitX();
+  t.linear() = r;
+  t.translation() = Eigen::Vector3d(-s.size[2] / 2, 0, s.size[1] / 2);
+  return t;
+}
+
+double reach(const ObjectSpec& spec, double yaw, const Eigen::Vector2d& dir) {
+  const Eigen::Isometry3d t = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * restTransform(spec);
+  double best = 0;
+  for (const Part& p : buildModel(spec))
+    for (std::size_t v = 0; v < p.mesh.vertices(); ++v) {
+      const Eigen::Vector3d q = t * Eigen::Vector3d(p.mesh.pos[3 * v], p.mesh.pos[3 * v + 1], p.mesh.pos[3 * v + 2]);
+      best = std::max(best, q.x() * dir.x() + q.y() * dir.y());
+    }
+  return best;
+}
+
+}  // namespace neurodyn::sim
