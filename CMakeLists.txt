@@ -115,4 +115,15 @@ if(CATKIN_ENABLE_TESTING)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/test_evaluate.sh
             $<TARGET_FILE:evaluate> $<TARGET_FILE:coil_manifest> ${NEURODYN_COIL_DIR})
   add_dependencies(tests evaluate coil_manifest)
+
+  # Issue 5: the simulation's units (renderer against image_geometry, determinism, masks).
+  find_package(image_geometry REQUIRED)
+  find_package(sensor_msgs REQUIRED)
+  catkin_add_gtest(test_sim
+    test/unit/main.cpp
+    test/unit/test_sim.cpp
+  )
+  target_include_directories(test_sim PRIVATE ${image_geometry_INCLUDE_DIRS} ${sensor_msgs_INCLUDE_DIRS})
+  target_link_libraries(test_sim neurodyn_sim ${image_geometry_LIBRARIES})
+  target_compile_definitions(test_sim PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 endif()
