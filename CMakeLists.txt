@@ -70,12 +70,24 @@ add_library(neurodyn_sim
   src/sim/mesh.cpp
   src/sim/catalogue.cpp
   src/sim/renderer.cpp
+  src/sim/scenario.cpp
 )
 target_include_directories(neurodyn_sim PUBLIC include ${OpenCV_INCLUDE_DIRS} PRIVATE ${OSMESA_INCLUDE_DIR})
 target_link_libraries(neurodyn_sim PUBLIC ${OpenCV_LIBS} Eigen3::Eigen PRIVATE ${OSMESA_LIBRARY} yaml-cpp)
 
+# The simulated robot: joints and kinematics from the URDF (urdf + kdl_parser + KDL; no roscore).
+find_package(urdf REQUIRED)
+find_package(kdl_parser REQUIRED)
+find_package(orocos_kdl REQUIRED)
+add_library(neurodyn_sim_robot src/sim/robot.cpp)
+target_include_directories(neurodyn_sim_robot PUBLIC include
+  ${urdf_INCLUDE_DIRS} ${kdl_parser_INCLUDE_DIRS} ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(neurodyn_sim_robot PUBLIC Eigen3::Eigen
+  ${urdf_LIBRARIES} ${kdl_parser_LIBRARIES} ${orocos_kdl_LIBRARIES})
+
 add_executable(render_scene src/tools/render_scene.cpp)
-target_link_libraries(render_scene neurodyn_sim)
+target_link_libraries(render_scene neurodyn_sim neurodyn_sim_robot)
+target_compile_definitions(render_scene PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 # ===========================================================================
 # End of issue 5's block.
 # ===========================================================================
@@ -122,8 +134,9 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_sim
     test/unit/main.cpp
     test/unit/test_sim.cpp
+    test/unit/test_sim_robot.cpp
   )
   target_include_directories(test_sim PRIVATE ${image_geometry_INCLUDE_DIRS} ${sensor_msgs_INCLUDE_DIRS})
-  target_link_libraries(test_sim neurodyn_sim ${image_geometry_LIBRARIES})
+  target_link_libraries(test_sim neurodyn_sim neurodyn_sim_robot ${image_geometry_LIBRARIES})
   target_compile_definitions(test_sim PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 endif()

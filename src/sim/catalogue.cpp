@@ -238,4 +238,56 @@ double reach(const ObjectSpec& spec, double yaw, const Eigen::Vector2d& dir) {
   return best;
 }
 
+std::vector<cv::Point2f> footprint(const ObjectSpec& spec, double yaw) {
+  const Eigen::Isometry3d t = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * restTransform(spec);
+  std::vector<cv::Point2f> pts, hull;
+  for (const Part& p : buildModel(spec))
+    for (std::size_t v = 0; v < p.mesh.vertices(); ++v) {
+      const Eigen::Vector3d q = t * Eigen::Vector3d(p.mesh.pos[3 * v], p.mesh.pos[3 * v + 1], p.mesh.pos[3 * v + 2]);
+      pts.emplace_back(float(q.x()), float(q.y()));
+    }
+  cv::convexHull(pts, hull);
+  return hull;
+}
+
+namespace {
+// Separating-axis test for two convex polygons: they overlap unless an edge normal of either
+// separates their projections (touching within 1e-4 mm counts as not overlapping).
+bool convexOverlap(const std::vector<cv::Point2f>& a, const std::vector<cv::Point2f>& b) {
+  for (const auto* poly : {&a, &b})
+    for (std::size_t i = 0; i < poly->size(); ++i) {
+      const cv::Point2f e = (*poly)[(i + 1) % poly->size()] - (*poly)[i];
+      const cv::Point2f n(-e.y, e.x);
+      float amin = 1e30f, amax = -1e30f, bmin = 1e30f, bmax = -1e30f;
+      for (const auto& p : a) amin = std::min(amin, n.dot(p)), amax = std::max(amax, n.dot(p));
+      for (const auto& p : b) bmin = std::min(bmin, n.dot(p)), bmax = std::max(bmax, n.dot(p));
+      const float tol = 1e-4f * std::sqrt(n.dot(n));
+      if (amax <= bmin + tol || bmax <= amin + tol) return false;
+    }
+  return true;
+}
+}  // namespace
+
+double touchingDistance(const ObjectSpec& a, double yaw_a, const ObjectSpec& b, double yaw_b,
+                        const Eigen::Vector2d& dir) {
+  // Bisection between overlap (distance 0) and certain separation (the sum of the support
+  // functions) on whether the two convex outlines intersect.
+  std::vector<cv::Point2f> fa = footprint(a, yaw_a), fb0 = footprint(b, yaw_b);
+  // Millimetres, so that float precision is ample.
+  for (auto* f : {&fa, &fb0})
+    for (auto& p : *f) p *= 1000.f;
+  auto overlaps = [&](double d) {
+    std::vector<cv::Point2f> fb = fb0;
+    for (auto& p : fb) p += cv::Point2f(float(1000 * d * dir.x()), float(1000 * d * dir.y()));
+    return convexOverlap(fa, fb);
+  };
+  double lo = 0, hi = reach(a, yaw_a, dir) + reach(b, yaw_b, -dir) + 1e-3;
+  if (!overlaps(lo)) return 0;
+  for (int i = 0; i < 40; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (overlaps(mid) ? lo : hi) = mid;
+  }
+  return hi;
+}
+
 }  // namespace neurodyn::sim

@@ -128,9 +128,9 @@ unsigned Renderer::tableTexture(const TableParams& table) {
   for (int y = 0; y < N; ++y)
     for (int x = 0; x < N; ++x) {
       const double u = double(x) / N, v = double(y) / N;
-      const double grain = std::sin(2 * M_PI * (22 * v + 0.35 * std::sin(2 * M_PI * (2 * u + v)) +
+      const double grain = std::sin(2 * M_PI * (22 * v + 0.15 * std::sin(2 * M_PI * (2 * u + v)) +
                                                 0.12 * std::sin(2 * M_PI * 7 * u)));
-      double f = 1.0 + 0.06 * grain + 0.03 * std::sin(2 * M_PI * 3 * u);
+      double f = 1.0 + 0.04 * grain + 0.03 * std::sin(2 * M_PI * 3 * u);
       if (y % (N / 4) < 2) f = 0.8;  // a seam between planks
       for (int c = 0; c < 3; ++c)
         t.at<cv::Vec3b>(y, x)[c] = cv::saturate_cast<unsigned char>(table.colour[c] * f);

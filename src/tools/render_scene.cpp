@@ -1,28 +1,65 @@
-// render_scene: quick look at the renderer (a fixed camera over the table, a row of objects).
+// render_scene: one frame of a scenario as the robot's head camera sees it, for a look.
+//
+//   rosrun neurodyn render_scene --scenario NAME|FILE [--t SECONDS] --out FILE.png
+//                                [--catalogue FILE] [--urdf FILE] [--width W --height H --f PX]
+// Also writes FILE.png.ids.png (object ids, stretched) and FILE.png.depth.png (depth, mm / 4).
+#include <cstdlib>
 #include <iostream>
+#include <string>
+
 #include <opencv2/imgcodecs.hpp>
+
+#include "neurodyn/core/error.h"
 #include "neurodyn/sim/renderer.h"
+#include "neurodyn/sim/robot.h"
+#include "neurodyn/sim/scenario.h"
+
 using namespace neurodyn::sim;
+
 int main(int argc, char** argv) {
-  if (argc < 3) { std::cerr << "usage: render_scene CATALOGUE OUT.png\n"; return 2; }
-  const Catalogue cat = loadCatalogue(argv[1]);
-  Scene scene;
-  int i = 0;
-  for (const auto& o : cat.objects) {
-    if (o.name == "hand") continue;
-    const double x = -0.25 + 0.12 * (i / 8), y = -0.42 + 0.12 * (i % 8);
-    scene.objects.push_back({o.name, o, tablePose(x, y, 0.3 * i)});
-    ++i;
+  try {
+    const std::string share = NEURODYN_SOURCE_DIR;
+    std::string scenario = "default", out, catalogue = share + "/config/objects.yaml",
+                urdf = share + "/urdf/neurodyn_robot.urdf";
+    double t = 0;
+    CameraIntrinsics k;
+    for (int i = 1; i + 1 < argc; i += 2) {
+      const std::string a = argv[i], v = argv[i + 1];
+      if (a == "--scenario") scenario = v;
+      else if (a == "--t") t = std::stod(v);
+      else if (a == "--out") out = v;
+      else if (a == "--catalogue") catalogue = v;
+      else if (a == "--urdf") urdf = v;
+      else if (a == "--width") k.width = std::stoi(v), k.cx = (k.width - 1) / 2.0;
+      else if (a == "--height") k.height = std::stoi(v), k.cy = (k.height - 1) / 2.0;
+      else if (a == "--f") k.fx = k.fy = std::stod(v);
+      else throw neurodyn::Error("unknown option " + a);
+    }
+    if (out.empty()) throw neurodyn::Error("usage: render_scene --scenario NAME|FILE [--t S] --out FILE.png");
+    if (scenario.find('/') == std::string::npos && scenario.find(".yaml") == std::string::npos)
+      scenario = share + "/config/scenarios/" + scenario + ".yaml";
+    const Catalogue cat = loadCatalogue(catalogue);
+    const Scenario sc = loadScenario(scenario, cat);
+    Robot robot = Robot::fromFile(urdf);
+    if (sc.head_look_at) robot.lookAt(sc.look_at);
+    else {
+      robot.setPosition("head_pan_joint", sc.head_pan);
+      robot.setPosition("head_tilt_joint", sc.head_tilt);
+    }
+    Renderer r(k);
+    const Frame f = r.render(sc.sceneAt(t), robot.cameraPose());
+    if (!cv::imwrite(out, f.bgr)) throw neurodyn::Error("cannot write " + out);
+    cv::Mat ids8, d16;
+    f.ids.convertTo(ids8, CV_8U, 255.0 / std::max<std::size_t>(1, sc.objects.size()));
+    cv::imwrite(out + ".ids.png", ids8);
+    f.depth.convertTo(d16, CV_16U, 250.0);
+    cv::imwrite(out + ".depth.png", d16);
+    std::cout << "head pan " << robot.position("head_pan_joint") << " tilt "
+              << robot.position("head_tilt_joint") << " rad; camera at "
+              << robot.cameraPose().translation().transpose() << " m\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "render_scene: " << e.what() << "\n";
+    return 1;
   }
-  Eigen::Isometry3d cam = Eigen::Isometry3d::Identity();
-  // camera at (-0.5, 0, 0.6), looking at the origin
-  const Eigen::Vector3d eye(-0.55, 0, 0.75), target(0.0, 0, 0), up(0, 0, 1);
-  const Eigen::Vector3d z = (target - eye).normalized(), x = z.cross(up).normalized(), y = z.cross(x);
-  cam.linear().col(0) = x; cam.linear().col(1) = y; cam.linear().col(2) = z; cam.translation() = eye;
-  Renderer r(CameraIntrinsics{});
-  Frame f = r.render(scene, cam);
-  cv::imwrite(argv[2], f.bgr);
-  cv::Mat ids8; f.ids.convertTo(ids8, CV_8U, 7);
-  cv::imwrite(std::string(argv[2]) + ".ids.png", ids8);
-  return 0;
 }

@@ -55,4 +55,13 @@ Eigen::Isometry3d restTransform(const ObjectSpec& spec);
 /// (pose-frame x, y), turned by yaw [rad]: its support function, for placing objects in contact.
 double reach(const ObjectSpec& spec, double yaw, const Eigen::Vector2d& dir);
 
+/// The object's outline on the table (convex hull of its model seen from above), in its pose frame
+/// turned by yaw [rad], metres.
+std::vector<cv::Point2f> footprint(const ObjectSpec& spec, double yaw);
+
+/// The distance along the unit table direction `dir` from a's pose origin to b's at which their
+/// footprints touch (without overlapping), a turned by yaw_a and b by yaw_b [rad].
+double touchingDistance(const ObjectSpec& a, double yaw_a, const ObjectSpec& b, double yaw_b,
+                        const Eigen::Vector2d& dir);
+
 }  // namespace neurodyn::sim
