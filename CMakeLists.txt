@@ -60,7 +60,7 @@ endif()
 # Issue 5: the simulation (renderer, robot kinematics, synthetic camera nodelet, datasets).
 # Kept in this one block so that merges with other branches touch few lines above.
 # ===========================================================================
-find_package(OpenGL REQUIRED COMPONENTS OpenGL)
+find_package(sensor_msgs REQUIRED)
 find_library(OSMESA_LIBRARY OSMesa REQUIRED)
 find_path(OSMESA_INCLUDE_DIR GL/osmesa.h REQUIRED)
 
@@ -88,6 +88,26 @@ target_link_libraries(neurodyn_sim_robot PUBLIC Eigen3::Eigen
 add_executable(render_scene src/tools/render_scene.cpp)
 target_link_libraries(render_scene neurodyn_sim neurodyn_sim_robot)
 target_compile_definitions(render_scene PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+# The synthetic camera nodelet (wiring only; the logic is in the two libraries above).
+find_package(roscpp REQUIRED)
+find_package(roslib REQUIRED)
+find_package(nodelet REQUIRED)
+find_package(image_transport REQUIRED)
+find_package(tf2_ros REQUIRED)
+find_package(std_msgs REQUIRED)
+find_package(geometry_msgs REQUIRED)
+add_library(neurodyn_sim_nodelets src/nodelets/synthetic_camera.cpp)
+target_include_directories(neurodyn_sim_nodelets PRIVATE ${roscpp_INCLUDE_DIRS} ${roslib_INCLUDE_DIRS}
+  ${nodelet_INCLUDE_DIRS} ${image_transport_INCLUDE_DIRS} ${tf2_ros_INCLUDE_DIRS}
+  ${sensor_msgs_INCLUDE_DIRS} ${std_msgs_INCLUDE_DIRS} ${geometry_msgs_INCLUDE_DIRS})
+target_link_libraries(neurodyn_sim_nodelets neurodyn_sim neurodyn_sim_robot ${roscpp_LIBRARIES}
+  ${roslib_LIBRARIES} ${nodelet_LIBRARIES} ${image_transport_LIBRARIES} ${tf2_ros_LIBRARIES})
+install(TARGETS neurodyn_sim neurodyn_sim_robot neurodyn_sim_nodelets
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(TARGETS render_scene RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(FILES sim_nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # ===========================================================================
 # End of issue 5's block.
 # ===========================================================================
@@ -130,7 +150,6 @@ if(CATKIN_ENABLE_TESTING)
 
   # Issue 5: the simulation's units (renderer against image_geometry, determinism, masks).
   find_package(image_geometry REQUIRED)
-  find_package(sensor_msgs REQUIRED)
   catkin_add_gtest(test_sim
     test/unit/main.cpp
     test/unit/test_sim.cpp

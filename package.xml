@@ -18,4 +18,27 @@
   <depend>zlib</depend>
 
   <test_depend>gtest</test_depend>
+
+  <!-- Issue 5: the simulation (OSMesa renderer, robot model, SyntheticCamera nodelet). -->
+  <depend>libosmesa6-dev</depend>
+  <depend>urdf</depend>
+  <depend>kdl_parser</depend>
+  <depend>orocos_kdl</depend>
+  <depend>roscpp</depend>
+  <depend>roslib</depend>
+  <depend>nodelet</depend>
+  <depend>pluginlib</depend>
+  <depend>image_transport</depend>
+  <depend>sensor_msgs</depend>
+  <depend>std_msgs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>tf2_ros</depend>
+  <exec_depend>robot_state_publisher</exec_depend>
+  <test_depend>image_geometry</test_depend>
+  <test_depend>rostest</test_depend>
+  <!-- End of issue 5's dependencies. -->
+
+  <export>
+    <nodelet plugin="${prefix}/sim_nodelets.xml" />
+  </export>
 </package>

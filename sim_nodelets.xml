@@ -1,0 +1,6 @@
+<library path="lib/libneurodyn_sim_nodelets">
+  <class name="neurodyn/SyntheticCamera" type="neurodyn::SyntheticCamera" base_class_type="nodelet::Nodelet">
+    <description>The simulated robot's head camera: renders a scenario with OSMesa, publishes image_raw,
+      camera_info, joint_states and ground-truth poses, follows head and arm joint velocity commands.</description>
+  </class>
+</library>
