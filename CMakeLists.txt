@@ -88,6 +88,14 @@ target_link_libraries(neurodyn_sim_robot PUBLIC Eigen3::Eigen
 add_executable(render_scene src/tools/render_scene.cpp)
 target_link_libraries(render_scene neurodyn_sim neurodyn_sim_robot)
 target_compile_definitions(render_scene PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+add_executable(render_dataset src/tools/render_dataset.cpp)
+target_link_libraries(render_dataset neurodyn_sim neurodyn_sim_robot neurodyn_core)
+target_compile_definitions(render_dataset PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+# make bench-sim: the synthetic camera's frame rate (printed, never asserted).
+add_executable(bench_sim bench/bench_sim.cpp)
+target_link_libraries(bench_sim neurodyn_sim neurodyn_sim_robot)
+target_compile_definitions(bench_sim PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
 # The synthetic camera nodelet (wiring only; the logic is in the two libraries above).
 find_package(roscpp REQUIRED)
 find_package(roslib REQUIRED)
@@ -105,7 +113,7 @@ target_link_libraries(neurodyn_sim_nodelets neurodyn_sim neurodyn_sim_robot ${ro
 install(TARGETS neurodyn_sim neurodyn_sim_robot neurodyn_sim_nodelets
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
-install(TARGETS render_scene RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS render_scene render_dataset RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES sim_nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(DIRECTORY urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # ===========================================================================

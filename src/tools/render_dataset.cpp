@@ -1,0 +1,212 @@
+// render_dataset: renders a test set of the simulated workspace and writes a manifest in the evaluate
+// tool's format (split,image,label,x,y,angle; see include/neurodyn/core/manifest.h).
+//
+//   rosrun neurodyn render_dataset --protocol robot9|pairs --out DIR [--objects N] [--seed S]
+//                  [--pairs N] [--f PX] [--width W] [--height H] [--catalogue FILE] [--urdf FILE]
+//
+// The camera is the robot's head camera (URDF), turned by lookAt onto the table point kCentre.
+// robot9 (paper III-A): every object is learned from one view, alone, at kCentre in its canonical
+//   orientation (long axis pointing up in the image); it is tested at 3 other places x 3 in-plane
+//   turns (kTestPlaces x kTestYawsDeg): 9 tests per object, 270 for 30 objects.
+// pairs (paper III-C): the same training views; each test shows two objects touching (the second
+//   placed by touchingDistance on the left or right of the first), both labels are right answers.
+// Ground truth in image pixels: (x, y) is the centroid of the object's visible mask, the angle is that
+// of its long axis (pose x) projected into the image, counter-clockwise from "up" as displayed.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "neurodyn/core/error.h"
+#include "neurodyn/core/manifest.h"
+#include "neurodyn/sim/renderer.h"
+#include "neurodyn/sim/robot.h"
+
+namespace fs = std::filesystem;
+using namespace neurodyn::sim;
+using neurodyn::Error;
+
+namespace {
+
+const Eigen::Vector3d kCentre(0.05, 0.0, 0.0);  // the table point the head looks at [m]
+// Test places relative to kCentre [m] (x away from the robot, y to its left) and turns [deg].
+const std::vector<Eigen::Vector2d> kTestPlaces{{0.10, 0.14}, {-0.08, -0.15}, {0.12, -0.12}};
+const std::vector<double> kTestYawsDeg{-45.0, 45.0, 120.0};
+constexpr double kPairMaxYawDeg = 20.0;     // each object of a pair turns by up to this
+constexpr double kPairJitter = 0.03;        // [m] the first object's place around kCentre
+constexpr double kAxisProbe = 0.05;         // [m] along the long axis, for its image angle
+constexpr int kMinVisiblePixels = 30;
+
+struct Options {
+  std::string protocol, out, catalogue, urdf;
+  int objects = 30, pairs = 90;
+  unsigned seed = 1;
+  CameraIntrinsics k;
+};
+
+struct Row {
+  bool train;
+  std::string image, label;
+  double x, y, angle;
+};
+
+double wrap(double deg) {
+  while (deg > 180) deg -= 360;
+  while (deg <= -180) deg += 360;
+  return deg;
+}
+
+class Stage {
+public:
+  Stage(const Options& o) : robot_(Robot::fromFile(o.urdf)), renderer_(o.k) {
+    if (robot_.lookAt(kCentre) > 1e-3) throw Error("the head cannot look at the table centre");
+    cam_ = robot_.cameraPose();
+  }
+  // Renders `scene`, writes it; fills a row per object with its ground truth.
+  std::vector<Row> shoot(const Scene& scene, const fs::path& dir, const std::string& name, bool train) {
+    const Frame f = renderer_.render(scene, cam_, kColour | kIds);
+    const std::string rel = "images/" + name + ".png";
+    if (!cv::imwrite((dir / rel).string(), f.bgr)) throw Error("cannot write " + (dir / rel).string());
+    std::vector<Row> rows;
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+      const Placement& p = scene.objects[i];
+      int n = 0;
+      const cv::Point2d c = maskCentroid(f.ids, int(i), &n);
+      if (n < kMinVisiblePixels) throw Error(name + ": " + p.name + " is not visible");
+      const Eigen::Vector3d o = p.workspace_T_object.translation();
+      const Eigen::Vector3d a = p.workspace_T_object * Eigen::Vector3d(kAxisProbe, 0, 0);
+      const cv::Point2d po = renderer_.project(cam_, o), pa = renderer_.project(cam_, a);
+      const double angle = wrap(std::atan2(-(pa.y - po.y), pa.x - po.x) * 180 / M_PI - 90.0);
+      rows.push_back({train, rel, p.spec.name, c.x, c.y, angle});
+    }
+    return rows;
+  }
+
+private:
+  Robot robot_;
+  Renderer renderer_;
+  Eigen::Isometry3d cam_;
+};
+
+const char* kUsage =
+    "usage: render_dataset --protocol robot9|pairs --out DIR [--objects N] [--pairs N] [--seed S]\n"
+    "                      [--f PX] [--width W] [--height H] [--catalogue FILE] [--urdf FILE]\n";
+
+Options parse(int argc, char** argv) {
+  Options o;
+  const std::string share = NEURODYN_SOURCE_DIR;
+  o.catalogue = share + "/config/objects.yaml";
+  o.urdf = share + "/urdf/neurodyn_robot.urdf";
+  o.k.fx = o.k.fy = 700.0;  // a narrower view than the nodelet's 525 px: objects of 5 to 30 cm fill 40 to 250 px
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help") {
+      std::cout << kUsage;
+      std::exit(0);
+    }
+    if (i + 1 >= argc) throw Error("option " + a + " needs a value (or is unknown)");
+    const std::string v = argv[++i];
+    if (a == "--protocol") o.protocol = v;
+    else if (a == "--out") o.out = v;
+    else if (a == "--objects") o.objects = std::stoi(v);
+    else if (a == "--pairs") o.pairs = std::stoi(v);
+    else if (a == "--seed") o.seed = unsigned(std::stoul(v));
+    else if (a == "--f") o.k.fx = o.k.fy = std::stod(v);
+    else if (a == "--width") o.k.width = std::stoi(v);
+    else if (a == "--height") o.k.height = std::stoi(v);
+    else if (a == "--catalogue") o.catalogue = v;
+    else if (a == "--urdf") o.urdf = v;
+    else throw Error("unknown option " + a);
+  }
+  o.k.cx = (o.k.width - 1) / 2.0;
+  o.k.cy = (o.k.height - 1) / 2.0;
+  if (o.protocol != "robot9" && o.protocol != "pairs") throw Error("--protocol must be robot9 or pairs\n" + std::string(kUsage));
+  if (o.out.empty()) throw Error("--out is required\n" + std::string(kUsage));
+  if (o.objects < 2) throw Error("--objects must be at least 2");
+  return o;
+}
+
+Placement place(const ObjectSpec& s, double x, double y, double yaw_deg) {
+  return {s.name, s, tablePose(x, y, yaw_deg * M_PI / 180)};
+}
+
+int run(const Options& o) {
+  const Catalogue cat = loadCatalogue(o.catalogue);
+  std::vector<ObjectSpec> objects;
+  for (const auto& s : cat.objects)
+    if (s.shape != Shape::kHand && int(objects.size()) < o.objects) objects.push_back(s);
+  if (int(objects.size()) < o.objects)
+    throw Error("the catalogue has " + std::to_string(objects.size()) + " objects, fewer than --objects");
+  const fs::path dir(o.out);
+  fs::create_directories(dir / "images");
+  Stage stage(o);
+  std::vector<Row> train, test;
+  for (const auto& s : objects) {
+    Scene sc;
+    sc.objects.push_back(place(s, kCentre.x(), kCentre.y(), 0.0));
+    for (auto& r : stage.shoot(sc, dir, "train_" + s.name, true)) train.push_back(r);
+  }
+  std::mt19937 rng(o.seed);
+  if (o.protocol == "robot9") {
+    for (const auto& s : objects)
+      for (std::size_t p = 0; p < kTestPlaces.size(); ++p)
+        for (double yaw : kTestYawsDeg) {
+          Scene sc;
+          sc.objects.push_back(place(s, kCentre.x() + kTestPlaces[p].x(), kCentre.y() + kTestPlaces[p].y(), yaw));
+          char name[160];
+          std::snprintf(name, sizeof name, "test_%s_p%zu_%+04d", s.name.c_str(), p, int(yaw));
+          for (auto& r : stage.shoot(sc, dir, name, false)) test.push_back(r);
+        }
+  } else {
+    std::uniform_real_distribution<double> yaw(-kPairMaxYawDeg, kPairMaxYawDeg), jit(-kPairJitter, kPairJitter);
+    std::uniform_int_distribution<int> pick(0, int(objects.size()) - 1), side(0, 1);
+    for (int n = 0; n < o.pairs; ++n) {
+      const ObjectSpec& a = objects[n % objects.size()];
+      int j = pick(rng);
+      while (objects[j].name == a.name) j = pick(rng);
+      const ObjectSpec& b = objects[j];
+      // Angles on a 0.1-degree grid, so that the written value is the applied one.
+      const double ya = std::round(yaw(rng) * 10) / 10, yb = std::round(yaw(rng) * 10) / 10;
+      const double ax = kCentre.x() + jit(rng), ay = kCentre.y() + jit(rng);
+      const Eigen::Vector2d dir2(0.0, side(rng) ? 1.0 : -1.0);  // left or right in the image
+      const double d = touchingDistance(a, ya * M_PI / 180, b, yb * M_PI / 180, dir2);
+      Scene sc;
+      sc.objects.push_back(place(a, ax, ay, ya));
+      sc.objects.push_back(place(b, ax + d * dir2.x(), ay + d * dir2.y(), yb));
+      char name[64];
+      std::snprintf(name, sizeof name, "pair_%03d", n);
+      for (auto& r : stage.shoot(sc, dir, name, false)) test.push_back(r);
+    }
+  }
+  std::ofstream m(dir / "manifest.csv");
+  m << "split,image,label,x,y,angle\n";
+  char buf[64];
+  for (const auto* rows : {&train, &test})
+    for (const Row& r : *rows) {
+      std::snprintf(buf, sizeof buf, "%.2f,%.2f,%.2f", r.x, r.y, r.angle + 0.0);
+      m << (r.train ? "train" : "test") << ',' << neurodyn::csvField(r.image) << ','
+        << neurodyn::csvField(r.label) << ',' << buf << '\n';
+    }
+  m.close();
+  if (!m) throw Error("cannot write " + (dir / "manifest.csv").string());
+  std::cout << o.protocol << ": " << objects.size() << " objects, " << train.size() << " train rows, "
+            << test.size() << " test rows, " << (dir / "manifest.csv").string() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(parse(argc, argv));
+  } catch (const std::exception& e) {
+    std::cerr << "render_dataset: " << e.what() << "\n";
+    return 1;
+  }
+}
