@@ -166,4 +166,12 @@ if(CATKIN_ENABLE_TESTING)
   target_include_directories(test_sim PRIVATE ${image_geometry_INCLUDE_DIRS} ${sensor_msgs_INCLUDE_DIRS})
   target_link_libraries(test_sim neurodyn_sim neurodyn_sim_robot ${image_geometry_LIBRARIES})
   target_compile_definitions(test_sim PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+  # Issue 5's rostest: the nodelet's image, camera_info and tf agree (own master on a free port).
+  find_package(rostest REQUIRED)
+  add_rostest_gtest(test_sim_camera test/ros/sim_camera.test test/ros/test_sim_camera.cpp)
+  target_include_directories(test_sim_camera PRIVATE ${roscpp_INCLUDE_DIRS} ${tf2_ros_INCLUDE_DIRS}
+    ${image_geometry_INCLUDE_DIRS} ${sensor_msgs_INCLUDE_DIRS})
+  target_link_libraries(test_sim_camera ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES} ${image_geometry_LIBRARIES})
+  add_dependencies(tests neurodyn_sim_nodelets)
 endif()

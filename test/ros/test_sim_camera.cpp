@@ -1,0 +1,69 @@
+// The SyntheticCamera nodelet's outputs agree with each other: every ground-truth frame gt/<name>,
+// looked up in tf at the image's stamp and projected with the published camera_info, lands on that
+// object's pixels in camera/object_ids; image and camera_info share stamp, frame and size.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+
+#include <image_geometry/pinhole_camera_model.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <cstring>
+
+namespace {
+// The pairs scenario's objects in their order (object_ids i + 1 is the i-th).
+const char* kNames[] = {"cola_can", "book_red", "soccer_ball", "blue_mug"};
+}
+
+TEST(SimCamera, GroundTruthFramesProjectOntoTheirMasks) {
+  ros::NodeHandle nh;
+  tf2_ros::Buffer tf(ros::Duration(30));
+  tf2_ros::TransformListener listener(tf);
+  sensor_msgs::ImageConstPtr image, ids;
+  sensor_msgs::CameraInfoConstPtr info;
+  auto s1 = nh.subscribe<sensor_msgs::Image>("camera/image_raw", 5, [&](const auto& m) { image = m; });
+  auto s2 = nh.subscribe<sensor_msgs::Image>("camera/object_ids", 5, [&](const auto& m) { ids = m; });
+  auto s3 = nh.subscribe<sensor_msgs::CameraInfo>("camera/camera_info", 5, [&](const auto& m) { info = m; });
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(40);
+  while ((!image || !ids || !info) && ros::WallTime::now() < deadline) {
+    ros::spinOnce();
+    ros::WallDuration(0.02).sleep();
+  }
+  ASSERT_TRUE(image && ids && info) << "no image, object_ids or camera_info within 40 s";
+  EXPECT_EQ(image->encoding, "bgr8");
+  EXPECT_EQ(image->header.frame_id, "camera_optical_frame");
+  EXPECT_EQ(info->header.frame_id, image->header.frame_id);
+  EXPECT_EQ(info->width, image->width);
+  EXPECT_EQ(info->height, image->height);
+  ASSERT_EQ(ids->encoding, "mono16");
+  const sensor_msgs::ImageConstPtr frame = ids;  // hold one frame
+  image_geometry::PinholeCameraModel model;
+  model.fromCameraInfo(info);
+  for (int i = 0; i < 4; ++i) {
+    const std::string gt = std::string("gt/") + kNames[i];
+    std::string err;
+    ASSERT_TRUE(tf.canTransform("camera_optical_frame", gt, frame->header.stamp, ros::Duration(10), &err))
+        << gt << ": " << err;
+    const auto t = tf.lookupTransform("camera_optical_frame", gt, frame->header.stamp);
+    // The frame's origin is on the table under the object; 1 cm up is inside it.
+    const tf2::Quaternion q(t.transform.rotation.x, t.transform.rotation.y, t.transform.rotation.z,
+                            t.transform.rotation.w);
+    const tf2::Vector3 up = tf2::quatRotate(q, tf2::Vector3(0, 0, 0.01));
+    const cv::Point3d p(t.transform.translation.x + up.x(), t.transform.translation.y + up.y(),
+                        t.transform.translation.z + up.z());
+    const cv::Point2d uv = model.project3dToPixel(p);
+    const int u = int(std::lround(uv.x)), v = int(std::lround(uv.y));
+    ASSERT_TRUE(u >= 0 && v >= 0 && u < int(frame->width) && v < int(frame->height)) << gt << " at " << uv;
+    std::uint16_t id = 0;
+    std::memcpy(&id, &frame->data[v * frame->step + 2 * u], 2);
+    EXPECT_EQ(int(id), i + 1) << gt << " projects to " << uv << ", which shows object id " << id;
+  }
+}
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_sim_camera");
+  return RUN_ALL_TESTS();
+}
