@@ -174,4 +174,8 @@ if(CATKIN_ENABLE_TESTING)
     ${image_geometry_INCLUDE_DIRS} ${sensor_msgs_INCLUDE_DIRS})
   target_link_libraries(test_sim_camera ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES} ${image_geometry_LIBRARIES})
   add_dependencies(tests neurodyn_sim_nodelets)
+  add_test(NAME cli_render_dataset
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/test_render_dataset.sh
+            $<TARGET_FILE:render_dataset> $<TARGET_FILE:evaluate>)
+  add_dependencies(tests render_dataset evaluate)
 endif()

@@ -51,5 +51,20 @@ bench: build
 	taskset -c 0 $(DEVEL)/lib/neurodyn/bench_recognizer --benchmark_out=$(OUT)/bench.json \
 	  --benchmark_out_format=json
 
+# --- Issue 5: the simulation -----------------------------------------------------------------------
+.PHONY: eval-sim bench-sim
+# Renders robot9 and pairs into $(OUT)/sim/ and evaluates both (the closing note's figures).
+eval-sim: build
+	@set -o pipefail; for p in robot9 pairs; do \
+	  $(DEVEL)/lib/neurodyn/render_dataset --protocol $$p --out $(OUT)/sim/$$p && \
+	  $(DEVEL)/lib/neurodyn/evaluate --manifest $(OUT)/sim/$$p/manifest.csv \
+	    --out $(OUT)/sim/$$p/results.csv | tail -1 | tee $(OUT)/sim/$$p/summary.json || exit 1; done
+
+# The synthetic camera's frame rate at 640 x 480 with 5 objects on one core, printed.
+bench-sim: build
+	taskset -c 1 $(DEVEL)/lib/neurodyn/bench_sim
+	taskset -c 1 $(DEVEL)/lib/neurodyn/bench_sim --ids
+# --- End of issue 5 --------------------------------------------------------------------------------
+
 clean:
 	rm -rf $(BUILD) $(DEVEL)
