@@ -63,6 +63,7 @@ endif()
 find_package(sensor_msgs REQUIRED)
 find_library(OSMESA_LIBRARY OSMesa REQUIRED)
 find_path(OSMESA_INCLUDE_DIR GL/osmesa.h REQUIRED)
+find_package(assimp REQUIRED)  # mesh files in the catalogue
 
 # Layer 3: the ROS-free OSMesa renderer, scene model, object catalogue and scenarios.
 add_library(neurodyn_sim
@@ -71,9 +72,10 @@ add_library(neurodyn_sim
   src/sim/catalogue.cpp
   src/sim/renderer.cpp
   src/sim/scenario.cpp
+  src/sim/mesh_file.cpp
 )
 target_include_directories(neurodyn_sim PUBLIC include ${OpenCV_INCLUDE_DIRS} PRIVATE ${OSMESA_INCLUDE_DIR})
-target_link_libraries(neurodyn_sim PUBLIC ${OpenCV_LIBS} Eigen3::Eigen PRIVATE ${OSMESA_LIBRARY} yaml-cpp)
+target_link_libraries(neurodyn_sim PUBLIC ${OpenCV_LIBS} Eigen3::Eigen PRIVATE ${OSMESA_LIBRARY} yaml-cpp assimp::assimp)
 
 # The simulated robot: joints and kinematics from the URDF (urdf + kdl_parser + KDL; no roscore).
 find_package(urdf REQUIRED)

@@ -21,6 +21,7 @@
 
   <!-- Issue 5: the simulation (OSMesa renderer, robot model, SyntheticCamera nodelet). -->
   <depend>libosmesa6-dev</depend>
+  <depend>assimp</depend>
   <depend>urdf</depend>
   <depend>kdl_parser</depend>
   <depend>orocos_kdl</depend>

@@ -9,7 +9,7 @@ PACKAGES=(
   googletest libgtest-dev python3-rostest librostest-dev
   imagemagick libbenchmark-dev
   # issue 5: the simulation (OSMesa renderer, URDF/KDL robot, SyntheticCamera nodelet, sim.launch)
-  libosmesa6-dev liburdf-dev libkdl-parser-dev liborocos-kdl-dev
+  libosmesa6-dev libassimp-dev liburdf-dev libkdl-parser-dev liborocos-kdl-dev
   libnodeletlib-dev libnodelet-dev libnodeletlib-tools pluginlib-dev libimage-transport-dev
   libsensor-msgs-dev libstd-msgs-dev libgeometry-msgs-dev libtf2-ros-dev libimage-geometry-dev
   libroslib-dev ros-robot-state-publisher python3-roslaunch rosbash

@@ -1,11 +1,13 @@
 #include "neurodyn/sim/catalogue.h"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <set>
 #include <sstream>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
@@ -35,7 +37,8 @@ Shape parseShape(const std::string& s, const std::string& where) {
   if (s == "mug") return Shape::kMug;
   if (s == "ball") return Shape::kBall;
   if (s == "cone") return Shape::kCone;
-  throw Error(where + ": unknown shape '" + s + "' (box, cylinder, bottle, mug, ball, cone)");
+  if (s == "mesh") return Shape::kMesh;
+  throw Error(where + ": unknown shape '" + s + "' (box, cylinder, bottle, mug, ball, cone, mesh)");
 }
 
 Pattern parsePattern(const std::string& s, const std::string& where) {
@@ -89,7 +92,7 @@ ObjectSpec handSpec() {
   return h;
 }
 
-Catalogue parseCatalogue(const std::string& text, const std::string& origin) {
+Catalogue parseCatalogue(const std::string& text, const std::string& origin, const std::string& base_dir) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -107,16 +110,25 @@ Catalogue parseCatalogue(const std::string& text, const std::string& origin) {
       for (const auto& kv : n) {
         const auto k = kv.first.as<std::string>();
         static const std::set<std::string> known{"name", "shape", "size", "colour", "colour2", "pattern",
-                                                 "text", "rest"};
+                                                 "text", "rest", "mesh", "scale"};
         if (!known.count(k)) throw Error(where + ": unknown key '" + k + "'");
       }
-      if (!n["name"] || !n["shape"] || !n["size"]) throw Error(where + ": needs name, shape and size");
+      if (!n["name"] || !n["shape"]) throw Error(where + ": needs name and shape");
       s.name = n["name"].as<std::string>();
       if (s.name.empty() || s.name == "hand") throw Error(where + ": name empty or reserved ('hand')");
       if (!names.insert(s.name).second) throw Error(where + ": name '" + s.name + "' twice");
       s.shape = parseShape(n["shape"].as<std::string>(), where);
-      const auto sz = n["size"].as<std::vector<double>>();
-      if (s.shape == Shape::kBox) {
+      if (s.shape != Shape::kMesh && !n["size"]) throw Error(where + ": needs a size");
+      const auto sz = s.shape == Shape::kMesh ? std::vector<double>{} : n["size"].as<std::vector<double>>();
+      if (s.shape == Shape::kMesh) {
+        if (!n["mesh"]) throw Error(where + ": shape mesh needs 'mesh' (a file)");
+        std::filesystem::path f(n["mesh"].as<std::string>());
+        if (f.is_relative() && !base_dir.empty()) f = std::filesystem::path(base_dir) / f;
+        s.mesh = f.string();
+        s.mesh_scale = n["scale"] ? n["scale"].as<double>() : 1.0;
+        if (!(s.mesh_scale > 0)) throw Error(where + ": scale must be positive");
+        loadMeshFile(s.mesh, s.mesh_scale, {1, 1, 1}, &s.size, &s.texture_file);
+      } else if (s.shape == Shape::kBox) {
         if (sz.size() != 3) throw Error(where + ": a box's size is [x, y, z]");
         s.size = {sz[0], sz[1], sz[2]};
       } else if (s.shape == Shape::kBall) {
@@ -152,10 +164,16 @@ Catalogue loadCatalogue(const std::string& path) {
   if (!in) throw Error(path + ": cannot read the object catalogue");
   std::stringstream ss;
   ss << in.rdbuf();
-  return parseCatalogue(ss.str(), path);
+  return parseCatalogue(ss.str(), path, std::filesystem::path(path).parent_path().string());
 }
 
 cv::Mat makeTexture(const ObjectSpec& s) {
+  if (!s.texture_file.empty()) {
+    cv::Mat bgr = cv::imread(s.texture_file, cv::IMREAD_COLOR), rgb;
+    if (bgr.empty()) throw Error(s.name + ": cannot read its texture " + s.texture_file);
+    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+    return rgb;
+  }
   const int N = kTextureSize;
   cv::Mat t(N, N, CV_8UC3, bgrOf(s.colour));
   const cv::Scalar c2 = bgrOf(s.colour2);

@@ -164,6 +164,8 @@ std::vector<Part> buildModel(const ObjectSpec& s) {
       parts.push_back(part(lathe({{R, 0}, {0.5 * R, 0.5 * h}, {0.04 * R, h}, {0, h}}, N), true));
       parts.push_back(part(lathe({{0, 0}, {R, 0}}, N), false, c2));
       break;
+    case Shape::kMesh:
+      return loadMeshFile(s.mesh, s.mesh_scale, c1);
     case Shape::kHand: {
       // Forearm, palm, four fingers and a thumb, pointing along +x; the fingertips at x = 0.11.
       Mesh m = box(-0.30, -0.032, 0.0, -0.05, 0.032, 0.035);

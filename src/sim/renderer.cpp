@@ -26,7 +26,8 @@ std::string modelKey(const ObjectSpec& s) {
   k.precision(9);
   k << s.name << '|' << int(s.shape) << '|' << s.size.transpose() << '|' << int(s.pattern) << '|' << s.text
     << '|' << int(s.rest) << '|' << int(s.colour[0]) << ',' << int(s.colour[1]) << ',' << int(s.colour[2])
-    << '|' << int(s.colour2[0]) << ',' << int(s.colour2[1]) << ',' << int(s.colour2[2]);
+    << '|' << int(s.colour2[0]) << ',' << int(s.colour2[1]) << ',' << int(s.colour2[2]) << '|' << s.mesh
+    << '|' << s.mesh_scale << '|' << s.texture_file;
   return k.str();
 }
 

@@ -2,8 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <set>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <image_geometry/pinhole_camera_model.h>
@@ -214,4 +217,46 @@ TEST(SimCatalogue, ReachIsTheSupportFunction) {
   EXPECT_NEAR(reach(b, 0, {1, 0}), 0.1, 1e-6);
   EXPECT_NEAR(reach(b, 0, {0, 1}), 0.05, 1e-6);
   EXPECT_NEAR(reach(b, M_PI / 2, {0, 1}), 0.1, 1e-6);
+}
+
+TEST(SimCatalogue, MeshFilesLoadThroughAssimpWithTheirTexture) {
+  // A 100 x 100 x 50 mm box as an OBJ in millimetres, its top textured half red, half green.
+  const std::string dir = testing::TempDir() + "/neurodyn_mesh";
+  std::filesystem::create_directories(dir);
+  cv::Mat tex(64, 64, CV_8UC3, cv::Scalar(0, 0, 255));  // BGR: red
+  tex(cv::Rect(32, 0, 32, 64)).setTo(cv::Scalar(0, 255, 0));
+  cv::imwrite(dir + "/tex.png", tex);
+  std::ofstream(dir + "/box.mtl") << "newmtl m\nKd 1 1 1\nmap_Kd tex.png\n";
+  std::ofstream obj(dir + "/box.obj");
+  obj << "mtllib box.mtl\nusemtl m\n";
+  for (double z : {0.0, 50.0})
+    for (auto xy : {std::pair{-50, -50}, {50, -50}, {50, 50}, {-50, 50}})
+      obj << "v " << xy.first << ' ' << xy.second << ' ' << z << '\n';
+  obj << "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n";
+  obj << "f 5/1 6/2 7/3 8/4\nf 1/1 4/4 3/3 2/2\nf 1/1 2/2 6/2 5/1\nf 2/1 3/2 7/2 6/1\nf 3/1 4/2 8/2 7/1\nf 4/1 1/2 5/2 8/1\n";
+  obj.close();
+  std::ofstream(dir + "/cat.yaml") << "objects:\n  - {name: meshbox, shape: mesh, mesh: box.obj, scale: 0.001}\n";
+  const Catalogue cat = loadCatalogue(dir + "/cat.yaml");
+  const ObjectSpec& m = cat.find("meshbox");
+  EXPECT_NEAR(m.size.x(), 0.1, 1e-6);
+  EXPECT_NEAR(m.size.z(), 0.05, 1e-6);
+  EXPECT_NE(m.texture_file.find("tex.png"), std::string::npos);
+  Scene s;
+  s.objects.push_back({"meshbox", m, tablePose(0, 0, 0)});
+  Renderer r(CameraIntrinsics{});
+  const Frame f = r.render(s, lookAt({-0.3, 0, 0.6}, {0, 0, 0}));
+  const cv::Mat mask = f.ids == 1;
+  ASSERT_GT(cv::countNonZero(mask), 1000);
+  // Both texture colours show on the object (lit, so not pure): red-dominant and green-dominant pixels.
+  int red = 0, green = 0;
+  for (int y = 0; y < f.bgr.rows; ++y)
+    for (int x = 0; x < f.bgr.cols; ++x) {
+      if (!mask.at<unsigned char>(y, x)) continue;
+      const cv::Vec3b c = f.bgr.at<cv::Vec3b>(y, x);
+      red += c[2] > 2 * c[1] + 20 && c[2] > 2 * c[0] + 20;
+      green += c[1] > 2 * c[2] + 20 && c[1] > 2 * c[0] + 20;
+    }
+  EXPECT_GT(red, 300);
+  EXPECT_GT(green, 300);
+  EXPECT_THROW(parseCatalogue("objects:\n  - {name: x, shape: mesh, mesh: /no/such.obj}\n", "t"), neurodyn::Error);
 }

@@ -12,7 +12,7 @@
 
 namespace neurodyn::sim {
 
-enum class Shape { kBox, kCylinder, kBottle, kMug, kBall, kCone, kHand };
+enum class Shape { kBox, kCylinder, kBottle, kMug, kBall, kCone, kHand, kMesh };
 enum class Pattern { kPlain, kLabel, kStripes, kChecks, kDots, kText };
 /// How an object lies on the table. kUpright: its own z axis up. kSide: lying, its own z axis along
 /// the pose frame's x (the "long axis"), its own y axis up (a box lies on its largest face).
@@ -21,8 +21,15 @@ enum class Rest { kUpright, kSide };
 struct ObjectSpec {
   std::string name;
   Shape shape = Shape::kBox;
-  /// Box: x, y, z extents; round shapes: diameter, diameter, height; ball: diameter thrice [m].
+  /// Box: x, y, z extents; round shapes: diameter, diameter, height; ball: diameter thrice [m];
+  /// mesh: its bounding box after scaling.
   Eigen::Vector3d size{0.1, 0.1, 0.1};
+  /// shape mesh: a file assimp reads (OBJ, PLY, STL, DAE, glTF...), absolute or relative to the
+  /// catalogue, scaled by mesh_scale [m per file unit] and moved so that its bounding box stands on
+  /// the origin. Its first diffuse texture is used when it has one, else the procedural pattern.
+  std::string mesh;
+  double mesh_scale = 1.0;
+  std::string texture_file;  ///< filled from the mesh's material
   cv::Vec3b colour{200, 200, 200};   ///< base colour, RGB
   cv::Vec3b colour2{40, 40, 40};     ///< pattern colour, RGB
   Pattern pattern = Pattern::kPlain;
@@ -39,7 +46,9 @@ struct Catalogue {
 /// Reads config/objects.yaml; throws neurodyn::Error "FILE: object N: what is wrong". Names must be
 /// unique; the name "hand" is reserved for the distractor, which every catalogue holds.
 Catalogue loadCatalogue(const std::string& path);
-Catalogue parseCatalogue(const std::string& yaml_text, const std::string& origin);
+/// `base_dir` resolves relative mesh paths.
+Catalogue parseCatalogue(const std::string& yaml_text, const std::string& origin,
+                         const std::string& base_dir = "");
 
 /// The hand-like distractor: a skin-coloured palm with four fingers and a thumb, pointing along +x.
 ObjectSpec handSpec();

@@ -1,7 +1,10 @@
 // neurodyn sim: triangle meshes of the catalogue's primitive shapes, built in code.
 #pragma once
 #include <cstdint>
+#include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include <opencv2/core.hpp>
 
@@ -24,6 +27,12 @@ struct Part {
 
 /// The model of an object in its own frame: base centre at the origin, z up.
 std::vector<Part> buildModel(const ObjectSpec& spec);
+
+/// Loads a mesh file through assimp, scaled and placed on the origin (see ObjectSpec::mesh), as one
+/// part (textured when the file has a diffuse texture, else in its diffuse colour or `colour`).
+/// Throws neurodyn::Error when the file does not load or holds no triangles.
+std::vector<Part> loadMeshFile(const std::string& path, double scale, const cv::Vec3f& colour,
+                               Eigen::Vector3d* size = nullptr, std::string* texture = nullptr);
 
 /// A surface of revolution about z through the profile points (radius, height), `segments` around;
 /// u runs once around, v along the profile (0 at the first point, 1 at the last).
