@@ -84,7 +84,7 @@ find_package(orocos_kdl REQUIRED)
 add_library(neurodyn_sim_robot src/sim/robot.cpp)
 target_include_directories(neurodyn_sim_robot PUBLIC include
   ${urdf_INCLUDE_DIRS} ${kdl_parser_INCLUDE_DIRS} ${orocos_kdl_INCLUDE_DIRS})
-target_link_libraries(neurodyn_sim_robot PUBLIC Eigen3::Eigen
+target_link_libraries(neurodyn_sim_robot PUBLIC neurodyn_sim Eigen3::Eigen
   ${urdf_LIBRARIES} ${kdl_parser_LIBRARIES} ${orocos_kdl_LIBRARIES})
 
 add_executable(render_scene src/tools/render_scene.cpp)

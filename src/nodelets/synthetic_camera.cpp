@@ -6,8 +6,8 @@
 //
 // Publishes (relative to the nodelet's namespace):
 //   camera/image_raw (sensor_msgs/Image, bgr8), camera/camera_info  frame camera_optical_frame
-//   camera/object_ids (sensor_msgs/Image, mono16: 0 table, i + 1 object i of gt/poses; only when
-//                      subscribed)
+//   camera/object_ids (sensor_msgs/Image, mono16: 0 table, i + 1 object i of gt/poses, above that
+//                      the arm's links; only when subscribed)
 //   joint_states (sensor_msgs/JointState) for robot_state_publisher, same stamp as the image
 //   gt/poses (geometry_msgs/PoseArray, frame workspace, in the order of the scenario's objects)
 //   tf workspace -> gt/<name> for every object (its pose frame: on the table under it, z up)
@@ -18,7 +18,8 @@
 //   older than ~command_timeout (s) counts as zero.
 // Parameters (private): scenario (name in config/scenarios or a path), catalogue, rate [Hz],
 //   width, height [px], fx, fy [px] (default 525 at 640 px wide, scaled), cx, cy [px],
-//   command_timeout [s], and robot_description (the URDF, searched upwards like robot_state_publisher).
+//   command_timeout [s], render_arm (true: the arm's URDF visuals are drawn), and the URDF from
+//   ~robot_description, else robot_description in the nodelet's namespace.
 #include <ros/ros.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
@@ -54,6 +55,7 @@ class SyntheticCamera : public nodelet::Nodelet {
   sim::Scenario scenario_;
   sim::CameraIntrinsics k_;
   double rate_ = 30, timeout_ = 0.5, sim_time_ = 0;
+  bool render_arm_ = true;
   std::string frame_id_ = "camera_optical_frame";
   std::mutex mutex_;  // the command callbacks and the timer
   std::vector<double> head_cmd_, arm_cmd_;
@@ -84,6 +86,7 @@ void SyntheticCamera::setUp() {
   const std::string catalogue = pnh.param<std::string>("catalogue", share + "/config/objects.yaml");
   rate_ = pnh.param("rate", 30.0);
   timeout_ = pnh.param("command_timeout", 0.5);
+  render_arm_ = pnh.param("render_arm", true);
   k_.width = pnh.param("width", 640);
   k_.height = pnh.param("height", 480);
   k_.fx = pnh.param("fx", 525.0 * k_.width / 640.0);
@@ -152,7 +155,10 @@ void SyntheticCamera::tick(const ros::TimerEvent&) {
     }
     const std::vector<double> velocity = robot_->step(dt);
     sim_time_ += dt;
-    const sim::Scene scene = scenario_.sceneAt(sim_time_);
+    sim::Scene scene = scenario_.sceneAt(sim_time_);
+    const std::size_t n_objects = scene.objects.size();
+    if (render_arm_)  // after the objects: their ids stay 1..n; the arm's are above
+      for (auto& v : robot_->visuals({"arm_", "gripper"})) scene.objects.push_back(std::move(v));
     const bool want_ids = ids_pub_.getNumSubscribers() > 0;
     const sim::Frame f = renderer_->render(scene, robot_->cameraPose(), sim::kColour | (want_ids ? sim::kIds : 0));
 
@@ -169,7 +175,8 @@ void SyntheticCamera::tick(const ros::TimerEvent&) {
     poses.header.stamp = now;
     poses.header.frame_id = robot_->rootFrame();
     std::vector<geometry_msgs::TransformStamped> tfs;
-    for (const auto& o : scene.objects) {
+    for (std::size_t i = 0; i < n_objects; ++i) {
+      const sim::Placement& o = scene.objects[i];
       const Eigen::Vector3d p = o.workspace_T_object.translation();
       const Eigen::Quaterniond q(o.workspace_T_object.linear());
       geometry_msgs::Pose pose;

@@ -1,5 +1,6 @@
 #include "neurodyn/sim/robot.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -66,6 +67,48 @@ Robot Robot::fromUrdf(const std::string& xml, const std::string& origin) {
     }
     r.joints_.push_back(info);
   }
+  // Visuals of primitive geometry (mesh visuals are skipped).
+  std::vector<urdf::LinkSharedPtr> links;
+  model.getLinks(links);
+  for (const auto& link : links)
+    for (const auto& vis : link->visual_array) {
+      if (!vis || !vis->geometry) continue;
+      Visual v;
+      v.link = link->name;
+      v.spec.name = "robot/" + link->name;
+      v.spec.pattern = Pattern::kPlain;
+      if (vis->material) {
+        const auto& c = vis->material->color;
+        v.spec.colour = cv::Vec3b(cv::saturate_cast<uchar>(255 * c.r), cv::saturate_cast<uchar>(255 * c.g),
+                                  cv::saturate_cast<uchar>(255 * c.b));
+      }
+      double lift = 0;  // the models stand on z = 0; URDF geometry is centred
+      if (vis->geometry->type == urdf::Geometry::BOX) {
+        const auto* b = static_cast<const urdf::Box*>(vis->geometry.get());
+        v.spec.shape = Shape::kBox;
+        v.spec.size = {b->dim.x, b->dim.y, b->dim.z};
+        lift = b->dim.z / 2;
+      } else if (vis->geometry->type == urdf::Geometry::CYLINDER) {
+        const auto* c = static_cast<const urdf::Cylinder*>(vis->geometry.get());
+        v.spec.shape = Shape::kCylinder;
+        v.spec.size = {2 * c->radius, 2 * c->radius, c->length};
+        lift = c->length / 2;
+      } else if (vis->geometry->type == urdf::Geometry::SPHERE) {
+        const auto* sp = static_cast<const urdf::Sphere*>(vis->geometry.get());
+        v.spec.shape = Shape::kBall;
+        v.spec.size = Eigen::Vector3d::Constant(2 * sp->radius);
+        lift = sp->radius;
+      } else {
+        continue;
+      }
+      const auto& o = vis->origin;
+      Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+      t.translation() = Eigen::Vector3d(o.position.x, o.position.y, o.position.z);
+      t.linear() = Eigen::Quaterniond(o.rotation.w, o.rotation.x, o.rotation.y, o.rotation.z).toRotationMatrix();
+      v.link_T_visual = t * Eigen::Translation3d(0, 0, -lift);
+      r.visuals_.push_back(v);
+    }
+  std::sort(r.visuals_.begin(), r.visuals_.end(), [](const Visual& a, const Visual& b) { return a.link < b.link; });
   r.q_.assign(r.joints_.size(), 0.0);
   for (std::size_t i = 0; i < r.joints_.size(); ++i)
     r.q_[i] = std::clamp(0.0, r.joints_[i].lower, r.joints_[i].upper);
@@ -137,6 +180,16 @@ Eigen::Isometry3d Robot::pose(const std::string& frame) const {
     for (int c = 0; c < 3; ++c) t.linear()(r, c) = f.M(r, c);
   }
   return t;
+}
+
+std::vector<Placement> Robot::visuals(const std::vector<std::string>& prefixes) const {
+  std::vector<Placement> out;
+  for (const Visual& v : visuals_) {
+    bool take = false;
+    for (const auto& p : prefixes) take = take || v.link.rfind(p, 0) == 0;
+    if (take) out.push_back({v.spec.name, v.spec, pose(v.link) * v.link_T_visual});
+  }
+  return out;
 }
 
 double Robot::lookAt(const Eigen::Vector3d& target) {

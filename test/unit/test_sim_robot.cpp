@@ -133,3 +133,31 @@ TEST(SimScenario, PathsPushesAndTouchingPairs) {
   EXPECT_THROW(parseScenario("objects:\n  - {object: cola_can, speed: 3}\n", "t", cat), neurodyn::Error);
   EXPECT_THROW(parseScenario("objects:\n  - {object: no_such}\n", "t", cat), neurodyn::Error);
 }
+
+TEST(SimRobot, TheArmEntersTheViewWhenItReachesOverTheTable) {
+  Robot r = robot();
+  r.lookAt({0.05, 0.0, 0.0});
+  Renderer ren(CameraIntrinsics{});
+  const std::vector<std::string> arm{"arm_", "gripper"};
+  Scene s;
+  s.objects = r.visuals(arm);
+  ASSERT_EQ(s.objects.size(), 9u);  // arm_base, seven links, the gripper
+  cv::Mat ids = ren.render(s, r.cameraPose(), kIds).ids;
+  const int upright = cv::countNonZero(ids > 0);
+  // Turned towards the table's middle, shoulder forward (joint 2 about y, positive: towards +x), elbow
+  // and wrist bent: the arm reaches over the table, in front of the camera.
+  r.setPosition("arm_joint_1", 0.6);
+  r.setPosition("arm_joint_2", 1.0);
+  r.setPosition("arm_joint_4", 1.2);
+  r.setPosition("arm_joint_6", 0.6);
+  s.objects = r.visuals(arm);
+  ids = ren.render(s, r.cameraPose(), kIds).ids;
+  const int reaching = cv::countNonZero(ids > 0);
+  EXPECT_GT(reaching, upright + 2000);
+  // The gripper's visual is where its frame is: its box centre 2 cm behind the frame.
+  for (const auto& p : s.objects)
+    if (p.name == "robot/gripper_frame") {
+      const Eigen::Vector3d centre = p.workspace_T_object * Eigen::Vector3d(0, 0, 0.02);
+      EXPECT_LT((centre - r.pose("gripper_frame") * Eigen::Vector3d(0, 0, -0.02)).norm(), 1e-9);
+    }
+}

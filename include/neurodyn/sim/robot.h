@@ -11,6 +11,8 @@
 
 #include <Eigen/Geometry>
 
+#include "neurodyn/sim/scene.h"
+
 namespace neurodyn::sim {
 
 struct JointInfo {
@@ -57,10 +59,20 @@ public:
 
   const std::string& rootFrame() const { return root_; }
 
+  /// The URDF's box, cylinder and sphere visuals of the links whose names start with one of
+  /// `prefixes`, placed at the current joint positions, for the renderer (named after their links).
+  std::vector<Placement> visuals(const std::vector<std::string>& prefixes) const;
+
 private:
   Robot();
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  struct Visual {
+    std::string link;
+    Eigen::Isometry3d link_T_visual;  // to the model's base centre (models stand on z = 0)
+    ObjectSpec spec;
+  };
+  std::vector<Visual> visuals_;
   std::vector<JointInfo> joints_;
   std::vector<double> q_, v_cmd_;
   std::string root_;
