@@ -95,6 +95,73 @@ target_include_directories(bench_node_latency PRIVATE ${catkin_INCLUDE_DIRS}
 target_link_libraries(bench_node_latency ${catkin_LIBRARIES} ${OpenCV_LIBS})
 add_dependencies(bench_node_latency ${PROJECT_NAME}_generate_messages_cpp)
 
+
+# ===========================================================================
+# Issue 5: the simulation (renderer, robot kinematics, synthetic camera nodelet, datasets).
+# Kept in this one block so that merges with other branches touch few lines above.
+# ===========================================================================
+find_package(sensor_msgs REQUIRED)
+find_library(OSMESA_LIBRARY OSMesa REQUIRED)
+find_path(OSMESA_INCLUDE_DIR GL/osmesa.h REQUIRED)
+find_package(assimp REQUIRED)  # mesh files in the catalogue
+
+# Layer 3: the ROS-free OSMesa renderer, scene model, object catalogue and scenarios.
+add_library(neurodyn_sim
+  src/sim/camera.cpp
+  src/sim/mesh.cpp
+  src/sim/catalogue.cpp
+  src/sim/renderer.cpp
+  src/sim/scenario.cpp
+  src/sim/mesh_file.cpp
+)
+target_include_directories(neurodyn_sim PUBLIC include ${OpenCV_INCLUDE_DIRS} PRIVATE ${OSMESA_INCLUDE_DIR})
+target_link_libraries(neurodyn_sim PUBLIC ${OpenCV_LIBS} Eigen3::Eigen PRIVATE ${OSMESA_LIBRARY} yaml-cpp assimp::assimp)
+
+# The simulated robot: joints and kinematics from the URDF (urdf + kdl_parser + KDL; no roscore).
+find_package(urdf REQUIRED)
+find_package(kdl_parser REQUIRED)
+find_package(orocos_kdl REQUIRED)
+add_library(neurodyn_sim_robot src/sim/robot.cpp)
+target_include_directories(neurodyn_sim_robot PUBLIC include
+  ${urdf_INCLUDE_DIRS} ${kdl_parser_INCLUDE_DIRS} ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(neurodyn_sim_robot PUBLIC neurodyn_sim Eigen3::Eigen
+  ${urdf_LIBRARIES} ${kdl_parser_LIBRARIES} ${orocos_kdl_LIBRARIES})
+
+add_executable(render_scene src/tools/render_scene.cpp)
+target_link_libraries(render_scene neurodyn_sim neurodyn_sim_robot)
+target_compile_definitions(render_scene PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+add_executable(render_dataset src/tools/render_dataset.cpp)
+target_link_libraries(render_dataset neurodyn_sim neurodyn_sim_robot neurodyn_core)
+target_compile_definitions(render_dataset PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+# make bench-sim: the synthetic camera's frame rate (printed, never asserted).
+add_executable(bench_sim bench/bench_sim.cpp)
+target_link_libraries(bench_sim neurodyn_sim neurodyn_sim_robot)
+target_compile_definitions(bench_sim PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+# The synthetic camera nodelet (wiring only; the logic is in the two libraries above).
+find_package(roscpp REQUIRED)
+find_package(roslib REQUIRED)
+find_package(nodelet REQUIRED)
+find_package(image_transport REQUIRED)
+find_package(tf2_ros REQUIRED)
+find_package(std_msgs REQUIRED)
+find_package(geometry_msgs REQUIRED)
+add_library(neurodyn_sim_nodelets src/nodelets/synthetic_camera.cpp)
+target_include_directories(neurodyn_sim_nodelets PRIVATE ${roscpp_INCLUDE_DIRS} ${roslib_INCLUDE_DIRS}
+  ${nodelet_INCLUDE_DIRS} ${image_transport_INCLUDE_DIRS} ${tf2_ros_INCLUDE_DIRS}
+  ${sensor_msgs_INCLUDE_DIRS} ${std_msgs_INCLUDE_DIRS} ${geometry_msgs_INCLUDE_DIRS})
+target_link_libraries(neurodyn_sim_nodelets neurodyn_sim neurodyn_sim_robot ${roscpp_LIBRARIES}
+  ${roslib_LIBRARIES} ${nodelet_LIBRARIES} ${image_transport_LIBRARIES} ${tf2_ros_LIBRARIES})
+install(TARGETS neurodyn_sim neurodyn_sim_robot neurodyn_sim_nodelets
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(TARGETS render_scene render_dataset RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(FILES sim_nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# ===========================================================================
+# End of issue 5's block.
+# ===========================================================================
+
 install(TARGETS neurodyn_core neurodyn_ros neurodyn_nodelets
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
@@ -146,4 +213,27 @@ if(CATKIN_ENABLE_TESTING)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/test_evaluate.sh
             $<TARGET_FILE:evaluate> $<TARGET_FILE:coil_manifest> ${NEURODYN_COIL_DIR})
   add_dependencies(tests evaluate coil_manifest)
+
+  # Issue 5: the simulation's units (renderer against image_geometry, determinism, masks).
+  find_package(image_geometry REQUIRED)
+  catkin_add_gtest(test_sim
+    test/unit/main.cpp
+    test/unit/test_sim.cpp
+    test/unit/test_sim_robot.cpp
+  )
+  target_include_directories(test_sim PRIVATE ${image_geometry_INCLUDE_DIRS} ${sensor_msgs_INCLUDE_DIRS})
+  target_link_libraries(test_sim neurodyn_sim neurodyn_sim_robot ${image_geometry_LIBRARIES})
+  target_compile_definitions(test_sim PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+  # Issue 5's rostest: the nodelet's image, camera_info and tf agree (own master on a free port).
+  find_package(rostest REQUIRED)
+  add_rostest_gtest(test_sim_camera test/ros/sim_camera.test test/ros/test_sim_camera.cpp)
+  target_include_directories(test_sim_camera PRIVATE ${roscpp_INCLUDE_DIRS} ${tf2_ros_INCLUDE_DIRS}
+    ${image_geometry_INCLUDE_DIRS} ${sensor_msgs_INCLUDE_DIRS})
+  target_link_libraries(test_sim_camera ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES} ${image_geometry_LIBRARIES})
+  add_dependencies(tests neurodyn_sim_nodelets)
+  add_test(NAME cli_render_dataset
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/test_render_dataset.sh
+            $<TARGET_FILE:render_dataset> $<TARGET_FILE:evaluate>)
+  add_dependencies(tests render_dataset evaluate)
 endif()

@@ -40,7 +40,18 @@
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
 
+  <!-- Issue 5: the simulation (OSMesa renderer, robot model, SyntheticCamera nodelet). -->
+  <depend>libosmesa6-dev</depend>
+  <depend>assimp</depend>
+  <depend>urdf</depend>
+  <depend>kdl_parser</depend>
+  <depend>orocos_kdl</depend>
+  <depend>pluginlib</depend>
+  <exec_depend>robot_state_publisher</exec_depend>
+  <!-- End of issue 5's dependencies. -->
+
   <export>
     <nodelet plugin="${prefix}/nodelet_plugins.xml" />
+    <nodelet plugin="${prefix}/sim_nodelets.xml" />
   </export>
 </package>
