@@ -15,7 +15,7 @@ OUT ?= out
 # The ROS tools need Debian's python3 (a pyenv python3 on PATH lacks the ROS modules).
 export PATH := /usr/bin:$(PATH)
 
-.PHONY: all deps configure build test demo eval-coil bench bench-node clean
+.PHONY: all deps configure build test demo eval-coil bench bench-core bench-node clean
 
 all: build
 
@@ -45,8 +45,16 @@ demo: build
 eval-coil: build
 	@bash scripts/eval_coil.sh $(DEVEL) $(COIL) $(OUT) clean2 clean4 placed clutter pairs
 
-# Benchmarks: figures on one core, printed (and kept in out/bench.json), never asserted.
-bench: build
+# The benchmark report: the core's benchmarks, the node's latency at 3 and 1 iterations per frame,
+# both modes on the five COIL protocols and the rendered robot9 and pairs sets, then tables and plots
+# in $(OUT)/report/report.md. Figures only, never asserted. About 45 minutes on 2 cores.
+bench: bench-core eval-coil eval-sim
+	$(MAKE) bench-node BENCH_ARGS="iterations_per_frame:=3" | tee $(OUT)/bench_node_3.txt
+	$(MAKE) bench-node BENCH_ARGS="iterations_per_frame:=1" | tee $(OUT)/bench_node_1.txt
+	/usr/bin/python3 scripts/bench_report.py $(OUT)
+
+# The core's benchmarks alone: features, iterations against learned views, learning (one core).
+bench-core: build
 	@mkdir -p $(OUT)
 	taskset -c 0 $(DEVEL)/lib/neurodyn/bench_recognizer --benchmark_out=$(OUT)/bench.json \
 	  --benchmark_out_format=json
@@ -63,9 +71,10 @@ bench-node: build
 # Renders robot9 and pairs into $(OUT)/sim/ and evaluates both (the closing note's figures).
 eval-sim: build
 	@set -o pipefail; for p in robot9 pairs; do \
-	  $(DEVEL)/lib/neurodyn/render_dataset --protocol $$p --out $(OUT)/sim/$$p && \
-	  $(DEVEL)/lib/neurodyn/evaluate --manifest $(OUT)/sim/$$p/manifest.csv \
-	    --out $(OUT)/sim/$$p/results.csv | tail -1 | tee $(OUT)/sim/$$p/summary.json || exit 1; done
+	  $(DEVEL)/lib/neurodyn/render_dataset --protocol $$p --out $(OUT)/sim/$$p || exit 1; \
+	  for m in dynamic feedforward; do echo "$$p $$m:"; \
+	    $(DEVEL)/lib/neurodyn/evaluate --manifest $(OUT)/sim/$$p/manifest.csv --mode $$m \
+	      --out $(OUT)/sim/$$p/results_$$m.csv | tail -1 | tee $(OUT)/sim/$$p/summary_$$m.json || exit 1; done; done
 
 # The synthetic camera's frame rate at 640 x 480 with 5 objects on one core, printed.
 bench-sim: build

@@ -12,7 +12,7 @@ PACKAGES=(
   python3-roslaunch rosbash python3-std-msgs python3-geometry-msgs python3-sensor-msgs python3-std-srvs
   libopencv-dev libeigen3-dev libyaml-cpp-dev zlib1g-dev
   googletest libgtest-dev python3-rostest librostest-dev
-  imagemagick libbenchmark-dev
+  imagemagick libbenchmark-dev python3-matplotlib
   # issue 5: the simulation (OSMesa renderer, URDF/KDL robot, SyntheticCamera nodelet, sim.launch)
   libosmesa6-dev libassimp-dev liburdf-dev libkdl-parser-dev liborocos-kdl-dev
   libnodeletlib-dev libnodelet-dev libnodeletlib-tools pluginlib-dev libimage-transport-dev
