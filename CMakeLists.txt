@@ -237,3 +237,29 @@ if(CATKIN_ENABLE_TESTING)
             $<TARGET_FILE:render_dataset> $<TARGET_FILE:evaluate>)
   add_dependencies(tests render_dataset evaluate)
 endif()
+
+# ===========================================================================
+# Issue 6: servo (ViSP control laws, KDL chains; ROS-free), the GazeController and GraspApproach
+# nodelets, their tests. Kept in this one block so that merges touch few lines above.
+# ===========================================================================
+find_package(VISP REQUIRED COMPONENTS visp_core visp_vs visp_visual_features)
+# Layer 2 of the architecture: ViSP and KDL, no ROS header (kdl_parser only parses URDF text).
+add_library(neurodyn_servo
+  src/servo/gating.cpp
+  src/servo/kinematics.cpp
+  src/servo/gaze_law.cpp
+  src/servo/grasp_law.cpp
+)
+target_include_directories(neurodyn_servo PUBLIC include ${VISP_INCLUDE_DIRS}
+  ${kdl_parser_INCLUDE_DIRS} ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(neurodyn_servo PUBLIC Eigen3::Eigen ${VISP_LIBRARIES}
+  ${kdl_parser_LIBRARIES} ${orocos_kdl_LIBRARIES})
+
+if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_servo test/unit/main.cpp test/unit/test_servo.cpp)
+  target_link_libraries(test_servo neurodyn_servo neurodyn_sim_robot)
+  target_compile_definitions(test_servo PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+endif()
+# ===========================================================================
+# End of issue 6's block.
+# ===========================================================================

@@ -50,6 +50,10 @@
   <exec_depend>robot_state_publisher</exec_depend>
   <!-- End of issue 5's dependencies. -->
 
+  <!-- Issue 6: servo (ViSP control laws), GazeController and GraspApproach nodelets. -->
+  <depend>libvisp-dev</depend>
+  <!-- End of issue 6's dependencies. -->
+
   <export>
     <nodelet plugin="${prefix}/nodelet_plugins.xml" />
     <nodelet plugin="${prefix}/sim_nodelets.xml" />

@@ -18,6 +18,8 @@ PACKAGES=(
   libnodeletlib-dev libnodelet-dev libnodeletlib-tools pluginlib-dev libimage-transport-dev
   libsensor-msgs-dev libstd-msgs-dev libgeometry-msgs-dev libtf2-ros-dev libimage-geometry-dev
   libroslib-dev ros-robot-state-publisher python3-roslaunch rosbash
+  # issue 6: servo (ViSP control laws, KDL chains), GazeController and GraspApproach nodelets
+  libvisp-dev liborocos-kdl-dev libkdl-parser-dev libtf2-ros-dev libimage-geometry-dev
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

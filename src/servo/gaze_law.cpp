@@ -1,0 +1,48 @@
+#include "neurodyn/servo/gaze_law.h"
+
+#include <visp3/core/vpHomogeneousMatrix.h>
+#include <visp3/core/vpVelocityTwistMatrix.h>
+#include <visp3/visual_features/vpFeaturePoint.h>
+#include <visp3/vs/vpAdaptiveGain.h>
+#include <visp3/vs/vpServo.h>
+
+#include "neurodyn/core/error.h"
+#include "neurodyn/servo/visp_conversions.h"
+
+namespace neurodyn::servo {
+
+struct GazeLaw::Impl {
+  vpServo task;
+  vpFeaturePoint s, sd;  // vpServo keeps pointers to these: they live as long as the task
+};
+
+GazeLaw::GazeLaw(const AdaptiveGainParams& gain) : impl_(std::make_unique<Impl>()) {
+  impl_->task.setServo(vpServo::EYEINHAND_L_cVe_eJe);
+  impl_->task.setInteractionMatrixType(vpServo::CURRENT, vpServo::PSEUDO_INVERSE);
+  impl_->s.buildFrom(0, 0, 1);
+  impl_->sd.buildFrom(0, 0, 1);
+  impl_->task.addFeature(impl_->s, impl_->sd);
+  setGain(gain);
+}
+GazeLaw::~GazeLaw() { impl_->task.kill(); }
+
+void GazeLaw::setGain(const AdaptiveGainParams& g) {
+  impl_->task.setLambda(vpAdaptiveGain(g.gain_at_zero, g.gain_at_infinity, g.slope_at_zero));
+}
+
+std::vector<double> GazeLaw::compute(double x, double y, double Z, double xd, double yd,
+                                     const Eigen::Isometry3d& c_M_e, const Eigen::MatrixXd& eJe) {
+  if (!(Z > 0)) throw Error("GazeLaw: depth Z must be positive");
+  if (eJe.rows() != 6 || eJe.cols() < 1) throw Error("GazeLaw: eJe must be 6 x n");
+  impl_->s.buildFrom(x, y, Z);
+  impl_->sd.buildFrom(xd, yd, Z);
+  impl_->task.set_cVe(vpVelocityTwistMatrix(toVisp(c_M_e)));
+  impl_->task.set_eJe(toVisp(eJe));
+  const vpColVector qdot = impl_->task.computeControlLaw();
+  error_ = Eigen::Vector2d(x - xd, y - yd);
+  std::vector<double> out(qdot.size());
+  for (unsigned i = 0; i < qdot.size(); ++i) out[i] = qdot[i];
+  return out;
+}
+
+}  // namespace neurodyn::servo
