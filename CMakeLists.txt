@@ -255,10 +255,32 @@ target_include_directories(neurodyn_servo PUBLIC include ${VISP_INCLUDE_DIRS}
 target_link_libraries(neurodyn_servo PUBLIC Eigen3::Eigen ${VISP_LIBRARIES}
   ${kdl_parser_LIBRARIES} ${orocos_kdl_LIBRARIES})
 
+# The two controllers' nodelets (wiring; the laws and decisions are neurodyn_servo).
+add_library(neurodyn_servo_nodelets SHARED
+  src/nodelets/gaze_controller.cpp
+  src/nodelets/grasp_approach.cpp
+)
+target_include_directories(neurodyn_servo_nodelets PRIVATE ${urdf_INCLUDE_DIRS})
+target_link_libraries(neurodyn_servo_nodelets neurodyn_servo neurodyn_ros ${urdf_LIBRARIES})
+add_dependencies(neurodyn_servo_nodelets ${PROJECT_NAME}_generate_messages_cpp)
+install(TARGETS neurodyn_servo neurodyn_servo_nodelets
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(FILES servo_nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_servo test/unit/main.cpp test/unit/test_servo.cpp)
   target_link_libraries(test_servo neurodyn_servo neurodyn_sim_robot)
   target_compile_definitions(test_servo PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+  # The closed loops on the synthetic camera (rostest: own master on a free port).
+  add_rostest_gtest(test_servo_node test/ros/servo_gaze.test test/ros/test_servo_node.cpp)
+  target_include_directories(test_servo_node PRIVATE ${catkin_INCLUDE_DIRS}
+    ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+  target_link_libraries(test_servo_node ${catkin_LIBRARIES})
+  add_dependencies(test_servo_node ${PROJECT_NAME}_generate_messages_cpp)
+  add_dependencies(tests neurodyn_servo_nodelets neurodyn_sim_nodelets neurodyn_nodelets)
+  add_rostest(test/ros/servo_grasp.test DEPENDENCIES test_servo_node)
 endif()
 # ===========================================================================
 # End of issue 6's block.

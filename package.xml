@@ -57,5 +57,6 @@
   <export>
     <nodelet plugin="${prefix}/nodelet_plugins.xml" />
     <nodelet plugin="${prefix}/sim_nodelets.xml" />
+    <nodelet plugin="${prefix}/servo_nodelets.xml" />
   </export>
 </package>

@@ -149,12 +149,12 @@ TEST(ServoGraspLaw, PreGraspPoseIsAboveTheObjectPointingDown) {
   EXPECT_NEAR(yawOf(preGraspPose(o, p, 0.5 + M_PI).linear()), 0.5, 1e-12);
 }
 
-// The grasp law round the simulated arm from its folded start: the gripper reaches a pre-grasp pose
-// 15 cm above a point on the table within 5 mm and 2 degrees, and keeps within them.
+// The grasp law round the simulated arm from its start (straight up, the simulation's; singular): the
+// gripper reaches a pre-grasp pose 15 cm above a point on the table within 5 mm and 2 degrees, and keeps within them.
 TEST(ServoGraspLaw, ReachesThePreGraspPoseOnTheSimulatedArm) {
   sim::Robot r = sim::Robot::fromFile(kUrdfPath);
   const ChainKinematics arm(urdf(), "workspace", "gripper_frame");
-  const std::vector<double> q0 = {0.0, 0.6, 0.0, 1.2, 0.0, 0.8, 0.0};
+  const std::vector<double> q0 = {0, 0, 0, 0, 0, 0, 0};
   for (std::size_t i = 0; i < q0.size(); ++i) r.setPosition(arm.joints()[i], q0[i]);
   Eigen::Isometry3d o = Eigen::Isometry3d::Identity();
   o.translation() = Eigen::Vector3d(0.05, -0.10, 0.0);

@@ -1,0 +1,241 @@
+// Issue 6's closed loops on the synthetic camera (test/ros/servo_gaze.test, servo_grasp.test). Every
+// wait is a condition with a deadline; simulated time is counted in camera frames (1 / rate each).
+//
+// ServoGaze: the box of scenario `gaze` (about 90 px right of and above the image centre) is learned
+// where it stands; from its first RECOGNIZED message the GazeController must bring the recognised
+// position within 2 px of the image centre in at most 2 s of simulated time, and hold it. The object's
+// ground-truth projection is measured too. Then the recogniser is reset: from its first message that is
+// not RECOGNIZED, every head command after one control cycle is zero until it recognises again.
+// ServoGrasp: GraspApproach is fed the box's ground-truth pose as object_pose; the gripper (tf) must
+// reach ~grasp_target within 5 mm and 2 degrees, ~state must say reached, and the arm commands must be
+// zero once reached; then the pose stops coming (stale) and the commands stay zero.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+
+#include <cmath>
+#include <mutex>
+
+#include <geometry_msgs/PoseStamped.h>
+#include <image_geometry/pinhole_camera_model.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <std_msgs/Float64MultiArray.h>
+#include <std_msgs/String.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_eigen/tf2_eigen.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include "neurodyn/Learn.h"
+#include "neurodyn/Recognition.h"
+
+namespace {
+const double kRate = 30.0;  // the camera's, servo_*.test
+
+template <class Pred>
+bool waitFor(Pred pred, double wall_s) {
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(wall_s);
+  while (ros::ok() && ros::WallTime::now() < deadline) {
+    ros::spinOnce();
+    if (pred()) return true;
+    ros::WallDuration(0.002).sleep();
+  }
+  ros::spinOnce();
+  return pred();
+}
+
+bool allZero(const std::vector<double>& v) {
+  for (double x : v)
+    if (x != 0.0) return false;
+  return !v.empty();
+}
+}  // namespace
+
+TEST(ServoGaze, CentresTheLearnedObjectAndHoldsStillWhenRecognitionIsLost) {
+  ros::NodeHandle nh;
+  tf2_ros::Buffer tf(ros::Duration(60));
+  tf2_ros::TransformListener listener(tf);
+  sensor_msgs::CameraInfoConstPtr info;
+  int frames = 0;
+  std::vector<neurodyn::Recognition> recs;
+  struct Cmd { ros::WallTime t; std::vector<double> v; };
+  std::vector<Cmd> cmds;
+  auto s1 = nh.subscribe<sensor_msgs::CameraInfo>("/camera/camera_info", 100, [&](const auto& m) {
+    info = m;
+    ++frames;
+  });
+  auto s2 = nh.subscribe<neurodyn::Recognition>("/recognizer/recognition", 100, [&](const auto& m) {
+    recs.push_back(*m);
+  });
+  auto s3 = nh.subscribe<std_msgs::Float64MultiArray>("/head/joint_velocity", 100, [&](const auto& m) {
+    cmds.push_back({ros::WallTime::now(), m->data});
+  });
+  ASSERT_TRUE(waitFor([&] { return info && frames > 5; }, 60)) << "no camera_info";
+  ASSERT_TRUE(ros::service::waitForService("/recognizer/learn", ros::Duration(30)));
+  image_geometry::PinholeCameraModel cam;
+  cam.fromCameraInfo(info);
+  const cv::Point2d centre((info->width - 1) / 2.0, (info->height - 1) / 2.0);
+  auto gtPixel = [&]() {
+    const auto t = tf.lookupTransform(info->header.frame_id, "gt/box", ros::Time(0));
+    const Eigen::Isometry3d c_M_o = tf2::transformToEigen(t);
+    const Eigen::Vector3d p = c_M_o * Eigen::Vector3d(0, 0, 0.02);  // inside the lying box
+    return cam.project3dToPixel(cv::Point3d(p.x(), p.y(), p.z()));
+  };
+  ASSERT_TRUE(tf.canTransform(info->header.frame_id, "gt/box", ros::Time(0), ros::Duration(20)));
+  const cv::Point2d at = gtPixel();
+  EXPECT_GT(cv::norm(at - centre), 60.0) << "the scenario should put the box off-centre";
+
+  // Learn the box where it stands, off-centre.
+  neurodyn::Learn learn;
+  learn.request.label = "box";
+  learn.request.use_point = true;
+  learn.request.point.x = at.x;
+  learn.request.point.y = at.y;
+  ASSERT_TRUE(ros::service::call("/recognizer/learn", learn));
+  ASSERT_TRUE(learn.response.success) << learn.response.message;
+
+  // From the first RECOGNIZED: centred within 2 px in at most 2 s of simulated time.
+  std::size_t first = 0;
+  ASSERT_TRUE(waitFor([&] {
+    for (; first < recs.size(); ++first)
+      if (recs[first].state == neurodyn::Recognition::RECOGNIZED && recs[first].label == "box") return true;
+    return false;
+  }, 60)) << "the box was never recognised";
+  const int frames_at_recognition = frames;
+  const double off0 = std::hypot(recs[first].x - centre.x, recs[first].y - centre.y);
+  auto offNow = [&] {
+    const auto& r = recs.back();
+    return r.state == neurodyn::Recognition::RECOGNIZED ? std::hypot(r.x - centre.x, r.y - centre.y) : 1e9;
+  };
+  const bool centred = waitFor([&] { return offNow() < 2.0; }, 30);
+  const double t_centred = (frames - frames_at_recognition) / kRate;
+  ASSERT_TRUE(centred) << "not centred: " << offNow() << " px off";
+  // Hold: 1 s more of frames, the worst recognised offset and the ground truth's.
+  const int f_hold = frames;
+  double worst = 0;
+  std::size_t k = recs.size();
+  waitFor([&] {
+    for (; k < recs.size(); ++k)
+      if (recs[k].state == neurodyn::Recognition::RECOGNIZED)
+        worst = std::max(worst, std::hypot(recs[k].x - centre.x, recs[k].y - centre.y));
+    return frames - f_hold >= kRate;
+  }, 30);
+  const double gt_off = cv::norm(gtPixel() - centre);
+  std::printf("[ figures  ] gaze: recognised %.1f px off-centre, centred within 2 px after %.2f s of simulated "
+              "time (%d frames); then worst %.2f px over 1 s; ground truth %.2f px off-centre\n",
+              off0, t_centred, frames - frames_at_recognition, worst, gt_off);
+  EXPECT_LE(t_centred, 2.0);
+  EXPECT_LT(worst, 2.0);
+
+  // Recognition lost: reset the recogniser; commands one cycle after its first other state are zero.
+  const std::size_t n_before = recs.size();
+  std_srvs::Trigger reset;
+  ASSERT_TRUE(ros::service::call("/recognizer/reset", reset));
+  std::size_t lost = n_before;
+  ros::WallTime t_lost;
+  ASSERT_TRUE(waitFor([&] {
+    for (; lost < recs.size(); ++lost)
+      if (recs[lost].state != neurodyn::Recognition::RECOGNIZED) return true;
+    return false;
+  }, 10));
+  t_lost = ros::WallTime::now();
+  const std::size_t c0 = cmds.size();
+  // until recognised again (or 1 s)
+  waitFor([&] {
+    for (std::size_t i = lost; i < recs.size(); ++i)
+      if (recs[i].state == neurodyn::Recognition::RECOGNIZED) return true;
+    return false;
+  }, 1.0);
+  const ros::WallTime t_back = ros::WallTime::now();
+  const double cycle = 1.0 / 30;
+  int nonzero_late = 0, n_window = 0;
+  double first_zero = -1;
+  for (std::size_t i = c0; i < cmds.size() && cmds[i].t < t_back; ++i) {
+    ++n_window;
+    if (allZero(cmds[i].v) && first_zero < 0) first_zero = (cmds[i].t - t_lost).toSec();
+    if (!allZero(cmds[i].v) && (cmds[i].t - t_lost).toSec() > cycle) ++nonzero_late;
+  }
+  std::printf("[ figures  ] gaze, recognition lost: first zero command %.1f ms after the state changed; "
+              "%d of %d commands in the window non-zero after one cycle\n",
+              first_zero * 1000, nonzero_late, n_window);
+  EXPECT_GT(n_window, 0);
+  EXPECT_GE(first_zero, -0.1);
+  EXPECT_LE(first_zero, cycle);
+  EXPECT_EQ(nonzero_late, 0);
+}
+
+TEST(ServoGrasp, ReachesThePreGraspPoseAndStopsThere) {
+  ros::NodeHandle nh;
+  tf2_ros::Buffer tf(ros::Duration(60));
+  tf2_ros::TransformListener listener(tf);
+  geometry_msgs::PoseStampedConstPtr target;
+  std::string state;
+  std::vector<std::string> states;
+  std::vector<std::vector<double>> cmds;
+  auto s1 = nh.subscribe<geometry_msgs::PoseStamped>("/grasp_approach/grasp_target", 10,
+                                                      [&](const auto& m) { target = m; });
+  auto s2 = nh.subscribe<std_msgs::String>("/grasp_approach/state", 100, [&](const auto& m) {
+    state = m->data;
+    states.push_back(m->data);
+  });
+  auto s3 = nh.subscribe<std_msgs::Float64MultiArray>("/arm/joint_velocity", 100,
+                                                       [&](const auto& m) { cmds.push_back(m->data); });
+  auto pub = nh.advertise<geometry_msgs::PoseStamped>("/test/object_pose", 10);
+  bool feeding = true;
+  ros::WallTimer feeder = nh.createWallTimer(ros::WallDuration(0.1), [&](const ros::WallTimerEvent&) {
+    if (!feeding || !tf.canTransform("workspace", "gt/box", ros::Time(0))) return;
+    geometry_msgs::PoseStamped p;
+    const auto t = tf.lookupTransform("workspace", "gt/box", ros::Time(0));
+    p.header.frame_id = "workspace";
+    p.header.stamp = ros::Time::now();
+    p.pose.position.x = t.transform.translation.x;
+    p.pose.position.y = t.transform.translation.y;
+    p.pose.position.z = t.transform.translation.z;
+    p.pose.orientation = t.transform.rotation;
+    pub.publish(p);
+  });
+  ASSERT_TRUE(waitFor([&] { return bool(target); }, 60)) << "no ~grasp_target";
+  const ros::WallTime t0 = ros::WallTime::now();
+  ASSERT_TRUE(waitFor([&] { return state == "reached"; }, 60)) << "state: " << state;
+  const double t_reach = (ros::WallTime::now() - t0).toSec();
+  // The gripper against the target through tf (robot_state_publisher from joint_states).
+  ros::WallDuration(0.3).sleep();
+  ros::spinOnce();
+  const Eigen::Isometry3d w_M_g =
+      tf2::transformToEigen(tf.lookupTransform("workspace", "gripper_frame", ros::Time(0)));
+  Eigen::Isometry3d w_M_t;
+  tf2::fromMsg(target->pose, w_M_t);
+  const double dt = (w_M_g.translation() - w_M_t.translation()).norm();
+  const double dr = Eigen::AngleAxisd(w_M_g.linear().transpose() * w_M_t.linear()).angle() * 180 / M_PI;
+  // The target against the ground truth's: 15 cm above the box, gripper down, along its yaw (or + 180).
+  const Eigen::Isometry3d w_M_o = tf2::transformToEigen(tf.lookupTransform("workspace", "gt/box", ros::Time(0)));
+  const double above = (w_M_t.translation() - w_M_o.translation() - Eigen::Vector3d(0, 0, 0.15)).norm();
+  const double down = std::acos(std::min(1.0, -w_M_t.linear().col(2).z())) * 180 / M_PI;
+  const double yaw_err = std::abs(std::remainder(
+      std::atan2(w_M_t.linear()(1, 0), w_M_t.linear()(0, 0)) - std::atan2(w_M_o.linear()(1, 0), w_M_o.linear()(0, 0)),
+      M_PI)) * 180 / M_PI;
+  std::printf("[ figures  ] grasp: reached after %.2f s (wall); gripper vs target %.2f mm, %.3f deg; target vs "
+              "ground truth %.2f mm, normal %.3f deg, yaw %.3f deg\n", t_reach, dt * 1000, dr, above * 1000, down, yaw_err);
+  EXPECT_LT(dt, 0.005);
+  EXPECT_LT(dr, 2.0);
+  EXPECT_LT(above, 0.005);
+  EXPECT_LT(yaw_err, 2.0);
+  // Reached: the commands are zero.
+  const std::size_t n = cmds.size();
+  waitFor([&] { return cmds.size() >= n + 5; }, 5);
+  ASSERT_GE(cmds.size(), n + 5);
+  for (std::size_t i = n; i < cmds.size(); ++i) EXPECT_TRUE(allZero(cmds[i])) << "command " << i;
+  // The pose stops coming: still zero, and the state says why.
+  feeding = false;
+  ros::WallDuration(1.5).sleep();
+  ros::spinOnce();
+  const std::size_t m = cmds.size();
+  waitFor([&] { return cmds.size() >= m + 5; }, 5);
+  for (std::size_t i = m; i < cmds.size(); ++i) EXPECT_TRUE(allZero(cmds[i])) << "command " << i;
+  EXPECT_NE(state.find("stale"), std::string::npos) << state;
+}
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_servo_node");
+  return RUN_ALL_TESTS();
+}
