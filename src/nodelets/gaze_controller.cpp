@@ -15,8 +15,12 @@
 //
 // Parameters (private): rate [Hz] (30), max_age [s] (0.5), workspace_frame (workspace), table_z [m]
 // (0), head_base_link (head_mount), head_end_link (head_tilt_link), max_velocity [rad/s] ([1.0, 1.0]),
-// gain_at_zero, gain_at_infinity [1/s], slope_at_zero (4.0, 1.5, 30), enabled (true), and
+// gain_at_zero, gain_at_infinity [1/s], slope_at_zero (4.0, 1.5, 30), enabled (true), feedforward (false;
+// when true: a moving object's table velocity, from the last velocity_window [s] (1.0) of estimates,
+// predicts it to now and is fed forward, once the object is within feedforward_max_error [px] (20)
+// of the centre; off by default: on the recogniser's lagging estimates it unsettled the head), and
 // robot_description (the URDF, for the head's Jacobian).
+#include <algorithm>
 #include <mutex>
 #include <optional>
 
@@ -64,6 +68,11 @@ private:
   std::vector<bool> have_q_;
   Recognition::ConstPtr last_;
   std::optional<Eigen::Vector3d> target_w_;  // the object on the table, workspace frame
+  ros::Time target_stamp_;
+  cv::Point2d m_px_;  // the last recognised pixel
+  servo::VelocityEstimator motion_;  // of target_w_, for the feed-forward of a moving object
+  bool feedforward_ = false;
+  double ff_max_error_ = 20.0;  // [px]
   std::string target_error_;
   ros::Publisher cmd_pub_, state_pub_;
   ros::Subscriber rec_sub_, info_sub_, joints_sub_;
@@ -94,6 +103,9 @@ void GazeController::onInit() {
   workspace_frame_ = pnh.param<std::string>("workspace_frame", "workspace");
   table_z_ = pnh.param("table_z", 0.0);
   enabled_ = pnh.param("enabled", true);
+  feedforward_ = pnh.param("feedforward", false);
+  motion_ = servo::VelocityEstimator(pnh.param("velocity_window", 1.0), 10);
+  ff_max_error_ = pnh.param("feedforward_max_error", ff_max_error_);
   limits_ = pnh.param("max_velocity", std::vector<double>(head_->joints().size(), 1.0));
   if (limits_.size() != head_->joints().size()) {
     NODELET_ERROR("GazeController: max_velocity needs %zu values; using 1.0 rad/s", head_->joints().size());
@@ -134,6 +146,7 @@ void GazeController::onRecognition(const Recognition::ConstPtr& m) {
     target_w_.reset();
     if (m->state != Recognition::RECOGNIZED) {
       hold = true;
+      motion_.reset();
     } else if (have_info_) {
       // The object's table point from the viewing ray at the image's stamp (latest tf if not yet there).
       try {
@@ -143,8 +156,12 @@ void GazeController::onRecognition(const Recognition::ConstPtr& m) {
         const Eigen::Isometry3d w_M_c = tf2::transformToEigen(tf_->lookupTransform(workspace_frame_, frame, t));
         const ros_edge::TablePose p =
             ros_edge::imageToTable(camera_, w_M_c, cv::Point2d(m->x, m->y), m->angle, table_z_);
-        if (p.valid)
+        if (p.valid) {
           target_w_ = p.position;
+          target_stamp_ = m->header.stamp;
+          m_px_ = cv::Point2d(m->x, m->y);
+          motion_.add(m->header.stamp.toSec(), p.position);
+        }
         else
           target_error_ = p.error;
       } catch (const std::exception& e) {
@@ -188,13 +205,23 @@ void GazeController::tick(const ros::TimerEvent&) {
           tf2::transformToEigen(tf_->lookupTransform(camera_frame_, workspace_frame_, ros::Time(0)));
       const Eigen::Isometry3d c_M_e =
           tf2::transformToEigen(tf_->lookupTransform(camera_frame_, end_link_, ros::Time(0)));
-      const Eigen::Vector3d p = c_M_w * *target_w_;
+      // A moving object: its velocity on the table (a line through the last velocity_window s of
+      // estimates) carries it to now and is fed forward through the task's Jacobian.
+      // Only near the centre: while the head turns fast the recogniser's lag makes a still object's
+      // table point seem to move (measured: fed forward from the start, the head never settled).
+      const bool ff = feedforward_ && std::hypot(m_px_.x - camera_.fullResolution().width / 2.0,
+                                                 m_px_.y - camera_.fullResolution().height / 2.0) < ff_max_error_;
+      const Eigen::Vector3d v_w = ff ? motion_.velocity() : Eigen::Vector3d::Zero();
+      const double age = std::clamp((ros::Time::now() - target_stamp_).toSec(), 0.0, max_age_);
+      const Eigen::Vector3d p = c_M_w * (*target_w_ + v_w * age);
       if (p.z() <= 0) throw Error("the object is behind the camera");
+      const Eigen::Vector2d sdot = servo::GazeLaw::pointMotion(p, c_M_w.linear() * v_w);
       // desired: the image centre, normalised (rectified image: its principal point is P's)
       const double xd = ((camera_.fullResolution().width - 1) / 2.0 - camera_.cx()) / camera_.fx();
       const double yd = ((camera_.fullResolution().height - 1) / 2.0 - camera_.cy()) / camera_.fy();
       v = servo::limitVelocity(
-          law_->compute(p.x() / p.z(), p.y() / p.z(), p.z(), xd, yd, c_M_e, head_->jacobianInTip(q_)), limits_);
+          law_->compute(p.x() / p.z(), p.y() / p.z(), p.z(), xd, yd, c_M_e, head_->jacobianInTip(q_), sdot),
+          limits_);
       state = "tracking";
     }
   } catch (const std::exception& e) {

@@ -31,18 +31,29 @@ void GazeLaw::setGain(const AdaptiveGainParams& g) {
 }
 
 std::vector<double> GazeLaw::compute(double x, double y, double Z, double xd, double yd,
-                                     const Eigen::Isometry3d& c_M_e, const Eigen::MatrixXd& eJe) {
+                                     const Eigen::Isometry3d& c_M_e, const Eigen::MatrixXd& eJe,
+                                     const Eigen::Vector2d& sdot) {
   if (!(Z > 0)) throw Error("GazeLaw: depth Z must be positive");
   if (eJe.rows() != 6 || eJe.cols() < 1) throw Error("GazeLaw: eJe must be 6 x n");
   impl_->s.buildFrom(x, y, Z);
   impl_->sd.buildFrom(xd, yd, Z);
   impl_->task.set_cVe(vpVelocityTwistMatrix(toVisp(c_M_e)));
   impl_->task.set_eJe(toVisp(eJe));
-  const vpColVector qdot = impl_->task.computeControlLaw();
+  vpColVector qdot = impl_->task.computeControlLaw();
+  if (sdot.squaredNorm() > 0) {
+    vpColVector ff(2);
+    ff[0] = sdot.x(), ff[1] = sdot.y();
+    qdot -= impl_->task.getTaskJacobianPseudoInverse() * ff;
+  }
   error_ = Eigen::Vector2d(x - xd, y - yd);
   std::vector<double> out(qdot.size());
   for (unsigned i = 0; i < qdot.size(); ++i) out[i] = qdot[i];
   return out;
+}
+
+Eigen::Vector2d GazeLaw::pointMotion(const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
+  if (!(p.z() > 0)) return Eigen::Vector2d::Zero();
+  return Eigen::Vector2d((v.x() - p.x() / p.z() * v.z()) / p.z(), (v.y() - p.y() / p.z() * v.z()) / p.z());
 }
 
 }  // namespace neurodyn::servo

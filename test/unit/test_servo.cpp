@@ -75,6 +75,18 @@ TEST(ServoGating, LimitKeepsDirectionAndRefusesNonFinite) {
   EXPECT_EQ(v, std::vector<double>({0.0}));
 }
 
+TEST(ServoGating, VelocityOfALineAndTooLittleEvidence) {
+  VelocityEstimator v(0.5, 6);
+  EXPECT_EQ(v.velocity(), Eigen::Vector3d::Zero());
+  for (int k = 0; k < 3; ++k) v.add(k / 30.0, Eigen::Vector3d(0.05 * k / 30.0, 0, 0));
+  EXPECT_EQ(v.velocity(), Eigen::Vector3d::Zero());  // 3 samples, 0.07 s
+  for (int k = 3; k < 40; ++k) v.add(k / 30.0, Eigen::Vector3d(0.05 * k / 30.0, -0.02 * k / 30.0, 0));
+  EXPECT_NEAR(v.velocity().x(), 0.05, 1e-9);
+  EXPECT_NEAR(v.velocity().y(), -0.02, 1e-9);
+  v.add(0.0, Eigen::Vector3d::Zero());  // time went back: start again
+  EXPECT_EQ(v.velocity(), Eigen::Vector3d::Zero());
+}
+
 TEST(ServoKinematics, ChainMatchesTheSimulatedRobotAndItsJacobianTheDerivative) {
   const ChainKinematics arm(urdf(), "workspace", "gripper_frame");
   ASSERT_EQ(arm.joints(), sim::armJoints());
@@ -131,6 +143,38 @@ TEST(ServoGazeLaw, CentresATablePointOnTheSimulatedHead) {
   std::cout << "[ figures  ] gaze law: centred within 2 px after " << t_centred << " s, final " << err_px
             << " px\n";
   EXPECT_THROW(law.compute(0, 0, 0.0, 0, 0, Eigen::Isometry3d::Identity(), Eigen::MatrixXd::Zero(6, 2)), Error);
+}
+
+// A point sliding at 5 cm/s: with its velocity fed forward the lag stays well under a pixel; without,
+// a proportional law lags by v / lambda.
+TEST(ServoGazeLaw, FollowsASlidingPointWithTheFeedForward) {
+  for (bool ff : {true, false}) {
+    sim::Robot r = sim::Robot::fromFile(kUrdfPath);
+    const ChainKinematics head(urdf(), "workspace", "head_tilt_link");
+    r.lookAt({0.0, -0.1, 0.0});
+    GazeLaw law;
+    const double f = 525.0, dt = 1.0 / 30;
+    const Eigen::Vector3d v(0.0, 0.05, 0.0);
+    double worst = 0;
+    for (int k = 0; k < 150; ++k) {
+      const Eigen::Vector3d target = Eigen::Vector3d(0.0, -0.1, 0.0) + v * (k * dt);
+      const Eigen::Isometry3d w_M_c = r.cameraPose();
+      const Eigen::Vector3d p = w_M_c.inverse() * target;
+      if (k > 60) worst = std::max(worst, f * std::hypot(p.x() / p.z(), p.y() / p.z()));
+      const Eigen::Vector2d sdot = ff ? GazeLaw::pointMotion(p, w_M_c.linear().transpose() * v) : Eigen::Vector2d::Zero();
+      const auto qdot = law.compute(p.x() / p.z(), p.y() / p.z(), p.z(), 0, 0, w_M_c.inverse() * r.pose("head_tilt_link"),
+                                    head.jacobianInTip(group(r, head.joints())), sdot);
+      r.command(sim::headJoints(), limitVelocity(qdot, {1.5, 1.5}));
+      r.step(dt);
+    }
+    std::cout << "[ figures  ] gaze law, point sliding at 5 cm/s, feed-forward " << (ff ? "on" : "off") << ": worst lag "
+              << worst << " px\n";
+    if (ff) {
+      EXPECT_LT(worst, 1.0);
+    } else {
+      EXPECT_GT(worst, 3.0);
+    }
+  }
 }
 
 TEST(ServoGraspLaw, PreGraspPoseIsAboveTheObjectPointingDown) {

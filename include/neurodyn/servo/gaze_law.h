@@ -26,9 +26,14 @@ public:
   void setGain(const AdaptiveGainParams& gain);
   /// x, y: normalised image coordinates of the object; Z: its depth along the optical axis [m];
   /// xd, yd: the desired normalised point; c_M_e: the head's end link in the camera frame; eJe: 6 x n.
+  /// `sdot`: the feature's own motion [1/s] (the target's, not the camera's), fed forward through the
+  /// task's Jacobian pseudo-inverse as ViSP's moving-target term: qdot = -lambda J+ e - J+ sdot.
   /// Returns n joint velocities; throws neurodyn::Error for Z <= 0 or an eJe that is not 6 rows.
   std::vector<double> compute(double x, double y, double Z, double xd, double yd,
-                              const Eigen::Isometry3d& c_M_e, const Eigen::MatrixXd& eJe);
+                              const Eigen::Isometry3d& c_M_e, const Eigen::MatrixXd& eJe,
+                              const Eigen::Vector2d& sdot = Eigen::Vector2d::Zero());
+  /// The image motion (x', y') [1/s] of a point at p_c [m] in the camera moving at v_c [m/s] there.
+  static Eigen::Vector2d pointMotion(const Eigen::Vector3d& p_c, const Eigen::Vector3d& v_c);
   /// The feature error s - s* of the last compute().
   Eigen::Vector2d error() const { return error_; }
 
