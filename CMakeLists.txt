@@ -277,7 +277,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest_gtest(test_servo_node test/ros/servo_gaze.test test/ros/test_servo_node.cpp)
   target_include_directories(test_servo_node PRIVATE ${catkin_INCLUDE_DIRS}
     ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
-  target_link_libraries(test_servo_node ${catkin_LIBRARIES})
+  target_link_libraries(test_servo_node ${catkin_LIBRARIES} ${OpenCV_LIBS})
   add_dependencies(test_servo_node ${PROJECT_NAME}_generate_messages_cpp)
   add_dependencies(tests neurodyn_servo_nodelets neurodyn_sim_nodelets neurodyn_nodelets)
   add_rostest(test/ros/servo_grasp.test DEPENDENCIES test_servo_node)

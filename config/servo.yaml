@@ -7,7 +7,7 @@ gaze_controller:
   head_base_link: head_mount
   head_end_link: head_tilt_link   # ViSP's e: cVe from tf (camera_optical_frame vs this), eJe from KDL
   max_velocity: [1.0, 1.0]   # [rad/s] pan, tilt; the command is scaled as a whole
-  gain_at_zero: 4.0          # vpAdaptiveGain lambda(0) [1/s]
+  gain_at_zero: 3.0          # vpAdaptiveGain lambda(0) [1/s] (4.0 overshot to 51 px once, under load)
   gain_at_infinity: 1.5      # lambda(inf) [1/s] (2.5 with 6.0 at zero oscillated: 30 s to settle)
   slope_at_zero: 30.0        # lambda'(0)
   feedforward: false         # a moving object's table velocity fed forward (off: see README) ...
