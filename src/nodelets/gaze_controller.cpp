@@ -15,7 +15,8 @@
 //
 // Parameters (private): rate [Hz] (30), max_age [s] (0.5), workspace_frame (workspace), table_z [m]
 // (0), head_base_link (head_mount), head_end_link (head_tilt_link), max_velocity [rad/s] ([1.0, 1.0]),
-// gain_at_zero, gain_at_infinity [1/s], slope_at_zero (4.0, 1.5, 30), enabled (true), feedforward (false;
+// gain_at_zero, gain_at_infinity [1/s], slope_at_zero (4.0, 1.5, 30; config/servo.yaml sets 3.0 at
+// zero, see the README), enabled (true), feedforward (false;
 // when true: a moving object's table velocity, from the last velocity_window [s] (1.0) of estimates,
 // predicts it to now and is fed forward, once the object is within feedforward_max_error [px] (20)
 // of the centre; off by default: on the recogniser's lagging estimates it unsettled the head), and
