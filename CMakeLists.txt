@@ -268,6 +268,13 @@ install(TARGETS neurodyn_servo neurodyn_servo_nodelets
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(FILES servo_nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
+# The calibration tool (rosrun neurodyn calibrate): a chessboard on the table, OpenCV's pose, tf2.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+add_executable(calibrate src/tools/calibrate.cpp)
+target_include_directories(calibrate PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(calibrate ${catkin_LIBRARIES} ${OpenCV_LIBS} Eigen3::Eigen)
+install(TARGETS calibrate RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_servo test/unit/main.cpp test/unit/test_servo.cpp)
   target_link_libraries(test_servo neurodyn_servo neurodyn_sim_robot)
@@ -281,6 +288,7 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_servo_node ${PROJECT_NAME}_generate_messages_cpp)
   add_dependencies(tests neurodyn_servo_nodelets neurodyn_sim_nodelets neurodyn_nodelets)
   add_rostest(test/ros/servo_grasp.test DEPENDENCIES test_servo_node)
+  add_rostest(test/ros/calibration.test DEPENDENCIES test_servo_node calibrate)
 endif()
 # ===========================================================================
 # End of issue 6's block.

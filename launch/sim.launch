@@ -5,6 +5,7 @@
      std_msgs/Float64MultiArray). tf: workspace -> robot links (robot_state_publisher), gt/<name>. -->
 <launch>
   <arg name="scenario" default="default" />
+  <arg name="catalogue" default="$(find neurodyn)/config/objects.yaml" />
   <arg name="rate" default="30" />
   <arg name="width" default="640" />
   <arg name="height" default="480" />
@@ -18,6 +19,7 @@
   <node pkg="nodelet" type="nodelet" name="synthetic_camera"
         args="load neurodyn/SyntheticCamera $(arg manager)" output="screen">
     <param name="scenario" value="$(arg scenario)" />
+    <param name="catalogue" value="$(arg catalogue)" />
     <param name="rate" value="$(arg rate)" />
     <param name="width" value="$(arg width)" />
     <param name="height" value="$(arg height)" />

@@ -17,6 +17,8 @@
 #include <ros/ros.h>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <mutex>
 
 #include <geometry_msgs/PoseArray.h>
@@ -399,6 +401,48 @@ TEST(ServoGrasp, ReachesThePreGraspPoseAndStopsThere) {
   waitFor([&] { return cmds.size() >= m + 5; }, 5);
   for (std::size_t i = m; i < cmds.size(); ++i) EXPECT_TRUE(allZero(cmds[i])) << "command " << i;
   EXPECT_NE(state.find("stale"), std::string::npos) << state;
+}
+
+// ServoCalibration (calibration.test): `calibrate` writes the robot's pose in the workspace from the
+// chessboard seen at several head poses; it must match the simulation's (the URDF's workspace ->
+// base_link, through tf) within 2 mm and 0.2 degrees.
+TEST(ServoCalibration, RecoversTheRobotInTheWorkspace) {
+  ros::NodeHandle pnh("~");
+  const std::string file = pnh.param<std::string>("calibration_file", "");
+  ASSERT_FALSE(file.empty());
+  tf2_ros::Buffer tf(ros::Duration(30));
+  tf2_ros::TransformListener listener(tf);
+  std::vector<double> t, q;
+  auto readList = [](const std::string& line) {
+    std::vector<double> v;
+    std::string s = line.substr(line.find('[') + 1);
+    s = s.substr(0, s.find(']'));
+    std::stringstream ss(s);
+    std::string item;
+    while (std::getline(ss, item, ',')) v.push_back(std::stod(item));
+    return v;
+  };
+  ASSERT_TRUE(waitFor([&] {
+    std::ifstream f(file);
+    std::string line;
+    t.clear(), q.clear();
+    while (std::getline(f, line)) {
+      if (line.rfind("translation:", 0) == 0) t = readList(line);
+      if (line.rfind("rotation_xyzw:", 0) == 0) q = readList(line);
+    }
+    return t.size() == 3 && q.size() == 4;
+  }, 180)) << "no calibration in " << file;
+  ASSERT_TRUE(tf.canTransform("workspace", "base_link", ros::Time(0), ros::Duration(10)));
+  const Eigen::Isometry3d truth = tf2::transformToEigen(tf.lookupTransform("workspace", "base_link", ros::Time(0)));
+  Eigen::Isometry3d est = Eigen::Isometry3d::Identity();
+  est.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
+  est.linear() = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized().toRotationMatrix();
+  const double dt = (est.translation() - truth.translation()).norm();
+  const double dr = Eigen::AngleAxisd(est.linear().transpose() * truth.linear()).angle() * 180 / M_PI;
+  std::printf("[ figures  ] calibration: robot at %.4f %.4f %.4f m, truth %.4f %.4f %.4f m: %.2f mm, %.3f deg off\n",
+              t[0], t[1], t[2], truth.translation().x(), truth.translation().y(), truth.translation().z(), dt * 1000, dr);
+  EXPECT_LT(dt, 0.002);
+  EXPECT_LT(dr, 0.2);
 }
 
 int main(int argc, char** argv) {
