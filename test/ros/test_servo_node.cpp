@@ -337,8 +337,16 @@ TEST(ServoGrasp, ReachesThePreGraspPoseAndStopsThere) {
   ASSERT_TRUE(waitFor([&] { return state == "approaching"; }, 30)) << "state: " << state;
   waitFor([] { return false; }, 1.0);
   const ros::WallTime t_lost = ros::WallTime::now();
+  const std::size_t seen_before = states.size();
   rec_state = neurodyn::Recognition::LOST;
-  ASSERT_TRUE(waitFor([&] { return state.find("recognition lost") != std::string::npos; }, 5)) << state;
+  // Several state messages may arrive between two checks (lost, then not RECOGNIZED): look at all of
+  // those since the switch, not only the latest.
+  auto saidLost = [&] {
+    for (std::size_t k = seen_before; k < states.size(); ++k)
+      if (states[k].find("recognition lost") != std::string::npos) return true;
+    return false;
+  };
+  ASSERT_TRUE(waitFor(saidLost, 5)) << state;
   waitFor([] { return false; }, 0.5);
   double first_zero = -1;
   int late_nonzero = 0, n_window = 0;
