@@ -269,6 +269,10 @@ void Memory::load(const std::string& path) {
   if (!in) throw Error(path + ": cannot open memory file: " + errnoText());
   std::vector<char> buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) throw Error(path + ": cannot read memory file");
+  loadBytes(buf, path);
+}
+
+void Memory::loadBytes(const std::vector<char>& buf, const std::string& path) {
   if (buf.size() < sizeof kMagic || std::memcmp(buf.data(), kMagic, sizeof kMagic) != 0)
     throw Error(path + ": not a neurodyn memory file (wrong magic bytes)");
   if (buf.size() < kHeaderBytes + 4)

@@ -1,4 +1,5 @@
 #include "neurodyn/ros/recognizer_ros.h"
+#include "neurodyn/ros/image_input.h"
 
 #include <chrono>
 #include <cmath>
@@ -41,29 +42,6 @@ std::string defaultMemoryDir() {
   if (ros_home && *ros_home) return std::string(ros_home) + "/neurodyn";
   const char* home = std::getenv("HOME");
   return std::string(home && *home ? home : "/tmp") + "/.ros/neurodyn";
-}
-
-/// The checks the image must pass before cv_bridge sees it.
-enum class Fault { kNone, kEncoding, kSize, kStep, kData };
-struct ImageFault {
-  Fault kind = Fault::kNone;
-  std::string text;
-};
-
-ImageFault imageFault(const sensor_msgs::Image& msg) {
-  if (msg.encoding != enc::BGR8 && msg.encoding != enc::RGB8 && msg.encoding != enc::MONO8)
-    return {Fault::kEncoding, "unsupported encoding '" + msg.encoding + "' (bgr8, rgb8 or mono8)"};
-  if (msg.width == 0 || msg.height == 0)
-    return {Fault::kSize, "zero-size image (" + std::to_string(msg.width) + " x " + std::to_string(msg.height) + ")"};
-  const std::size_t row = static_cast<std::size_t>(msg.width) * (msg.encoding == enc::MONO8 ? 1 : 3);
-  if (msg.step < row)
-    return {Fault::kStep, "step " + std::to_string(msg.step) + " is shorter than a row of " +
-                              std::to_string(msg.width) + " " + msg.encoding + " pixels (" + std::to_string(row) +
-                              " bytes)"};
-  if (msg.data.size() != static_cast<std::size_t>(msg.step) * msg.height)
-    return {Fault::kData, "data holds " + std::to_string(msg.data.size()) + " bytes, step x height is " +
-                              std::to_string(static_cast<std::size_t>(msg.step) * msg.height)};
-  return {};
 }
 
 cv::Mat toBgr(const cv::Mat& image) {
@@ -208,26 +186,28 @@ void RecognizerRos::imageCallback(const sensor_msgs::ImageConstPtr& msg) {
 }
 
 void RecognizerRos::processImage(const sensor_msgs::ImageConstPtr& msg) {
-  const ImageFault fault = imageFault(*msg);
-  if (fault.kind != Fault::kNone) {
+  // The checks and the conversion are ros_edge::imageToMat's (ROS-free, fuzzed in test/fuzz/image).
+  const ros_edge::ImageCheck fault =
+      ros_edge::checkImage(msg->width, msg->height, msg->step, msg->encoding, msg->data.size());
+  if (fault.kind != ros_edge::ImageFault::kNone) {
     countDropped();
     // One throttled log per kind of fault, so that a second kind is not hidden behind the first.
     const char* text = fault.text.c_str();
     switch (fault.kind) {
-      case Fault::kEncoding: ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped: %s", text); break;
-      case Fault::kSize: ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped: %s", text); break;
-      case Fault::kStep: ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped: %s", text); break;
+      case ros_edge::ImageFault::kEncoding: ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped: %s", text); break;
+      case ros_edge::ImageFault::kSize: ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped: %s", text); break;
+      case ros_edge::ImageFault::kStep: ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped: %s", text); break;
       default: ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped: %s", text); break;
     }
     return;
   }
   // rgb8 is converted, bgr8 and mono8 are shared with the message (no copy).
-  const std::string target = msg->encoding == enc::MONO8 ? enc::MONO8 : enc::BGR8;
-  cv_bridge::CvImageConstPtr cv = cv_bridge::toCvShare(msg, target);
+  const cv::Mat image = ros_edge::imageToMat(msg->width, msg->height, msg->step, msg->encoding,
+                                             msg->data.data(), msg->data.size());
 
   std::lock_guard<std::mutex> lock(mutex_);
-  last_cv_ = cv;  // keeps the message (or the conversion) alive while last_image_ points into it
-  last_image_ = cv->image;
+  last_msg_ = msg;  // keeps the message alive while last_image_ may point into it
+  last_image_ = image;
   last_header_ = msg->header;
   last_image_time_ = ros::WallTime::now();
 

@@ -68,6 +68,8 @@ public:
   /// Replaces the content with the file's, or throws neurodyn::Error naming the file and what is
   /// wrong (missing, foreign, truncated, corrupt, another version or layout) and keeps the content.
   void load(const std::string& path);
+  /// load() on the bytes of a file already read; `origin` names it in errors (test/fuzz/memory).
+  void loadBytes(const std::vector<char>& bytes, const std::string& origin);
 
 private:
   Params params_;

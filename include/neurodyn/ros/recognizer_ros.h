@@ -123,8 +123,8 @@ private:
   std::string workspace_frame_;
   double table_z_ = 0;
   std::string memory_dir_;
-  cv_bridge::CvImageConstPtr last_cv_;
-  cv::Mat last_image_;              // 8-bit BGR or mono, as the core takes it; its data is last_cv_'s
+  sensor_msgs::ImageConstPtr last_msg_;
+  cv::Mat last_image_;              // 8-bit BGR or mono, as the core takes it; its data may be last_msg_'s
   std_msgs::Header last_header_;
   ros::WallTime last_image_time_;
   Estimate last_estimate_;
