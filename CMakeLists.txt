@@ -237,3 +237,53 @@ if(CATKIN_ENABLE_TESTING)
             $<TARGET_FILE:render_dataset> $<TARGET_FILE:evaluate>)
   add_dependencies(tests render_dataset evaluate)
 endif()
+
+# ===========================================================================
+# Issue 8: reliability (fuzzing, sanitizers, faults). Kept in this one block so that merges with
+# other branches touch few lines above.
+# ===========================================================================
+# The image message check and conversion, ROS-free so that it is fuzzed without a message type.
+target_sources(neurodyn_ros PRIVATE src/ros/image_input.cpp)
+
+# libFuzzer targets, one per parser of outside data (make fuzz: clang, its own build folder, with
+# -fsanitize=fuzzer-no-link,address,undefined on every file; only the fuzz targets link libFuzzer).
+option(NEURODYN_FUZZ "build the libFuzzer targets (clang only)" OFF)
+if(NEURODYN_FUZZ)
+  foreach(t memory manifest params scenario image)
+    add_executable(fuzz_${t} test/fuzz/fuzz_${t}.cpp)
+    target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+  target_link_libraries(fuzz_memory neurodyn_core ZLIB::ZLIB)
+  target_link_libraries(fuzz_manifest neurodyn_core)
+  target_link_libraries(fuzz_params neurodyn_core)
+  target_link_libraries(fuzz_scenario neurodyn_sim)
+  target_compile_definitions(fuzz_scenario PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  target_sources(fuzz_image PRIVATE src/ros/image_input.cpp)
+  target_link_libraries(fuzz_image neurodyn_core)
+  add_custom_target(fuzz_targets DEPENDS fuzz_memory fuzz_manifest fuzz_params fuzz_scenario fuzz_image)
+endif()
+
+# make test-sanitize: the whole suite in a build with -fsanitize=address,undefined (NEURODYN_SANITIZE
+# marks that build). rostests run ROS's own executables (nodelet manager, python tools), which are not
+# instrumented: the ASan runtime is preloaded into them so that our nodelet library can load, and leak
+# checking is off there (the python interpreter and ROS's libraries keep memory to exit). Every other
+# test (gtests, command-line tests) runs with leak checking on, with test/sanitize/lsan.supp.
+option(NEURODYN_SANITIZE "this build is instrumented with ASan and UBSan (make test-sanitize)" OFF)
+if(NEURODYN_SANITIZE AND CATKIN_ENABLE_TESTING)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                  OUTPUT_VARIABLE NEURODYN_LIBASAN OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(NEURODYN_UBSAN_OPTIONS "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
+  get_property(neurodyn_tests DIRECTORY PROPERTY TESTS)
+  foreach(t ${neurodyn_tests})
+    if(t MATCHES "rostest")
+      set_tests_properties(${t} PROPERTIES ENVIRONMENT
+        "LD_PRELOAD=${NEURODYN_LIBASAN};ASAN_OPTIONS=halt_on_error=1:detect_leaks=0;${NEURODYN_UBSAN_OPTIONS}")
+    else()
+      set_tests_properties(${t} PROPERTIES ENVIRONMENT
+        "ASAN_OPTIONS=halt_on_error=1:detect_leaks=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test/sanitize/lsan.supp:print_suppressions=0;${NEURODYN_UBSAN_OPTIONS}")
+    endif()
+  endforeach()
+endif()
+# ===========================================================================
+# End of issue 8's block.
+# ===========================================================================

@@ -73,5 +73,46 @@ bench-sim: build
 	taskset -c 1 $(DEVEL)/lib/neurodyn/bench_sim --ids
 # --- End of issue 5 --------------------------------------------------------------------------------
 
+# --- Issue 8: reliability (fuzzing, sanitizers, faults, soak) -----------------------------------
+.PHONY: fuzz fuzz-build
+FUZZ_BUILD ?= build-fuzz
+FUZZ_TIME ?= 60
+FUZZ_TARGETS ?= memory manifest params scenario image
+FUZZ_FLAGS := -O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+# The fuzz targets only, built with clang in their own folders (build and devel apart from BUILD's).
+fuzz-build: deps
+	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=None -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+	  "-DCMAKE_C_FLAGS=$(FUZZ_FLAGS)" "-DCMAKE_CXX_FLAGS=$(FUZZ_FLAGS)" \
+	  -DPYTHON_EXECUTABLE=/usr/bin/python3 -DPython3_EXECUTABLE=/usr/bin/python3 \
+	  -DCATKIN_ENABLE_TESTING=OFF -DNEURODYN_FUZZ=ON -DCATKIN_DEVEL_PREFIX=$(CURDIR)/$(FUZZ_BUILD)/devel
+	$(MAKE) -C $(FUZZ_BUILD) -j$(JOBS) fuzz_targets
+# Each target runs FUZZ_TIME seconds from its committed seeds (test/fuzz/<target>/, read only; what
+# the fuzzer finds goes to $(FUZZ_BUILD)/corpus/<target>/); the last lines carry cov: and exec counts,
+# kept in $(FUZZ_BUILD)/<target>.log. A crash fails the run and leaves crash-* in $(FUZZ_BUILD)/.
+fuzz: fuzz-build
+	@set -e; for t in $(FUZZ_TARGETS); do mkdir -p $(FUZZ_BUILD)/corpus/$$t; \
+	  echo "== fuzz_$$t for $(FUZZ_TIME) s"; \
+	  ASAN_OPTIONS=detect_leaks=1:halt_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+	  $(FUZZ_BUILD)/devel/lib/neurodyn/fuzz_$$t -max_total_time=$(FUZZ_TIME) -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
+	    -artifact_prefix=$(FUZZ_BUILD)/ $(FUZZ_BUILD)/corpus/$$t test/fuzz/$$t \
+	    > $(FUZZ_BUILD)/$$t.log 2>&1 || { tail -40 $(FUZZ_BUILD)/$$t.log; exit 1; }; \
+	  grep -E '^#[0-9]+.*(DONE|cov:)' $(FUZZ_BUILD)/$$t.log | tail -1; \
+	  grep -E 'stat::number_of_executed_units' $(FUZZ_BUILD)/$$t.log; done
+# The whole suite (gtests, rostests, command-line tests) under AddressSanitizer and UBSan, in its own
+# build and devel folders, through CTest (environment per test: see CMakeLists.txt, issue 8's block).
+.PHONY: test-sanitize
+ASAN_BUILD ?= build-asan
+ASAN_DEVEL ?= $(CURDIR)/devel-asan
+ASAN_FLAGS := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
+test-sanitize: deps
+	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=None "-DCMAKE_CXX_FLAGS=$(ASAN_FLAGS)" \
+	  "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" "-DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=address,undefined" \
+	  -DPYTHON_EXECUTABLE=/usr/bin/python3 -DPython3_EXECUTABLE=/usr/bin/python3 \
+	  -DCATKIN_ENABLE_TESTING=ON -DNEURODYN_SANITIZE=ON -DNEURODYN_COIL_DIR=$(COIL) -DCATKIN_DEVEL_PREFIX=$(ASAN_DEVEL)
+	$(MAKE) -C $(ASAN_BUILD) -j$(JOBS) all
+	$(MAKE) -C $(ASAN_BUILD) -j$(JOBS) tests
+	cd $(ASAN_BUILD) && ctest --output-on-failure
+# --- End of issue 8 --------------------------------------------------------------------------------
+
 clean:
 	rm -rf $(BUILD) $(DEVEL)

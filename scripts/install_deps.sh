@@ -18,6 +18,8 @@ PACKAGES=(
   libnodeletlib-dev libnodelet-dev libnodeletlib-tools pluginlib-dev libimage-transport-dev
   libsensor-msgs-dev libstd-msgs-dev libgeometry-msgs-dev libtf2-ros-dev libimage-geometry-dev
   libroslib-dev ros-robot-state-publisher python3-roslaunch rosbash
+  # issue 8: make fuzz (clang with libFuzzer, which Debian 12 ships in libclang-rt-dev)
+  clang libclang-rt-dev
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

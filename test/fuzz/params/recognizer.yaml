@@ -1,0 +1,71 @@
+# neurodyn recogniser parameters. Mirrors include/neurodyn/core/params.h, where each one is defined
+# once with its default and unit; a key left out keeps that default, an unknown key is an error.
+
+features:                    # feature maps, paper II-B and II-C
+  downsample: 2              # input px per feature-map px (a 128 px image gives 64 x 64 maps)
+  hue_min_saturation: 0.08   # [0..1] below: "no hue"
+  hue_min_value: 0.12        # [0..1] below: "no hue" (near-black pixels have no stable hue)
+  filter_sigma: 1.0          # steerable filter scale [map px]
+  edge_threshold_y: 0.03     # "no edge" below this Y edge magnitude [intensity per map px]
+  edge_threshold_c: 0.015    # the same for Cr and Cb
+  shape_pool: 5              # max-pooling window of the shape map [map px], odd
+
+histograms:                  # receptive-field histograms, paper II-A, equation (1)
+  hue_bins: 32               # over 360 deg
+  orientation_bins: 12       # over 180 deg
+  rf_sigmas: [24.0]          # receptive-field Gaussian sigmas [map px]; one histogram per extent
+  rf_truncate: 3.0           # Gaussian cut at this many sigma
+  grid_step: 4               # grid spacing [map px]; 64 x 64 map -> the paper's 16 x 16 grid
+  shape_cells: 15            # shape template side [grid cells], odd
+
+match:                       # channel fusion and the feed-forward baseline
+  rotation_steps: 32         # rotations tried per 360 deg
+  gamma_shift: {hue: 20.0, y: 100.0, cr: 0.0, cb: 0.0, shape: 10.0}     # paper equation (6)
+  gamma_pattern: {hue: 54.0, y: 32.0, cr: 28.0, cb: 28.0, shape: 10.0}  # eq. (12); paper: hue 27
+  shape_reference: 0.25      # edge magnitude of a full-contrast edge [intensity per map px]
+  pose_refine_cells: 2       # winner's pose refined by pattern distance within this reach [grid cells]
+  histogram_power: 0.5       # bins compared as h^power (0.5: Hellinger form, 1: raw)
+  rotation_blur: 0.6         # memory templates turned by Gaussian resampling, every angle alike [cells]
+
+dynamics:                    # the recurrent loop, paper II-D to II-F; times in s, field sizes in cells
+  dt: 0.04                   # time step for still images and fixed-rate simulation [s]
+  max_iterations: 60         # evaluate gives up on a still image after this many (undecided)
+  decision_iterations: 3     # a decision needs the same winning object this many iterations in a row
+  gamma_shift: {hue: 5.0, y: 20.0, cr: 0.0, cb: 0.0, shape: 100.0}      # eq. (6) in the loop
+  gamma_rotation: {hue: 0.0, y: 100.0, cr: 0.0, cb: 0.0, shape: 500.0} # hue carries no rotation
+  shift_energy: 0.5          # shift input b'.h - energy * |h|^2, scaled by the match's selectivity
+  rotation_energy: 0.3       # rotation input f.m(r) - energy * |m(r)|^2 (0.5: negative squared distance)
+  forward_power: 8.0         # forward pathway weighted by (shift read-out)^power, L1-normalised
+  evidence_fraction: 0.25    # inputs weaken below this fraction of a memory's feature mass (0: off)
+  rotation_after_shift: true # rotation input gated by the shift field's peak detector (cascade)
+  backprojection: true       # once decided, the winner's shape at the estimated pose masks the input
+  backprojection_threshold: 0.25   # template cells above this fraction of its maximum are the object
+  backprojection_margin: 6   # the mask grows by this margin [map px]
+  backprojection_move_cells: 0.25  # the mask is redrawn when the pose moved more than this [grid cells]
+  backprojection_turn_deg: 3.0     # ... or turned more than this [deg]
+  shift:                     # 2-D two-layer field on the receptive-field grid
+    layer1: {tau: 0.1, h: -3.0, beta: 4.0, c_exc: 1.0, sigma_exc: 1.0, c_inh: 1.0, sigma_inh: 3.0, c_glob: 0.3}
+    layer2: {tau: 0.15, h: -2.0, beta: 4.0, c_exc: 8.0, sigma_exc: 1.0, c_inh: 1.0, sigma_inh: 6.0, c_glob: 0.15}
+    input_gain: 5.0          # layer 1 input = input_gain * fused input (normalised to max 1)
+    feed_gain: 10.0          # layer 2 input = feed_gain * smoothed sigma(u1)
+    feed_sigma: 1.0          # smoothing of layer 1's output [cells]
+    peak: {tau: 0.05, h: -1.0, gain: 1.0, beta: 4.0}   # eq. (9)
+  rotation:                  # 1-D periodic two-layer field over 360 deg (match.rotation_steps cells)
+    layer1: {tau: 0.1, h: -3.0, beta: 4.0, c_exc: 2.0, sigma_exc: 1.0, c_inh: 1.0, sigma_inh: 3.0, c_glob: 0.0}
+    layer2: {tau: 0.2, h: -2.0, beta: 4.0, c_exc: 8.0, sigma_exc: 1.0, c_inh: 1.0, sigma_inh: 6.0, c_glob: 2.0}
+    input_gain: 4.0
+    feed_gain: 10.0
+    feed_sigma: 1.0
+    peak: {tau: 0.05, h: -1.0, gain: 1.0, beta: 4.0}
+  pattern:                   # two layers of dynamic neurons, eq. (13) to (17)
+    tau1: 0.1
+    tau2: 0.15
+    h: -6.0                  # off even with full input ...
+    boost: 4.0               # ... until the rotation field's peak releases this boost
+    beta: 3.0                # steep enough that hundreds of sub-threshold neurons do not add up
+    input_gain: 4.0
+    exc1: 1.0
+    inh1: 0.5
+    feed_gain: 4.0
+    exc2: 2.0
+    inh2: 3.0
