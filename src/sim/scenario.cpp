@@ -35,6 +35,7 @@ Waypoint waypoint(const YAML::Node& n, const Eigen::Vector3d& from, const std::s
     w.p.x() = n[0].as<double>();
     w.p.y() = n[1].as<double>();
     if (n.size() == 3) w.p.z() = n[2].as<double>();
+    if (!w.p.allFinite()) throw Error(where + ": a point's coordinates must be finite");
   } else {
     checkKeys(n, {"x", "y", "z", "wait_s"}, where);
     w.p = {number(n, "x", from.x()), number(n, "y", from.y()), number(n, "z", from.z())};
@@ -97,6 +98,8 @@ Scenario parseScenario(const std::string& text, const std::string& origin, const
       if (h["look_at"]) {
         const auto v = h["look_at"].as<std::vector<double>>();
         if (v.size() != 3) throw Error(origin + ": head: look_at is [x, y, z]");
+        for (double c : v)
+          if (!std::isfinite(c)) throw Error(origin + ": head: look_at must be finite");
         sc.head_look_at = true;
         sc.look_at = {v[0], v[1], v[2]};
       }

@@ -1,0 +1,74 @@
+// Issue 8: the parsers of outside data on the inputs fuzzing found wrong (test/fuzz/), and the image
+// message conversion that was factored out of the node to be fuzzed.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "neurodyn/core/error.h"
+#include "neurodyn/ros/image_input.h"
+#include "neurodyn/sim/catalogue.h"
+#include "neurodyn/sim/scenario.h"
+
+using namespace neurodyn;
+using neurodyn::ros_edge::checkImage;
+using neurodyn::ros_edge::ImageFault;
+using neurodyn::ros_edge::imageToMat;
+
+namespace {
+
+const sim::Catalogue& catalogue() {
+  static const sim::Catalogue c = sim::loadCatalogue(std::string(NEURODYN_SOURCE_DIR) + "/config/objects.yaml");
+  return c;
+}
+
+TEST(ImageInput, RefusesWhatTheNodeRefused) {
+  EXPECT_EQ(checkImage(4, 4, 12, "bgr16", 48).kind, ImageFault::kEncoding);
+  EXPECT_EQ(checkImage(0, 4, 12, "bgr8", 0).kind, ImageFault::kSize);
+  EXPECT_EQ(checkImage(4, 4, 11, "bgr8", 44).kind, ImageFault::kStep);
+  EXPECT_EQ(checkImage(4, 4, 12, "bgr8", 47).kind, ImageFault::kData);
+  EXPECT_EQ(checkImage(4, 4, 12, "bgr8", 48).kind, ImageFault::kNone);
+  EXPECT_EQ(checkImage(4, 4, 4, "mono8", 16).kind, ImageFault::kNone);
+}
+
+// A side over INT_MAX passed the old checks with a matching data size and overflowed cv::Mat's int
+// sizes; sides are now limited (a 4 GB message is not needed to show it: the check comes first).
+TEST(ImageInput, RefusesSidesLargerThanTheLimit) {
+  const std::uint32_t big = 0x80000001u;
+  EXPECT_EQ(checkImage(big, 1, big, "mono8", big).kind, ImageFault::kSize);
+  EXPECT_EQ(checkImage(1, ros_edge::kMaxImageSide + 1, 3, "bgr8", 3u * (ros_edge::kMaxImageSide + 1)).kind,
+            ImageFault::kSize);
+  EXPECT_EQ(checkImage(ros_edge::kMaxImageSide, 1, 3 * ros_edge::kMaxImageSide, "bgr8",
+                       3 * ros_edge::kMaxImageSide).kind,
+            ImageFault::kNone);
+}
+
+TEST(ImageInput, ConvertsRgbSharesBgrAndMonoHonoursStep) {
+  std::vector<std::uint8_t> rgb = {1, 2, 3, 4, 5, 6, 99, 99,  // 2 px + 2 bytes of padding per row
+                                   7, 8, 9, 10, 11, 12, 99, 99};
+  const cv::Mat bgr = imageToMat(2, 2, 8, "rgb8", rgb.data(), rgb.size());
+  ASSERT_EQ(bgr.type(), CV_8UC3);
+  EXPECT_EQ(bgr.at<cv::Vec3b>(1, 1), cv::Vec3b(12, 11, 10));
+  const cv::Mat shared = imageToMat(2, 2, 8, "bgr8", rgb.data(), rgb.size());
+  EXPECT_EQ(shared.data, rgb.data());
+  EXPECT_EQ(shared.at<cv::Vec3b>(1, 0), cv::Vec3b(7, 8, 9));
+  const cv::Mat mono = imageToMat(3, 2, 8, "mono8", rgb.data(), rgb.size());
+  EXPECT_EQ(mono.type(), CV_8UC1);
+  EXPECT_EQ(mono.at<std::uint8_t>(1, 2), 9);
+  EXPECT_THROW(imageToMat(2, 2, 8, "rgb8", rgb.data(), rgb.size() - 1), Error);
+}
+
+// Found while reading the scenario parser for its fuzz target: the [x, y, z] form of a path point
+// and head.look_at took .nan and .inf, which the map form already refused.
+TEST(ScenarioParser, RefusesNonFinitePointsInEveryForm) {
+  const std::string ok = "objects:\n  - {object: hand, path: {points: [[0.1, 0.2]]}}\n";
+  EXPECT_NO_THROW(sim::parseScenario(ok, "ok", catalogue()));
+  for (const char* bad : {"objects:\n  - {object: hand, path: {points: [[.nan, 0.2]]}}\n",
+                          "objects:\n  - {object: hand, path: {points: [[0.1, 0.2, .inf]]}}\n",
+                          "objects:\n  - {object: hand, path: {points: [{x: .nan}]}}\n",
+                          "head: {look_at: [0, .nan, 0]}\nobjects: []\n"})
+    EXPECT_THROW(sim::parseScenario(bad, "bad", catalogue()), Error) << bad;
+}
+
+}  // namespace
