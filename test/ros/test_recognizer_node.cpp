@@ -500,6 +500,17 @@ TEST_F(RecognizerNode, ReportsLostWhenImagesStop) {
   EXPECT_EQ(lost.state, Recognition::LOST);
   EXPECT_EQ(lost.label, kObjects[1].label);
   EXPECT_NEAR(lost.x, seen.x, 10);
+
+  // Issue 8: the camera comes back (no reset in between): the same object is recognised again.
+  Recognition r;
+  bool back = false;
+  for (int f = 0; f < kMaxFramesToRecognize && !back; ++f) {
+    ASSERT_TRUE(sendObject(1, {128, 128}, &r)) << "no recognition after the camera came back";
+    back = r.state == Recognition::RECOGNIZED;
+  }
+  ASSERT_TRUE(back) << "not recognised again after the camera came back (state " << int(r.state) << ")";
+  EXPECT_EQ(r.label, kObjects[1].label);
+  EXPECT_NEAR(r.x, seen.x, 10);
 }
 
 // Hides the object (an empty canvas) for `hidden` frames; during and after, no other label may be
