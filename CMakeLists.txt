@@ -263,6 +263,28 @@ if(NEURODYN_FUZZ)
   add_custom_target(fuzz_targets DEPENDS fuzz_memory fuzz_manifest fuzz_params fuzz_scenario fuzz_image)
 endif()
 
+# Fault tests (make test): a save on a full disk or into a read-only folder keeps the previous file;
+# kill -9 at random moments during saves loses no acknowledged view.
+if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_faults test/unit/main.cpp test/unit/test_memory_faults.cpp)
+  target_link_libraries(test_faults neurodyn_core)
+  add_executable(memory_writer test/fault/memory_writer.cpp)
+  target_link_libraries(memory_writer neurodyn_core)
+  add_test(NAME cli_kill_during_save
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/test_kill_during_save.sh $<TARGET_FILE:memory_writer> 30)
+  add_dependencies(tests memory_writer)
+  # The parsers on what fuzzing found, and the image conversion the node uses (ROS-free).
+  catkin_add_gtest(test_fuzz_regressions test/unit/main.cpp test/unit/test_fuzz_regressions.cpp
+                   src/ros/image_input.cpp)
+  target_link_libraries(test_fuzz_regressions neurodyn_core neurodyn_sim)
+  target_compile_definitions(test_fuzz_regressions PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  # The master stops and restarts under a running recogniser_node (roscpp, rospy probe: env.sh).
+  add_test(NAME cli_master_restart
+    COMMAND ${CATKIN_DEVEL_PREFIX}/env.sh bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/test_master_restart.sh
+            $<TARGET_FILE:recognizer_node> ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/master_restart_probe.py)
+  add_dependencies(tests recognizer_node neurodyn_nodelets)
+endif()
+
 # make test-sanitize: the whole suite in a build with -fsanitize=address,undefined (NEURODYN_SANITIZE
 # marks that build). rostests run ROS's own executables (nodelet manager, python tools), which are not
 # instrumented: the ASan runtime is preloaded into them so that our nodelet library can load, and leak
