@@ -112,6 +112,16 @@ test-sanitize: deps
 	$(MAKE) -C $(ASAN_BUILD) -j$(JOBS) all
 	$(MAKE) -C $(ASAN_BUILD) -j$(JOBS) tests
 	cd $(ASAN_BUILD) && ctest --output-on-failure
+# The soak run: synthetic camera at 30 fps, recogniser, learn and forget at intervals, for DURATION s;
+# one line per WINDOW s (frames, dropped, latency percentiles, RSS) and a summary in $(OUT)/soak.json.
+.PHONY: soak
+DURATION ?= 600
+WINDOW ?= 60
+soak: build
+	@mkdir -p $(OUT)
+	source $(DEVEL)/setup.bash && port=$$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("", 0)); print(s.getsockname()[1])') && \
+	  ROS_MASTER_URI=http://localhost:$$port roslaunch -p $$port test/soak/soak.launch \
+	    duration:=$(DURATION) window:=$(WINDOW) out:=$(abspath $(OUT))/soak.json
 # --- End of issue 8 --------------------------------------------------------------------------------
 
 clean:
