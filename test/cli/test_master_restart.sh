@@ -35,7 +35,7 @@ pids+=("$npid")
 "$probe" > "$tmp/probe.log" 2>&1 &
 pids+=($!)
 more_than 5 60 && ok "recognitions flow" || bad "no recognitions before the restart"
-kill -INT "$mpid"; wait "$mpid" 2>/dev/null
+kill -TERM "$mpid"; wait "$mpid" 2>/dev/null  # (SIGINT is ignored by background jobs of a script)
 before=$(received)
 more_than $((before + 10)) 20 && ok "frames go on while there is no master" || bad "frames stopped without a master"
 sleep 3
