@@ -245,6 +245,12 @@ endif()
 # The image message check and conversion, ROS-free so that it is fuzzed without a message type.
 target_sources(neurodyn_ros PRIVATE src/ros/image_input.cpp)
 
+# The renderer calls OpenGL as OSMesa provides it; where another libOpenGL/libGL (GLVND, pulled in
+# through OpenCV's viz module when --as-needed is off, as in the sanitizer build) loads before
+# OSMesa, every gl* call goes to a dispatcher without a context and the frames stay blank. Linking
+# OSMesa into each executable that uses the renderer puts it first in the symbol lookup order.
+target_link_libraries(neurodyn_sim INTERFACE ${OSMESA_LIBRARY})
+
 # libFuzzer targets, one per parser of outside data (make fuzz: clang, its own build folder, with
 # -fsanitize=fuzzer-no-link,address,undefined on every file; only the fuzz targets link libFuzzer).
 option(NEURODYN_FUZZ "build the libFuzzer targets (clang only)" OFF)
