@@ -21,6 +21,10 @@ from neurodyn.msg import Recognition
 from neurodyn.srv import Forget, Learn
 
 
+NAMES = {Recognition.SEARCHING: 'searching', Recognition.DECIDING: 'deciding',
+         Recognition.RECOGNIZED: 'recognized', Recognition.LOST: 'lost'}
+
+
 def rss_kb(pid):
     with open('/proc/%d/status' % pid) as f:
         for line in f:
@@ -56,7 +60,8 @@ def main():
     lock = threading.Lock()
     frames = {}      # stamp -> wall time seen
     answers = {}     # stamp -> latency [s]
-    states = {}
+    answers_state = {}  # stamp -> state of the answer
+    counted_states = {}
 
     def on_info(m):
         with lock:
@@ -68,7 +73,7 @@ def main():
             k = m.header.stamp.to_nsec()
             if k in frames and k not in answers:
                 answers[k] = (now - m.header.stamp).to_sec()
-                states[m.state] = states.get(m.state, 0) + 1
+                answers_state[k] = m.state
 
     rospy.Subscriber('/camera/camera_info', CameraInfo, on_info, queue_size=100)
     rospy.Subscriber('/recognizer/recognition', Recognition, on_rec, queue_size=100)
@@ -89,7 +94,8 @@ def main():
     win_start = t0
     rospy.loginfo('soak: %.0f s, windows of %.0f s, recogniser pid %d, RSS %d kB', args.duration,
                   args.window, pid, rss_start)
-    while not rospy.is_shutdown() and time.time() < t0 + args.duration:
+    n_windows = max(1, int(args.duration // args.window))
+    while not rospy.is_shutdown() and len(windows) < n_windows:
         now = time.time()
         if now >= next_learn:
             label = 'soak%d' % k
@@ -114,6 +120,9 @@ def main():
             with lock:
                 ks = [s for s, t in frames.items() if win_start <= t < next_window]
                 lat = [answers[s] * 1000 for s in ks if s in answers]
+                for s in ks:
+                    if s in answers:
+                        counted_states[answers_state[s]] = counted_states.get(answers_state[s], 0) + 1
             w = {'t_end_s': round(next_window - t0), 'frames': len(ks), 'fps': round(len(ks) / args.window, 2),
                  'dropped': len(ks) - len(lat), 'p50_ms': round(pct(lat, 50), 2),
                  'p90_ms': round(pct(lat, 90), 2), 'p99_ms': round(pct(lat, 99), 2),
@@ -130,7 +139,7 @@ def main():
                'rss_start_kb': rss_start, 'rss_after_warmup_kb': rss_after_warmup, 'rss_end_kb': rss_end,
                'rss_growth_after_warmup': round((rss_end - rss_after_warmup) / rss_after_warmup, 4)
                if rss_after_warmup else None,
-               'learned_total': k, 'states': {str(s): n for s, n in sorted(states.items())}, 'windows': windows}
+               'learned_total': k, 'states': {NAMES.get(s, str(s)): n for s, n in sorted(counted_states.items())}, 'windows': windows}
     print('SOAK SUMMARY ' + json.dumps(summary), flush=True)
     if args.out:
         with open(args.out, 'w') as f:
