@@ -270,9 +270,16 @@ Params parseParams(const std::string& text, const std::string& origin) {
   Params p;
   if (root.IsNull()) return p;
   if (!root.IsMap()) throw Error(origin + ": the top level must be a map of sections");
-  Reader reader(root, origin);
-  describe(p, reader);
-  reader.finish();
+  // Every YAML error becomes neurodyn::Error: a key that is itself a map or a list ("{{}}: 1",
+  // found by test/fuzz/fuzz_params) made kv.first.as<std::string>() throw YAML::TypedBadConversion,
+  // which escaped to the caller (the nodelet's onInit).
+  try {
+    Reader reader(root, origin);
+    describe(p, reader);
+    reader.finish();
+  } catch (const YAML::Exception& e) {
+    throw Error(origin + ": " + e.what());
+  }
   try {
     validate(p);
   } catch (const Error& e) {

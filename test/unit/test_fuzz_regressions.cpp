@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "neurodyn/core/error.h"
+#include "neurodyn/core/params.h"
 #include "neurodyn/ros/image_input.h"
 #include "neurodyn/sim/catalogue.h"
 #include "neurodyn/sim/scenario.h"
@@ -69,6 +70,12 @@ TEST(ScenarioParser, RefusesNonFinitePointsInEveryForm) {
                           "objects:\n  - {object: hand, path: {points: [{x: .nan}]}}\n",
                           "head: {look_at: [0, .nan, 0]}\nobjects: []\n"})
     EXPECT_THROW(sim::parseScenario(bad, "bad", catalogue()), Error) << bad;
+}
+
+// Found by fuzz_params: a key that is a map or a list threw YAML::TypedBadConversion out of parseParams.
+TEST(ParamsParser, KeysThatAreNotScalarsAreAnError) {
+  for (const char* bad : {"{{}}", "{[1, 2]: 3}", "features: {{a: 1}: 2}", "? [x]\n: 1\n"})
+    EXPECT_THROW(parseParams(bad, "bad.yaml"), Error) << bad;
 }
 
 }  // namespace
