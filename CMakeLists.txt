@@ -293,3 +293,81 @@ endif()
 # ===========================================================================
 # End of issue 6's block.
 # ===========================================================================
+
+# ===========================================================================
+# Issue 8: reliability (fuzzing, sanitizers, faults). Kept in this one block so that merges with
+# other branches touch few lines above.
+# ===========================================================================
+# The image message check and conversion, ROS-free so that it is fuzzed without a message type.
+target_sources(neurodyn_ros PRIVATE src/ros/image_input.cpp)
+
+# The renderer calls OpenGL as OSMesa provides it; where another libOpenGL/libGL (GLVND, pulled in
+# through OpenCV's viz module when --as-needed is off, as in the sanitizer build) loads before
+# OSMesa, every gl* call goes to a dispatcher without a context and the frames stay blank. Linking
+# OSMesa into each executable that uses the renderer puts it first in the symbol lookup order.
+target_link_libraries(neurodyn_sim INTERFACE ${OSMESA_LIBRARY})
+
+# libFuzzer targets, one per parser of outside data (make fuzz: clang, its own build folder, with
+# -fsanitize=fuzzer-no-link,address,undefined on every file; only the fuzz targets link libFuzzer).
+option(NEURODYN_FUZZ "build the libFuzzer targets (clang only)" OFF)
+if(NEURODYN_FUZZ)
+  foreach(t memory manifest params scenario image)
+    add_executable(fuzz_${t} test/fuzz/fuzz_${t}.cpp)
+    target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+  target_link_libraries(fuzz_memory neurodyn_core ZLIB::ZLIB)
+  target_link_libraries(fuzz_manifest neurodyn_core)
+  target_link_libraries(fuzz_params neurodyn_core)
+  target_link_libraries(fuzz_scenario neurodyn_sim)
+  target_compile_definitions(fuzz_scenario PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  target_sources(fuzz_image PRIVATE src/ros/image_input.cpp)
+  target_link_libraries(fuzz_image neurodyn_core)
+  add_custom_target(fuzz_targets DEPENDS fuzz_memory fuzz_manifest fuzz_params fuzz_scenario fuzz_image)
+endif()
+
+# Fault tests (make test): a save on a full disk or into a read-only folder keeps the previous file;
+# kill -9 at random moments during saves loses no acknowledged view.
+if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_faults test/unit/main.cpp test/unit/test_memory_faults.cpp)
+  target_link_libraries(test_faults neurodyn_core)
+  add_executable(memory_writer test/fault/memory_writer.cpp)
+  target_link_libraries(memory_writer neurodyn_core)
+  add_test(NAME cli_kill_during_save
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/test_kill_during_save.sh $<TARGET_FILE:memory_writer> 30)
+  add_dependencies(tests memory_writer)
+  # The parsers on what fuzzing found, and the image conversion the node uses (ROS-free).
+  catkin_add_gtest(test_fuzz_regressions test/unit/main.cpp test/unit/test_fuzz_regressions.cpp
+                   src/ros/image_input.cpp)
+  target_link_libraries(test_fuzz_regressions neurodyn_core neurodyn_sim)
+  target_compile_definitions(test_fuzz_regressions PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  # The master stops and restarts under a running recogniser_node (roscpp, rospy probe: env.sh).
+  add_test(NAME cli_master_restart
+    COMMAND ${CATKIN_DEVEL_PREFIX}/env.sh bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/test_master_restart.sh
+            $<TARGET_FILE:recognizer_node> ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/master_restart_probe.py)
+  add_dependencies(tests recognizer_node neurodyn_nodelets)
+endif()
+
+# make test-sanitize: the whole suite in a build with -fsanitize=address,undefined (NEURODYN_SANITIZE
+# marks that build). rostests run ROS's own executables (nodelet manager, python tools), which are not
+# instrumented: the ASan runtime is preloaded into them so that our nodelet library can load, and leak
+# checking is off there (the python interpreter and ROS's libraries keep memory to exit). Every other
+# test (gtests, command-line tests) runs with leak checking on, with test/sanitize/lsan.supp.
+option(NEURODYN_SANITIZE "this build is instrumented with ASan and UBSan (make test-sanitize)" OFF)
+if(NEURODYN_SANITIZE AND CATKIN_ENABLE_TESTING)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                  OUTPUT_VARIABLE NEURODYN_LIBASAN OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(NEURODYN_UBSAN_OPTIONS "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
+  get_property(neurodyn_tests DIRECTORY PROPERTY TESTS)
+  foreach(t ${neurodyn_tests})
+    if(t MATCHES "rostest")
+      set_tests_properties(${t} PROPERTIES ENVIRONMENT
+        "LD_PRELOAD=${NEURODYN_LIBASAN};ASAN_OPTIONS=halt_on_error=1:detect_leaks=0;${NEURODYN_UBSAN_OPTIONS}")
+    else()
+      set_tests_properties(${t} PROPERTIES ENVIRONMENT
+        "ASAN_OPTIONS=halt_on_error=1:detect_leaks=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test/sanitize/lsan.supp:print_suppressions=0;${NEURODYN_UBSAN_OPTIONS}")
+    endif()
+  endforeach()
+endif()
+# ===========================================================================
+# End of issue 8's block.
+# ===========================================================================

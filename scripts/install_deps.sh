@@ -20,6 +20,8 @@ PACKAGES=(
   libroslib-dev ros-robot-state-publisher python3-roslaunch rosbash
   # issue 6: servo (ViSP control laws, KDL chains), GazeController and GraspApproach nodelets
   libvisp-dev liborocos-kdl-dev libkdl-parser-dev libtf2-ros-dev libimage-geometry-dev
+  # issue 8: make fuzz (clang with libFuzzer, which Debian 12 ships in libclang-rt-dev)
+  clang libclang-rt-dev
 )
 missing=()
 for p in "${PACKAGES[@]}"; do
