@@ -120,7 +120,10 @@ test-sanitize: deps
 	  -DCATKIN_ENABLE_TESTING=ON -DNEURODYN_SANITIZE=ON -DNEURODYN_COIL_DIR=$(COIL) -DCATKIN_DEVEL_PREFIX=$(ASAN_DEVEL)
 	$(MAKE) -C $(ASAN_BUILD) -j$(JOBS) all
 	$(MAKE) -C $(ASAN_BUILD) -j$(JOBS) tests
-	cd $(ASAN_BUILD) && ctest --output-on-failure
+	cd $(ASAN_BUILD) && ctest --output-on-failure -E "$(ASAN_EXCLUDE)"
+# Left out under the sanitizers: the gaze loop's real-time bound (settled within 8 s of the simulation,
+# which runs on the wall clock) cannot hold at ASan's speed (18.8 s measured); make test runs it.
+ASAN_EXCLUDE ?= servo_gaze
 # The soak run: synthetic camera at 30 fps, recogniser, learn and forget at intervals, for DURATION s;
 # one line per WINDOW s (frames, dropped, latency percentiles, RSS) and a summary in $(OUT)/soak.json.
 .PHONY: soak

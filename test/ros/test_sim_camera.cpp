@@ -38,6 +38,14 @@ TEST(SimCamera, GroundTruthFramesProjectOntoTheirMasks) {
   EXPECT_EQ(info->width, image->width);
   EXPECT_EQ(info->height, image->height);
   ASSERT_EQ(ids->encoding, "mono16");
+  // tf's buffer holds data only from when its listener started: take a frame stamped after now, so
+  // that the frame's stamp is never older than the buffer's first transform (it was, once, under ASan).
+  const ros::Time tf_ready = ros::Time::now();
+  while (ids->header.stamp <= tf_ready && ros::WallTime::now() < deadline) {
+    ros::spinOnce();
+    ros::WallDuration(0.02).sleep();
+  }
+  ASSERT_GT(ids->header.stamp, tf_ready) << "no object_ids frame after the tf listener started";
   const sensor_msgs::ImageConstPtr frame = ids;  // hold one frame
   image_geometry::PinholeCameraModel model;
   model.fromCameraInfo(info);
