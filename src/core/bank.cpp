@@ -96,6 +96,10 @@ InputBank::InputBank(const GridFeatures& g, const Params& params) {
                   .matrix();
     hist_norm2[c] = hist[c].rowwise().squaredNorm();
   }
+  // Computed once per grid, not per iteration: the recogniser's evidence gate reads it every step.
+  Eigen::VectorXf mass = Eigen::VectorXf::Zero(g.grid.size());
+  for (int c = 0; c < kHistogramChannels; ++c) mass += hist_norm2[c];
+  max_mass = mass.size() > 0 ? mass.maxCoeff() : 0.0f;
   const int cells = params.histograms.shape_cells;
   patches = shapePatches(g.shape, cells) / static_cast<float>(params.match.shape_reference);
   patch_norm2 = patches.rowwise().squaredNorm() / static_cast<float>(cells * cells);

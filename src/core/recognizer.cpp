@@ -174,11 +174,7 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   // self-sustained state.
   const float expected_mass = static_cast<float>(dyn_.evidence_fraction) * m.mean_mass;
   auto gate = [&](float mass) { return expected_mass > 0 ? std::min(1.0f, mass / expected_mass) : 1.0f; };
-  {
-    Eigen::VectorXf mass = Eigen::VectorXf::Zero(in.positions);
-    for (int c = 0; c < kHistogramChannels; ++c) mass += in.hist_norm2[c];
-    s_shift *= gate(mass.maxCoeff());
-  }
+  s_shift *= gate(in.max_mass);
 
   // Forward pathway (eq. 3), compared with the memories turned by every rotation (cascade, II-D).
   std::array<Eigen::VectorXf, kHistogramChannels> f;

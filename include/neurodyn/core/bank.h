@@ -41,6 +41,7 @@ struct InputBank {
   std::array<RowMatrix, kHistogramChannels> hist;   ///< positions x bins, ^power
   std::array<Eigen::VectorXf, kHistogramChannels> hist_norm2;
   RowMatrix patches;                                ///< positions x cells^2, / shape_reference
+  float max_mass = 0;  ///< the largest histogram mass (hue and orientation) over the grid cells
   Eigen::VectorXf patch_norm2;                      ///< per cell: squared norm / cells^2
   int positions = 0;
 
