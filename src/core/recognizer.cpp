@@ -67,6 +67,16 @@ void Recognizer::reset() {
   grid_source_ = 0;
 }
 
+void Recognizer::setTarget(const std::string& label, const Memory& memory) {
+  if (!label.empty()) {
+    const auto& v = memory.views();
+    if (std::none_of(v.begin(), v.end(), [&](const View& x) { return x.label == label; }))
+      throw Error("no object '" + label + "' in the memory (" + std::to_string(v.size()) + " views)");
+  }
+  target_ = label;
+  reset();
+}
+
 cv::Mat1b Recognizer::backprojectionMask(const View& view, cv::Size map_size) const {
   const Grid grid = Grid::over(map_size, params_.histograms.grid_step);
   const cv::Point2d centre = grid.centre(0, 0) + grid_pos_ * grid.step;
@@ -98,6 +108,14 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   bank_.update(memory, params_);
   const MemoryBank& m = bank_;
   const int n = m.views, rot = m.rotations;
+  // The views that take part: all, or the target's (top-down selection).
+  std::vector<char> allowed(n, 1);
+  int n_allowed = n;
+  if (!target_.empty()) {
+    n_allowed = 0;
+    for (int l = 0; l < n; ++l) n_allowed += (allowed[l] = memory.views()[l].label == target_);
+    if (n_allowed == 0) throw Error("step: the object looked for, '" + target_ + "', is no longer in the memory");
+  }
   if (memory_ != &memory || memory_revision_ != memory.revision() || neurons_.size() != n) {
     // Another memory: the neurons index other entries now, and any decision is void.
     neurons_.resize(n);
@@ -143,28 +161,61 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   const auto ws = asVector(ws_mat);
   Eigen::VectorXf w(n), omega(n * rot);
   for (int l = 0; l < n; ++l) {
-    w(l) = static_cast<float>(wp[l]);
-    omega.segment(l * rot, rot) = w(l) * wr;
+    w(l) = allowed[l] ? static_cast<float>(wp[l]) : 0.0f;
   }
+  // Looking for one object, the backward pathway predicts that object at full strength from the first
+  // iteration: its views' weights sum to 1 (the rotation read-out already does), so that with the
+  // energy term below, b . h - e |h|^2, the shift input prefers where the input is like the
+  // prediction, not where it has the most features.
+  const bool predict = !target_.empty();
+  if (predict && w.sum() > 0) w /= w.sum();
+  for (int l = 0; l < n; ++l) omega.segment(l * rot, rot) = w(l) * wr;
   const float cells2 = static_cast<float>(m.cells2);
   const auto& gs = dyn_.gamma_shift;
   const auto& gr = dyn_.gamma_rotation;
   const auto& gp = params_.match.gamma_pattern;
 
   // Backward pathway (eq. 2), turned by the rotation estimate, correlated at every shift (eq. 5, 6).
-  Eigen::VectorXf s_shift = static_cast<float>(gs[kHue]) * (in.hist[kHue] * (m.hue * w));
-  for (int c = 0; c < 3; ++c)
-    s_shift += static_cast<float>(gs[kY + c]) * (in.hist[kY + c] * (m.orient[c] * omega));
-  s_shift += static_cast<float>(gs[kShape] / cells2) * (in.patches * (m.templates * omega));
-  // The energy term grows with the pattern match's selectivity: while every memory still has a vote
-  // the blend matches nothing exactly and pure correlation finds where the features are; as one
-  // memory wins, the estimate sharpens to where that memory sits exactly.
-  const float selectivity = n > 1 ? static_cast<float>(neurons_.switchOutput()) : 1.0f;
-  if (dyn_.shift_energy != 0 && selectivity > 0) {
-    Eigen::VectorXf energy = static_cast<float>(gs[kHue]) * in.hist_norm2[kHue];
-    for (int c = 0; c < 3; ++c) energy += static_cast<float>(gs[kY + c]) * in.hist_norm2[kY + c];
-    energy += static_cast<float>(gs[kShape]) * in.patch_norm2;
-    s_shift -= static_cast<float>(dyn_.shift_energy) * selectivity * energy;
+  Eigen::VectorXf s_shift;
+  if (predict) {
+    // Looking for one object: while the rotation is not known, its orientation and shape predictions
+    // blurred over every turn (an L turned every way looks like a disc) would match whatever is round
+    // and feature-rich. So at every place the prediction is compared turned by every rotation, and
+    // the best turn counts: -e |h - b(r)|^2 + |h| |b(r)| terms up to a constant, i.e.
+    // max_r [b(r) . h - e (|h|^2 + |b(r)|^2)], plus the turn-invariant hue.
+    const float e = static_cast<float>(dyn_.shift_energy);
+    s_shift = static_cast<float>(gs[kHue]) *
+              (in.hist[kHue] * (m.hue * w) - e * in.hist_norm2[kHue]);
+    Eigen::MatrixXf by_turn = Eigen::MatrixXf::Zero(s_shift.size(), rot);
+    auto add = [&](const auto& input, const Eigen::VectorXf& input_norm2, const auto& views,
+                   float gain) {
+      if (gain == 0) return;
+      Eigen::MatrixXf pred = Eigen::MatrixXf::Zero(views.rows(), rot);  // the target turned by every r
+      for (int l = 0; l < n; ++l)
+        if (w(l) != 0) pred += w(l) * views.middleCols(l * rot, rot);
+      by_turn += gain * (input * pred);
+      by_turn.rowwise() -= gain * e * pred.colwise().squaredNorm();
+      by_turn.colwise() -= gain * e * input_norm2;
+    };
+    for (int c = 0; c < 3; ++c) add(in.hist[kY + c], in.hist_norm2[kY + c], m.orient[c], static_cast<float>(gs[kY + c]));
+    // the shape channel per cell, as everywhere: correlation and both energies over cells^2
+    add(in.patches, in.patch_norm2 * cells2, m.templates, static_cast<float>(gs[kShape] / cells2));
+    s_shift += by_turn.rowwise().maxCoeff();
+  } else {
+    s_shift = static_cast<float>(gs[kHue]) * (in.hist[kHue] * (m.hue * w));
+    for (int c = 0; c < 3; ++c)
+      s_shift += static_cast<float>(gs[kY + c]) * (in.hist[kY + c] * (m.orient[c] * omega));
+    s_shift += static_cast<float>(gs[kShape] / cells2) * (in.patches * (m.templates * omega));
+    // The energy term grows with the pattern match's selectivity: while every memory still has a vote
+    // the blend matches nothing exactly and pure correlation finds where the features are; as one
+    // memory wins, the estimate sharpens to where that memory sits exactly.
+    const float selectivity = n_allowed > 1 ? static_cast<float>(neurons_.switchOutput()) : 1.0f;
+    if (dyn_.shift_energy != 0 && selectivity > 0) {
+      Eigen::VectorXf energy = static_cast<float>(gs[kHue]) * in.hist_norm2[kHue];
+      for (int c = 0; c < 3; ++c) energy += static_cast<float>(gs[kY + c]) * in.hist_norm2[kY + c];
+      energy += static_cast<float>(gs[kShape]) * in.patch_norm2;
+      s_shift -= static_cast<float>(dyn_.shift_energy) * selectivity * energy;
+    }
   }
   meanFreeNormalised(s_shift);
   // Evidence gates: inputs normalised to a maximum of 1 would turn an empty view into full-strength
@@ -207,9 +258,12 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   s_rot *= evidence;
 
   // Pattern match (eq. 4, 12): the forward vectors against each memory turned by the rotation estimate.
-  Eigen::VectorXf s_pat(n);
-  if (n == 1) {
-    s_pat(0) = 1.0f;  // nothing to compare with: a lone memory is matched wherever the fields peak
+  // Views left out by the target get the lowest input and never win.
+  Eigen::VectorXf s_pat = Eigen::VectorXf::Constant(n, -1.0f);
+  if (n_allowed == 1) {
+    // nothing to compare with: a lone memory is matched wherever the fields peak
+    for (int l = 0; l < n; ++l)
+      if (allowed[l]) s_pat(l) = 1.0f;
   } else {
     Eigen::MatrixXf sim(n, kChannels);
     for (int l = 0; l < n; ++l) {
@@ -221,12 +275,19 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
       const Eigen::VectorXf tr = m.templates.middleCols(l * rot, rot) * wr;
       sim(l, kShape) = -(fshape - tr).norm() / std::sqrt(cells2);  // per cell, as in the matcher
     }
-    Eigen::VectorXf fused = Eigen::VectorXf::Zero(n);
-    for (int c = 0; c < kChannels; ++c)
-      fused += static_cast<float>(gp[c]) * (sim.col(c).array() - sim.col(c).mean()).matrix();
-    s_pat = fused;
-    meanFreeNormalised(s_pat);
-    s_pat *= evidence;
+    // Mean-free over the views that take part.
+    std::vector<int> take;
+    for (int l = 0; l < n; ++l)
+      if (allowed[l]) take.push_back(l);
+    Eigen::VectorXf fused = Eigen::VectorXf::Zero(n_allowed);
+    for (int c = 0; c < kChannels; ++c) {
+      Eigen::VectorXf col(n_allowed);
+      for (int k = 0; k < n_allowed; ++k) col(k) = sim(take[k], c);
+      fused += static_cast<float>(gp[c]) * (col.array() - col.mean()).matrix();
+    }
+    meanFreeNormalised(fused);
+    fused *= evidence;
+    for (int k = 0; k < n_allowed; ++k) s_pat(take[k]) = fused(k);
   }
 
   // The dynamics: one Euler step each, from the same previous state.
@@ -245,10 +306,11 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   Estimate e;
   e.iteration = iteration_;
   e.activations = neurons_.readout();
-  const int winner = neurons_.winner();
-  e.view = winner >= 0 ? winner
-                       : static_cast<int>(std::max_element(e.activations.begin(), e.activations.end()) -
-                                          e.activations.begin());
+  const int winner = neurons_.winner() >= 0 && allowed[neurons_.winner()] ? neurons_.winner() : -1;
+  e.view = winner;
+  if (e.view < 0)
+    for (int l = 0; l < n; ++l)
+      if (allowed[l] && (e.view < 0 || e.activations[l] > e.activations[e.view])) e.view = l;
   e.label = memory.views()[e.view].label;
   e.confidence = e.activations[e.view];
   e.shift_peak = shift_->hasPeak();

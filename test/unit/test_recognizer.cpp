@@ -120,3 +120,45 @@ TEST(Recognizer, AHiddenObjectIsNotReplacedByAnother) {
   ASSERT_TRUE(back.decided);
   EXPECT_EQ(back.label, o.label);
 }
+
+// Top-down selection: with two learned objects in one image (one of them turned), looking for either
+// one settles the fields on that one, at its turn, wherever the undirected search would have gone; an
+// unknown label is an error that changes nothing.
+TEST(Recognizer, FindsTheNamedObjectAmongOthers) {
+  const Params p;
+  const Memory memory = learnAll(p);
+  const Obj& a = kObjects[0];
+  const Obj& b = kObjects[1];
+  const cv::Point2d at_a(90, 128), at_b(230, 128);
+  cv::Mat img;
+  const double turn_a = 50;
+  cv::max(neurodyn_test::syntheticObject({320, 256}, at_a, turn_a, a.a, a.b, a.variant),
+          neurodyn_test::syntheticObject({320, 256}, at_b, 0, b.a, b.b, b.variant), img);
+  const FeatureMaps maps = computeFeatures(img, p.features);
+  const double step_px = p.histograms.grid_step * p.features.downsample;
+  Recognizer rec(p);
+  struct Case { const Obj* o; cv::Point2d at; double angle; };
+  for (const Case& c : {Case{&a, at_a, turn_a}, Case{&b, at_b, 0}, Case{&a, at_a, turn_a}}) {
+    rec.setTarget(c.o->label, memory);
+    EXPECT_EQ(rec.target(), c.o->label);
+    const Estimate e = runToDecision(rec, maps, memory);
+    ASSERT_TRUE(e.decided) << "looking for " << c.o->label;
+    EXPECT_EQ(e.label, c.o->label);
+    EXPECT_LT(cv::norm(e.position - c.at), step_px) << c.o->label << " at " << c.at << " found " << e.position;
+    EXPECT_LT(std::abs(wrapDegrees(e.angle_deg - c.angle)), 10.0) << c.o->label << " found " << e.angle_deg;
+    for (std::size_t l = 0; l < e.activations.size(); ++l)
+      if (memory.views()[l].label != c.o->label) EXPECT_LT(e.activations[l], 0.5) << "view " << l;
+  }
+  EXPECT_THROW(rec.setTarget("teapot", memory), Error);
+  EXPECT_EQ(rec.target(), a.label) << "a refused target leaves the previous one";
+  rec.setTarget("", memory);
+  EXPECT_EQ(rec.target(), "");
+  const Estimate any = runToDecision(rec, maps, memory);
+  ASSERT_TRUE(any.decided);
+  EXPECT_TRUE(any.label == a.label || any.label == b.label) << any.label;
+  // A target whose views are gone is an error of the step, not a silent search for anything.
+  rec.setTarget(b.label, memory);
+  Memory fewer = memory;
+  fewer.forget(b.label);
+  EXPECT_THROW(rec.step(maps, fewer, p.dynamics.dt), Error);
+}

@@ -48,8 +48,16 @@ class Recognizer {
 public:
   explicit Recognizer(const Params& params);
 
-  /// Back to resting level (the memory is untouched).
+  /// Back to resting level (the memory is untouched; the target stays).
   void reset();
+  /// Top-down selection (paper II-E: the backward pathway predicts what is looked for): from now on
+  /// only the views labelled `label` take part in the backward pathway, the rotation estimate and
+  /// the pattern match, so the fields settle on that object even among other known ones. An empty
+  /// label looks for any learned object. The fields return to rest. Throws neurodyn::Error when no
+  /// view of `memory` has that label (nothing changes then).
+  void setTarget(const std::string& label, const Memory& memory);
+  /// The label looked for ("" for any).
+  const std::string& target() const { return target_; }
   /// One iteration of the loop on this input. Throws neurodyn::Error for an empty memory or another
   /// layout, or a dt that is not a positive number.
   Estimate step(const FeatureMaps& maps, const Memory& memory, double dt);
@@ -73,6 +81,7 @@ private:
 
   Params params_;
   DynamicsParams dyn_;
+  std::string target_;
   MemoryBank bank_;
   std::unique_ptr<TwoLayerField> shift_;  // sized by the input's grid, made on first use
   TwoLayerField rotation_;
