@@ -19,7 +19,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(ZLIB REQUIRED)
 
 add_message_files(FILES Recognition.msg)
-add_service_files(FILES Learn.srv Forget.srv List.srv SaveLoad.srv)
+add_service_files(FILES Learn.srv Forget.srv List.srv SaveLoad.srv Find.srv)
 generate_messages(DEPENDENCIES std_msgs sensor_msgs geometry_msgs)
 generate_dynamic_reconfigure_options(cfg/Recognizer.cfg)
 

@@ -10,6 +10,7 @@ uint8 LOST=3         # was recognised, then no decision for more than lost_after
 uint8 state
 
 string label         # the strongest memory entry's label ("" while the memory is empty)
+string target        # the label looked for (~find), "" while any learned object is
 float64 confidence   # its share of the pattern read-out, 0..1
 float64 x            # the object's centre in the image [px]
 float64 y

@@ -98,6 +98,7 @@ RecognizerRos::RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   save_srv_ = pnh_.advertiseService("save", &RecognizerRos::save, this);
   load_srv_ = pnh_.advertiseService("load", &RecognizerRos::load, this);
   reset_srv_ = pnh_.advertiseService("reset", &RecognizerRos::reset, this);
+  find_srv_ = pnh_.advertiseService("find", &RecognizerRos::find, this);
   image_sub_ = it_.subscribe("image", 2, &RecognizerRos::imageCallback, this);
   info_sub_ = nh_.subscribe("camera_info", 1, &RecognizerRos::cameraInfoCallback, this);
   if (image_timeout_ > 0)
@@ -307,6 +308,7 @@ void RecognizerRos::reconfigure(RecognizerConfig& config, uint32_t level) {
     Recognizer fresh(p);
     Memory memory(p);  // the same views; learning from now on with the new feature thresholds
     for (const View& v : memory_.views()) memory.add(v);
+    fresh.setTarget(recognizer_.target(), memory);  // still looking for the same object
     params_ = p;
     recognizer_ = std::move(fresh);
     memory_ = std::move(memory);
@@ -333,6 +335,7 @@ void RecognizerRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status
   else status.summary(diagnostic_msgs::DiagnosticStatus::OK, stateName(tracker_.state()));
   status.add("input rate [Hz]", f.frames / seconds);
   status.add("frames dropped", f.dropped);
+  status.add("looking for", recognizer_.target().empty() ? std::string("any object") : recognizer_.target());
   status.add("time per frame [ms]", f.frames ? f.frame_ms / f.frames : 0.0);
   status.add("time per iteration [ms]", f.iterations ? f.iteration_ms / f.iterations : 0.0);
   status.add("iterations per frame", iterations_per_frame_);
@@ -352,6 +355,7 @@ void RecognizerRos::publish(const std_msgs::Header& header, RecognitionState sta
   msg->header = header;
   msg->state = static_cast<std::uint8_t>(state);
   msg->label = e.label;
+  msg->target = recognizer_.target();
   msg->confidence = state == RecognitionState::kLost ? 0.0 : e.confidence;
   msg->x = e.position.x;
   msg->y = e.position.y;
@@ -596,9 +600,10 @@ bool RecognizerRos::forget(Forget::Request& req, Forget::Response& res) {
       res.message = "forget: no object '" + req.label + "' in the memory";
     } else {
       const std::string fault = persist();
+      const std::string dropped = dropVanishedTarget();
       res.success = true;
       res.message = "forgot " + std::to_string(n) + " views of '" + req.label + "'" +
-                    (fault.empty() ? "" : "; NOT saved: " + fault);
+                    (fault.empty() ? "" : "; NOT saved: " + fault) + (dropped.empty() ? "" : "; " + dropped);
     }
   } catch (const std::exception& e) {
     res.message = std::string("forget: ") + e.what();
@@ -642,6 +647,7 @@ bool RecognizerRos::load(SaveLoad::Request& req, SaveLoad::Response& res) {
     std::lock_guard<std::mutex> lock(mutex_);
     const std::string path = resolveInFolder(memory_dir_, req.name);
     memory_.load(path);  // keeps the content when it throws
+    const std::string dropped = dropVanishedTarget();
     recognizer_.reset();
     tracker_.reset();
     last_estimate_ = Estimate();
@@ -649,7 +655,8 @@ bool RecognizerRos::load(SaveLoad::Request& req, SaveLoad::Response& res) {
     const std::string fault = persist();
     res.success = true;
     res.message = "loaded " + std::to_string(memory_.size()) + " views from " + path +
-                  (fault.empty() ? "" : "; NOT saved as " + std::string(kMemoryFile) + ": " + fault);
+                  (fault.empty() ? "" : "; NOT saved as " + std::string(kMemoryFile) + ": " + fault) +
+                  (dropped.empty() ? "" : "; " + dropped);
   } catch (const std::exception& e) {
     res.message = std::string("load: ") + e.what();
   }
@@ -665,6 +672,40 @@ bool RecognizerRos::reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Respon
   last_estimate_ = Estimate();
   res.success = true;
   res.message = "fields at rest";
+  return true;
+}
+
+std::string RecognizerRos::dropVanishedTarget() {
+  const std::string target = recognizer_.target();
+  if (target.empty()) return "";
+  for (const View& v : memory_.views())
+    if (v.label == target) return "";
+  recognizer_.setTarget("", memory_);
+  tracker_.reset();
+  last_estimate_ = Estimate();
+  return "no view of '" + target + "' is left: looking for any object again";
+}
+
+bool RecognizerRos::find(Find::Request& req, Find::Response& res) {
+  res.success = false;
+  try {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!req.label.empty() && memory_.empty()) {
+      res.message = "find: the memory is empty; learn '" + req.label + "' first";
+    } else {
+      recognizer_.setTarget(req.label, memory_);  // throws for an unknown label, changing nothing
+      tracker_.reset();
+      last_estimate_ = Estimate();
+      res.success = true;
+      res.message = req.label.empty() ? "looking for any learned object" : "looking for '" + req.label + "'";
+    }
+  } catch (const Error& e) {
+    res.message = std::string("find: ") + e.what();
+  } catch (const std::exception& e) {
+    res.message = std::string("find: ") + e.what();
+  }
+  if (!res.success) ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: %s", res.message.c_str());
+  else ROS_INFO("neurodyn recogniser: %s", res.message.c_str());
   return true;
 }
 

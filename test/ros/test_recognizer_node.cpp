@@ -37,6 +37,7 @@
 #include "neurodyn/Learn.h"
 #include "neurodyn/List.h"
 #include "neurodyn/Recognition.h"
+#include "neurodyn/Find.h"
 #include "neurodyn/SaveLoad.h"
 
 namespace fs = std::filesystem;
@@ -626,6 +627,71 @@ TEST_F(RecognizerNode, FailedSaveKeepsMemoryAndPreviousFile) {
 
 // A memory saved, changed, loaded again, and kept across a restart of the nodelet recognises the same
 // objects; a corrupt memory file at start is set aside and the nodelet starts empty.
+// Two learned objects in one wider image: ~find names one, and the recogniser settles on that one
+// (top-down), whichever it would have chosen alone; an unknown name is refused and changes nothing;
+// forgetting the object looked for goes back to any object.
+TEST_F(RecognizerNode, FindsTheNamedObjectAmongOthers) {
+  learnAll();
+  const cv::Size wide(420, 256);
+  const int a = 0, b = 2;  // green-dish, orange-toy
+  const cv::Point at_a(110, 128), at_b(310, 128);
+  cv::Mat image(wide, CV_8UC3, cv::Scalar::all(0));
+  for (const auto& [k, at] : {std::pair<int, cv::Point>{a, at_a}, {b, at_b}}) {
+    const cv::Rect dst(at.x - static_cast<int>(kSide / 2), at.y - static_cast<int>(kSide / 2), 128, 128);
+    cv::Mat roi = image(dst);
+    cv::max(roi, images_[k], roi);
+  }
+  const sensor_msgs::Image msg = toMsg(image);
+  auto find = [](const std::string& label) {
+    neurodyn::Find f;
+    f.request.label = label;
+    return call("find", f).response;
+  };
+  auto until = [&](const std::function<bool(const Recognition&)>& done) {
+    Recognition r;
+    for (int f = 0; f < kMaxFramesToRecognize; ++f) {
+      if (!send(msg, &r)) break;
+      if (done(r)) return r;
+    }
+    return r;
+  };
+  for (const auto& [k, at] : {std::pair<int, cv::Point>{b, at_b}, {a, at_a}, {b, at_b}}) {
+    const auto res = find(kObjects[k].label);
+    ASSERT_TRUE(res.success) << res.message;
+    const Recognition r = until([](const Recognition& r) { return r.state == Recognition::RECOGNIZED; });
+    ASSERT_EQ(r.state, Recognition::RECOGNIZED) << "looking for " << kObjects[k].label;
+    EXPECT_EQ(r.target, kObjects[k].label);
+    EXPECT_EQ(r.label, kObjects[k].label);
+    EXPECT_LT(std::hypot(r.x - truth(at).x, r.y - truth(at).y), 10.0)
+        << kObjects[k].label << " at " << truth(at) << " found at (" << r.x << ", " << r.y << ")";
+    std::cout << "[ found ] " << r.label << " at (" << r.x << ", " << r.y << ") after " << r.iterations
+              << " iterations\n";
+  }
+  // Unknown and empty-memory names are refused; the node goes on looking for the last one.
+  const auto unknown = find("teapot");
+  EXPECT_FALSE(unknown.success);
+  EXPECT_NE(unknown.message.find("teapot"), std::string::npos) << unknown.message;
+  Recognition r;
+  ASSERT_TRUE(send(msg, &r)) << "the node answers after a refused find";
+  EXPECT_EQ(r.target, kObjects[b].label);
+  EXPECT_EQ(list().total_views, 3);
+  // Any object again.
+  ASSERT_TRUE(find("").success);
+  r = until([](const Recognition& r) { return r.state == Recognition::RECOGNIZED; });
+  EXPECT_EQ(r.target, "");
+  EXPECT_TRUE(r.label == kObjects[a].label || r.label == kObjects[b].label) << r.label;
+  // Forgetting the object looked for drops the target.
+  ASSERT_TRUE(find(kObjects[a].label).success);
+  neurodyn::Forget forget;
+  forget.request.label = kObjects[a].label;
+  const auto fr = call("forget", forget).response;
+  ASSERT_TRUE(fr.success) << fr.message;
+  EXPECT_NE(fr.message.find("any object"), std::string::npos) << fr.message;
+  ASSERT_TRUE(send(msg, &r));
+  EXPECT_EQ(r.target, "");
+  learnAll();
+}
+
 TEST_F(RecognizerNode, SaveLoadAndRestart) {
   learnAll();
   neurodyn::SaveLoad sl;

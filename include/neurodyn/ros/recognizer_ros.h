@@ -13,7 +13,8 @@
 //        "neurodyn_<label>", while recognised, when workspace_frame is set, camera_info has come and tf2
 //        knows the camera in the workspace: the viewing ray of (x, y) on the plane z = table_z),
 //        debug/fields, debug/backprojection, debug/overlay (sensor_msgs/Image, drawn only when subscribed)
-// Services: learn, forget, list, save, load, reset. Diagnostics (/diagnostics, once a second): input
+// Services: learn, forget, list, save, load, reset, find (neurodyn/Find: look for one named object,
+// top-down; "" for any; forgetting or loading a memory without it goes back to any). Diagnostics (/diagnostics, once a second): input
 // rate, time per frame and per iteration, views and objects learned, state, frames dropped.
 // dynamic_reconfigure (cfg/Recognizer.cfg): iterations per frame, feature thresholds, channel weights,
 // resting levels and time constants; it starts from the values loaded, and a change of a core
@@ -43,6 +44,7 @@
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
+#include "neurodyn/Find.h"
 #include "neurodyn/Forget.h"
 #include "neurodyn/Learn.h"
 #include "neurodyn/List.h"
@@ -85,6 +87,10 @@ private:
   bool save(SaveLoad::Request& req, SaveLoad::Response& res);
   bool load(SaveLoad::Request& req, SaveLoad::Response& res);
   bool reset(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
+  bool find(Find::Request& req, Find::Response& res);
+  /// After the memory changed: a target with no views left is dropped (the search is for any object
+  /// again); returns what was done, "" when nothing. Under mutex_.
+  std::string dropVanishedTarget();
 
   void loadMemoryAtStart();
   /// Saves the memory to memory_dir/memory.ndm; "" on success, else what went wrong (logged).
@@ -104,7 +110,7 @@ private:
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
   image_transport::Publisher fields_pub_, backprojection_pub_, overlay_pub_;
-  ros::ServiceServer learn_srv_, forget_srv_, list_srv_, save_srv_, load_srv_, reset_srv_;
+  ros::ServiceServer learn_srv_, forget_srv_, list_srv_, save_srv_, load_srv_, reset_srv_, find_srv_;
   ros::WallTimer timeout_timer_, diagnostics_timer_;
   diagnostic_updater::Updater diagnostics_;
   boost::recursive_mutex reconfigure_mutex_;
