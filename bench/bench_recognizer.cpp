@@ -79,6 +79,23 @@ void BM_IterationSameFrame(benchmark::State& state) {
 BENCHMARK(BM_IterationSameFrame)->Arg(1)->Arg(30)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond)->Complexity();
 
 // What a learn or load costs the next iteration: every view turned through all rotation steps.
+// ... and looking for one named object (~find) among 30 learned views: the shift input compares the
+// target turned by every rotation at every place. Arg 0: the same frame; 1: a new frame each time.
+void BM_IterationFind30(benchmark::State& state) {
+  Params p;
+  p.dynamics.backprojection = false;
+  const Memory& m = cachedMemory(30);
+  Recognizer rec(p);
+  rec.setTarget("view7", m);
+  std::vector<FeatureMaps> maps;
+  for (int i = 0; i < 4; ++i) maps.push_back(computeFeatures(frame({640, 480}, 10 + i), p.features));
+  rec.step(maps[0], m, 0.04);
+  const bool new_frame = state.range(0) != 0;
+  int k = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(rec.step(maps[new_frame ? k++ % 4 : 0], m, 0.04));
+}
+BENCHMARK(BM_IterationFind30)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
 void BM_PrepareViews(benchmark::State& state) {
   const Params p;
   const Memory& m = cachedMemory(static_cast<int>(state.range(0)));

@@ -121,6 +121,7 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     neurons_.resize(n);
     memory_ = &memory;
     memory_revision_ = memory.revision();
+    target_cache_serial_ = 0;  // the target's correlations are of the other memory
     decided_ = false;
     stable_ = 0;
     last_winner_ = -1;
@@ -141,6 +142,7 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     input_ = std::make_unique<InputBank>(*grid_, params_);
     grid_source_ = maps.id;
     grid_mask_ = mask_.empty() ? cv::Mat1b() : mask_.clone();
+    ++grid_serial_;
   }
   const GridFeatures& grid = *grid_;
   const InputBank& in = *input_;
@@ -186,20 +188,42 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     const float e = static_cast<float>(dyn_.shift_energy);
     s_shift = static_cast<float>(gs[kHue]) *
               (in.hist[kHue] * (m.hue * w) - e * in.hist_norm2[kHue]);
-    Eigen::MatrixXf by_turn = Eigen::MatrixXf::Zero(s_shift.size(), rot);
-    auto add = [&](const auto& input, const Eigen::VectorXf& input_norm2, const auto& views,
-                   float gain) {
+    // The correlations of the input with each of the target's views at every turn depend on the grid
+    // only: computed once per grid (a new frame or mask), weighted by the neurons every iteration.
+    const int cells = static_cast<int>(s_shift.size());
+    if (target_cache_serial_ != grid_serial_ || target_cache_revision_ != memory_revision_ ||
+        target_cache_label_ != target_) {
+      target_corr_.assign(n, Eigen::MatrixXf());
+      target_input_energy_ = Eigen::VectorXf::Zero(cells);
+      for (int l = 0; l < n; ++l) {
+        if (!allowed[l]) continue;
+        Eigen::MatrixXf corr = Eigen::MatrixXf::Zero(cells, rot);
+        for (int c = 0; c < 3; ++c)
+          if (gs[kY + c] != 0) corr += static_cast<float>(gs[kY + c]) * (in.hist[kY + c] * m.orient[c].middleCols(l * rot, rot));
+        if (gs[kShape] != 0) corr += static_cast<float>(gs[kShape] / cells2) * (in.patches * m.templates.middleCols(l * rot, rot));
+        target_corr_[l] = std::move(corr);
+      }
+      for (int c = 0; c < 3; ++c) target_input_energy_ += static_cast<float>(gs[kY + c]) * in.hist_norm2[kY + c];
+      target_input_energy_ += static_cast<float>(gs[kShape]) * in.patch_norm2;
+      target_cache_serial_ = grid_serial_;
+      target_cache_revision_ = memory_revision_;
+      target_cache_label_ = target_;
+    }
+    Eigen::MatrixXf by_turn = Eigen::MatrixXf::Zero(cells, rot);
+    Eigen::RowVectorXf pred_energy = Eigen::RowVectorXf::Zero(rot);  // sum_c gain_c |b_c(r)|^2
+    auto predicted = [&](const auto& views, float gain) {
       if (gain == 0) return;
       Eigen::MatrixXf pred = Eigen::MatrixXf::Zero(views.rows(), rot);  // the target turned by every r
       for (int l = 0; l < n; ++l)
         if (w(l) != 0) pred += w(l) * views.middleCols(l * rot, rot);
-      by_turn += gain * (input * pred);
-      by_turn.rowwise() -= gain * e * pred.colwise().squaredNorm();
-      by_turn.colwise() -= gain * e * input_norm2;
+      pred_energy += gain * pred.colwise().squaredNorm();
     };
-    for (int c = 0; c < 3; ++c) add(in.hist[kY + c], in.hist_norm2[kY + c], m.orient[c], static_cast<float>(gs[kY + c]));
-    // the shape channel per cell, as everywhere: correlation and both energies over cells^2
-    add(in.patches, in.patch_norm2 * cells2, m.templates, static_cast<float>(gs[kShape] / cells2));
+    for (int c = 0; c < 3; ++c) predicted(m.orient[c], static_cast<float>(gs[kY + c]));
+    predicted(m.templates, static_cast<float>(gs[kShape] / cells2));  // per cell, as everywhere
+    for (int l = 0; l < n; ++l)
+      if (w(l) != 0) by_turn += w(l) * target_corr_[l];
+    by_turn.rowwise() -= e * pred_energy;
+    by_turn.colwise() -= e * target_input_energy_;
     s_shift += by_turn.rowwise().maxCoeff();
   } else {
     s_shift = static_cast<float>(gs[kHue]) * (in.hist[kHue] * (m.hue * w));

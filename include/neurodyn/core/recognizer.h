@@ -105,6 +105,13 @@ private:
   std::unique_ptr<InputBank> input_;
   const Memory* memory_ = nullptr;
   std::uint64_t memory_revision_ = 0;
+  std::uint64_t grid_serial_ = 0;  // counts the grids made
+  // Looking for a target: per view of it, the input's correlation with the view at every turn
+  // (positions x rotations, channel weights applied), for grid grid_serial_; and the input's energy.
+  std::vector<Eigen::MatrixXf> target_corr_;
+  Eigen::VectorXf target_input_energy_;
+  std::uint64_t target_cache_serial_ = 0, target_cache_revision_ = 0;
+  std::string target_cache_label_;
 };
 
 }  // namespace neurodyn
