@@ -44,6 +44,7 @@ demo: build
 # All five COIL protocols, the figures of the closing note.
 eval-coil: build
 	@bash scripts/eval_coil.sh $(DEVEL) $(COIL) $(OUT) clean2 clean4 placed clutter pairs
+	@MODES=find bash scripts/eval_coil.sh $(DEVEL) $(COIL) $(OUT) placed clutter pairs
 
 # The benchmark report: the core's benchmarks, the node's latency at 3 and 1 iterations per frame,
 # both modes on the five COIL protocols and the rendered robot9 and pairs sets, then tables and plots

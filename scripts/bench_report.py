@@ -7,7 +7,7 @@ Reads, where present (a missing input leaves its section out, saying so):
   OUT_DIR/bench.json                       Google Benchmark of the core (bench_recognizer)
   OUT_DIR/bench_node_<N>.txt               make bench-node output, N iterations per frame
   OUT_DIR/coil/<protocol>/summary_<mode>.json, OUT_DIR/sim/<protocol>/summary_<mode>.json
-                                           evaluate's last line, mode dynamic or feedforward
+                                           evaluate's last line, mode dynamic, feedforward or find
 Writes OUT_DIR/report/report.md and its PNG plots beside it.
 """
 import json
@@ -35,7 +35,7 @@ TARGETS = {  # issue 3's targets for the loop on COIL
     "clutter": {"recognized": 0.90, "pose_ok": 0.85},
     "pairs": {"recognized": 0.95, "pose_ok": 0.90},
 }
-MODES = ("dynamic", "feedforward")
+MODES = ("dynamic", "feedforward", "find")  # find: told which object to look for (top-down)
 
 
 def load_json(path):
@@ -95,9 +95,9 @@ def plot_recognition(rows, path):
     x = range(len(names))
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.6), sharey=True)
     for ax, key, title in ((axes[0], "recognized", "recognised"), (axes[1], "pose_ok", "pose right")):
-        for k, (mode, colour) in enumerate((("dynamic", "tab:blue"), ("feedforward", "tab:gray"))):
+        for k, (mode, colour) in enumerate((("dynamic", "tab:blue"), ("feedforward", "tab:gray"), ("find", "tab:orange"))):
             vals = [(f.get(mode) or {}).get(key, 0.0) for _, f in rows]
-            ax.bar([i + (k - 0.5) * 0.38 for i in x], vals, 0.38, label=mode, color=colour)
+            ax.bar([i + (k - 1) * 0.27 for i in x], vals, 0.27, label=mode, color=colour)
         for i, n in enumerate(names):
             if key in PAPER.get(n, {}):
                 ax.plot([i - 0.4, i + 0.4], [PAPER[n][key]] * 2, color="tab:red", lw=2,

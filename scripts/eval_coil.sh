@@ -2,7 +2,8 @@
 # Evaluation on the shared COIL photographs, the neuro-dynamic loop beside the feed-forward baseline:
 #   scripts/eval_coil.sh DEVEL_DIR COIL_DIR OUT_DIR PROTOCOL...
 # For each protocol: coil_manifest writes OUT_DIR/coil/PROTOCOL/; evaluate measures it in both modes
-# (results_MODE.csv, summary_MODE.json there). MODES="dynamic feedforward" by default, OBJECTS=31-100.
+# (results_MODE.csv, summary_MODE.json there). MODES="dynamic feedforward" by default (also: find, the
+# loop told which object to look for), OBJECTS=31-100.
 set -euo pipefail
 devel=$1 coil=$2 out=$3
 shift 3
@@ -33,7 +34,7 @@ root = pathlib.Path(sys.argv[1])
 print("| protocol | mode | tests | recognised | pose right | median pos err px | median angle err deg | undecided | median iterations | ms per image |")
 print("|---|---|---|---|---|---|---|---|---|---|")
 for proto in ["clean2", "clean4", "placed", "clutter", "pairs"]:
-    for mode in ["dynamic", "feedforward"]:
+    for mode in ["dynamic", "feedforward", "find"]:
         f = root / proto / f"summary_{mode}.json"
         if not f.exists() or not f.read_text().strip():
             continue

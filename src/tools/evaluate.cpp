@@ -1,6 +1,8 @@
 // evaluate: measures the recogniser on a manifest of photographs (see include/neurodyn/core/manifest.h).
 //
-//   rosrun neurodyn evaluate --manifest FILE.csv [--mode feedforward|dynamic] [--config FILE]
+//   rosrun neurodyn evaluate --manifest FILE.csv [--mode feedforward|dynamic|find] [--config FILE]
+//   (find: the dynamic loop told which object to look for, the test's first answer: top-down; its
+//   "recognised" only says a decision formed, its pose right is the figure)
 //                            [--out results.csv] [--pos-tol PX] [--angle-tol DEG]
 //
 // Every train row is learned first, then every test image is recognised. The last line of stdout is
@@ -41,7 +43,7 @@ struct Options {
 };
 
 const char* kUsage =
-    "usage: evaluate --manifest FILE.csv [--mode feedforward|dynamic] [--config FILE]\n"
+    "usage: evaluate --manifest FILE.csv [--mode feedforward|dynamic|find] [--config FILE]\n"
     "                [--out results.csv] [--pos-tol PX] [--angle-tol DEG]\n"
     "                [--trace DIR [--trace-count N]]   (dynamic mode: a picture per iteration of the\n"
     "                first N test images, default 3, and an animated GIF where ImageMagick is installed)\n";
@@ -75,8 +77,8 @@ Options parseArgs(int argc, char** argv) {
     else throw Error("unknown option " + a);
   }
   if (o.manifest.empty()) throw Error("--manifest is required");
-  if (o.mode != "feedforward" && o.mode != "dynamic")
-    throw Error("--mode must be feedforward or dynamic, got '" + o.mode + "'");
+  if (o.mode != "feedforward" && o.mode != "dynamic" && o.mode != "find")
+    throw Error("--mode must be feedforward, dynamic or find, got '" + o.mode + "'");
   return o;
 }
 
@@ -193,7 +195,8 @@ int run(const Options& o) {
   neurodyn::FeedForwardMatcher matcher(params);
   const neurodyn::DynamicsParams& dynamics = params.dynamics;
   neurodyn::Recognizer recognizer(params);
-  const bool dynamic = o.mode == "dynamic";
+  const bool find = o.mode == "find";
+  const bool dynamic = o.mode == "dynamic" || find;
   std::size_t recognized = 0, pose_ok = 0, undecided = 0;
   std::vector<double> pos_errs, angle_errs, iterations;
   double total_ms = 0;
@@ -209,7 +212,14 @@ int run(const Options& o) {
     bool decided = true;
     if (dynamic) {
       // From rest, iterate on the still image until a decision or max_iterations.
-      recognizer.reset();
+      if (find) {
+        try {
+          recognizer.setTarget(t.answers.front().label, memory);  // also to rest
+        } catch (const Error& e) {
+          throw Error(o.manifest + ":" + std::to_string(t.first_line) + ": --mode find: " + e.what());
+        }
+      }
+      else recognizer.reset();
       neurodyn::Estimate e;
       const std::string trace_dir =
           !o.trace.empty() && static_cast<int>(i) < o.trace_count ? traceFolder(o.trace, i, t.path) : "";

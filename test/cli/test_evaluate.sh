@@ -58,6 +58,11 @@ assert all(0 <= d[k] <= 1 for k in ["recognized", "pose_ok", "undecided"]), d
 PY
 then ok "good manifest ends on the JSON line"; else bad "good manifest JSON: $last"; fi
 [ "$(wc -l < "$tmp/r.csv")" -eq 3 ] && ok "one results row per test" || bad "results rows"
+# --mode find: told which object to look for, each test decides on it, at its place (a square has
+# four right angles, so the angle is not checked).
+last=$("$evaluate" --manifest "$tmp/m.csv" --mode find 2>/dev/null | tail -n 1)
+/usr/bin/python3 -c 'import json, sys; d = json.loads(sys.argv[1]); assert d["tests"] == 2 and d["recognized"] == 1.0 and d["median_pos_err_px"] < 4, d' "$last" \
+  && ok "find mode" || bad "find mode: $last"
 
 expect_error "missing image" "missing or unreadable" "$H
 train,red.ppm,red,32,32,0
@@ -91,6 +96,10 @@ test,red.ppm,red,32,32,0
 expect_error "unknown option" "unknown option" "$GOOD" --speed 3
 expect_error "bad tolerance" "--pos-tol" "$GOOD" --pos-tol -1
 expect_error "unknown mode" "--mode" "$GOOD" --mode magic
+expect_error "find: a test label never trained" "no object 'green'" "$H
+train,red.ppm,red,32,32,0
+test,blue.ppm,green,32,32,0
+" --mode find
 printf 'features:\n  downsampel: 2\n' > "$tmp/bad.yaml"
 expect_error "bad config" "downsampel" "$GOOD" --config "$tmp/bad.yaml"
 err=$("$evaluate" 2>&1 >/dev/null); [ $? -ne 0 ] && [[ "$err" == *"--manifest is required"* ]] \
