@@ -289,6 +289,10 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(tests neurodyn_servo_nodelets neurodyn_sim_nodelets neurodyn_nodelets)
   add_rostest(test/ros/servo_grasp.test DEPENDENCIES test_servo_node)
   add_rostest(test/ros/calibration.test DEPENDENCIES test_servo_node calibrate)
+  # The calibration file as tf's workspace -> base_link; the simulation's own truth beside it.
+  add_rostest_gtest(test_calibration_tf test/ros/calibration_tf.test test/ros/test_calibration_tf.cpp)
+  target_include_directories(test_calibration_tf PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(test_calibration_tf ${catkin_LIBRARIES} ${OpenCV_LIBS} yaml-cpp Eigen3::Eigen)
 endif()
 # ===========================================================================
 # End of issue 6's block.

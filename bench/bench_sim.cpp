@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   Scenario sc = loadScenario(share + "/config/scenarios/default.yaml", cat);
   sc.objects.resize(5);  // five objects; the hand is the sixth entry
   Robot robot = Robot::fromFile(share + "/urdf/neurodyn_robot.urdf");
+  robot.setBasePose(sc.workspace_T_base);
   robot.lookAt(sc.look_at);
   Renderer r(CameraIntrinsics{});
   const int outputs = kColour | (ids ? kIds : 0);

@@ -2,7 +2,11 @@
        roslaunch neurodyn sim.launch scenario:=default     (or pairs, or a path to a scenario YAML)
      Topics: camera/image_raw, camera/camera_info, camera/object_ids, joint_states, gt/poses;
      commands on head/joint_velocity [pan, tilt] and arm/joint_velocity [7 joints] (rad/s,
-     std_msgs/Float64MultiArray). tf: workspace -> robot links (robot_state_publisher), gt/<name>. -->
+     std_msgs/Float64MultiArray). tf (launch/robot.launch): workspace -> base_link from the calibration
+     file (calibration:=FILE, default config/calibration.yaml), base_link -> the robot's links
+     (robot_state_publisher); from the simulation's own truth: workspace -> gt/<name> for each object
+     and workspace -> gt/base_link (where the robot truly stands: the scenario's `robot:`, which the
+     camera renders from; a calibration file that is off moves tf's base_link, not the picture). -->
 <launch>
   <arg name="scenario" default="default" />
   <arg name="catalogue" default="$(find neurodyn)/config/objects.yaml" />
@@ -11,8 +15,11 @@
   <arg name="height" default="480" />
   <arg name="manager" default="sim_manager" />
   <arg name="start_manager" default="true" />
+  <arg name="calibration" default="$(find neurodyn)/config/calibration.yaml" />
 
-  <param name="robot_description" textfile="$(find neurodyn)/urdf/neurodyn_robot.urdf" />
+  <include file="$(find neurodyn)/launch/robot.launch">
+    <arg name="calibration" value="$(arg calibration)" />
+  </include>
 
   <node if="$(arg start_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager"
         output="screen" />
@@ -24,5 +31,4 @@
     <param name="width" value="$(arg width)" />
     <param name="height" value="$(arg height)" />
   </node>
-  <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher" />
 </launch>

@@ -1,21 +1,19 @@
 <?xml version="1.0"?>
 <!-- The simulated assistant robot of issue 5: a stationary base at the table's edge, a pan-tilt camera
-     head on a mast above the table, and a 7-joint arm with a gripper frame. The root is the table's
-     `workspace` frame (its top is z = 0, x points away from the robot); calibration (issue 6) would
-     replace the fixed base joint. Limits: position [rad], velocity [rad/s]. The synthetic camera
-     renders from camera_optical_frame (z forward, x right, y down). -->
+     head on a mast above the table, and a 7-joint arm with a gripper frame. The root is base_link, on
+     the floor plane of the table's top (z up, x towards the table). Where it stands in the table's
+     `workspace` frame is not in this file: tf gets workspace -> base_link from the calibration
+     (launch/calibration.launch, config/calibration.yaml), and the simulation keeps its own ground
+     truth (the scenario's `robot:`, default x = -0.45 m). Limits: position [rad], velocity [rad/s].
+     The synthetic camera renders from camera_optical_frame (z forward, x right, y down). -->
 <robot name="neurodyn_robot">
   <material name="grey"><color rgba="0.55 0.55 0.58 1"/></material>
   <material name="dark"><color rgba="0.2 0.2 0.22 1"/></material>
   <material name="orange"><color rgba="0.9 0.5 0.1 1"/></material>
 
-  <link name="workspace"/>
   <link name="base_link">
     <visual><origin xyz="-0.05 0 -0.375"/><geometry><box size="0.3 0.4 0.75"/></geometry><material name="grey"/></visual>
   </link>
-  <joint name="workspace_to_base" type="fixed">
-    <parent link="workspace"/><child link="base_link"/><origin xyz="-0.45 0 0" rpy="0 0 0"/>
-  </joint>
 
   <!-- Head: a mast leaning over the table's near edge, pan about z, tilt about y (positive: down). -->
   <link name="head_mount">

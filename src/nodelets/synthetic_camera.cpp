@@ -10,14 +10,18 @@
 //                      the arm's links; only when subscribed)
 //   joint_states (sensor_msgs/JointState) for robot_state_publisher, same stamp as the image
 //   gt/poses (geometry_msgs/PoseArray, frame workspace, in the order of the scenario's objects)
-//   tf workspace -> gt/<name> for every object (its pose frame: on the table under it, z up)
+//   tf workspace -> gt/<name> for every object (its pose frame: on the table under it, z up), and
+//   workspace -> gt/base_link: where the simulated robot truly stands (the scenario's `robot:`).
+//   The camera renders from that pose and the joints, never from tf: tf's workspace -> base_link is
+//   the calibration's estimate (launch/calibration.launch), which may be off.
 // Subscribes:
 //   head/joint_velocity (std_msgs/Float64MultiArray): [pan, tilt] rad/s
 //   arm/joint_velocity  (std_msgs/Float64MultiArray): [arm_joint_1 .. arm_joint_7] rad/s
 //   Each is clamped to the URDF's velocity limits; joints stop at their position limits; a command
 //   older than ~command_timeout (s) counts as zero.
 // Parameters (private): scenario (name in config/scenarios or a path), catalogue, rate [Hz],
-//   width, height [px], fx, fy [px] (default 525 at 640 px wide, scaled), cx, cy [px],
+//   width, height [px], fx, fy [px] (default 525 at 640 px wide, scaled), cx, cy [px], workspace_frame
+//   (workspace),
 //   command_timeout [s], render_arm (true: the arm's URDF visuals are drawn), and the URDF from
 //   ~robot_description, else robot_description in the nodelet's namespace.
 #include <ros/ros.h>
@@ -56,7 +60,7 @@ class SyntheticCamera : public nodelet::Nodelet {
   sim::CameraIntrinsics k_;
   double rate_ = 30, timeout_ = 0.5, sim_time_ = 0;
   bool render_arm_ = true;
-  std::string frame_id_ = "camera_optical_frame";
+  std::string frame_id_ = "camera_optical_frame", workspace_frame_ = "workspace";
   std::mutex mutex_;  // the command callbacks and the timer
   std::vector<double> head_cmd_, arm_cmd_;
   ros::Time head_stamp_, arm_stamp_;
@@ -87,6 +91,7 @@ void SyntheticCamera::setUp() {
   rate_ = pnh.param("rate", 30.0);
   timeout_ = pnh.param("command_timeout", 0.5);
   render_arm_ = pnh.param("render_arm", true);
+  workspace_frame_ = pnh.param<std::string>("workspace_frame", workspace_frame_);
   k_.width = pnh.param("width", 640);
   k_.height = pnh.param("height", 480);
   k_.fx = pnh.param("fx", 525.0 * k_.width / 640.0);
@@ -105,6 +110,7 @@ void SyntheticCamera::setUp() {
   const sim::Catalogue cat = sim::loadCatalogue(catalogue);
   scenario_ = sim::loadScenario(scenario, cat);
   robot_ = std::make_unique<sim::Robot>(sim::Robot::fromUrdf(urdf, urdf_key));
+  robot_->setBasePose(scenario_.workspace_T_base);  // the ground truth, before lookAt
   if (scenario_.head_look_at) {
     robot_->lookAt(scenario_.look_at);
   } else {
@@ -173,8 +179,20 @@ void SyntheticCamera::tick(const ros::TimerEvent&) {
 
     geometry_msgs::PoseArray poses;
     poses.header.stamp = now;
-    poses.header.frame_id = robot_->rootFrame();
+    poses.header.frame_id = workspace_frame_;
     std::vector<geometry_msgs::TransformStamped> tfs;
+    {
+      const Eigen::Isometry3d& b = robot_->basePose();
+      const Eigen::Quaterniond q(b.linear());
+      geometry_msgs::TransformStamped t;
+      t.header = poses.header;
+      t.child_frame_id = "gt/" + robot_->rootFrame();
+      t.transform.translation.x = b.translation().x(), t.transform.translation.y = b.translation().y();
+      t.transform.translation.z = b.translation().z();
+      t.transform.rotation.x = q.x(), t.transform.rotation.y = q.y(), t.transform.rotation.z = q.z();
+      t.transform.rotation.w = q.w();
+      tfs.push_back(t);
+    }
     for (std::size_t i = 0; i < n_objects; ++i) {
       const sim::Placement& o = scene.objects[i];
       const Eigen::Vector3d p = o.workspace_T_object.translation();

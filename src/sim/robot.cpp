@@ -179,7 +179,7 @@ Eigen::Isometry3d Robot::pose(const std::string& frame) const {
     t.translation()[r] = f.p[r];
     for (int c = 0; c < 3; ++c) t.linear()(r, c) = f.M(r, c);
   }
-  return t;
+  return workspace_T_base_ * t;
 }
 
 std::vector<Placement> Robot::visuals(const std::vector<std::string>& prefixes) const {

@@ -91,7 +91,17 @@ Scenario parseScenario(const std::string& text, const std::string& origin, const
   Scenario sc;
   sc.name = origin;
   try {
-    checkKeys(root, {"objects", "head", "description"}, origin);
+    checkKeys(root, {"objects", "head", "robot", "description"}, origin);
+    if (root["robot"]) {
+      const YAML::Node r = root["robot"];
+      checkKeys(r, {"x", "y", "z", "roll_deg", "pitch_deg", "yaw_deg"}, origin + ": robot");
+      const Eigen::Vector3d t = sc.workspace_T_base.translation();
+      const double d = M_PI / 180;
+      sc.workspace_T_base = Eigen::Translation3d(number(r, "x", t.x()), number(r, "y", t.y()), number(r, "z", t.z())) *
+                            Eigen::AngleAxisd(number(r, "yaw_deg", 0) * d, Eigen::Vector3d::UnitZ()) *
+                            Eigen::AngleAxisd(number(r, "pitch_deg", 0) * d, Eigen::Vector3d::UnitY()) *
+                            Eigen::AngleAxisd(number(r, "roll_deg", 0) * d, Eigen::Vector3d::UnitX());
+    }
     if (root["head"]) {
       const YAML::Node h = root["head"];
       checkKeys(h, {"pan", "tilt", "look_at"}, origin + ": head");

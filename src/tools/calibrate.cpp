@@ -6,7 +6,10 @@
 // head/joint_velocity; at each, the board's inner corners (OpenCV findChessboardCornersSB) and
 // solvePnP give the camera in the board (the workspace), and tf2 gives the camera in ~robot_frame
 // (base_link) through the head's kinematics at the image's stamp; each view yields workspace_M_robot,
-// and their mean is written to ~output as YAML. Of the square board's 8 corner orders, the mirrored
+// and their mean is written to ~output as YAML. Only the head's kinematics (tf's base_link ->
+// camera_optical_frame, from joint_states through robot_state_publisher) and the board are used, never
+// tf's workspace -> base_link: that is the calibration being estimated (launch/calibration.launch
+// publishes the previous one), and test/ros/calibration.test publishes one deliberately off. Of the square board's 8 corner orders, the mirrored
 // ones put the camera under the table and are refused; of the 4 turns the one nearest ~prior_yaw
 // (rad, the robot's rough yaw in the workspace) wins. Exit status 0 on success.
 //

@@ -27,6 +27,7 @@
 #include "neurodyn/core/manifest.h"
 #include "neurodyn/sim/renderer.h"
 #include "neurodyn/sim/robot.h"
+#include "neurodyn/sim/scenario.h"
 
 namespace fs = std::filesystem;
 using namespace neurodyn::sim;
@@ -65,6 +66,7 @@ double wrap(double deg) {
 class Stage {
 public:
   Stage(const Options& o) : robot_(Robot::fromFile(o.urdf)), renderer_(o.k) {
+    robot_.setBasePose(Scenario::defaultRobotBase());  // where the scenarios' robot stands
     if (robot_.lookAt(kCentre) > 1e-3) throw Error("the head cannot look at the table centre");
     cam_ = robot_.cameraPose();
   }

@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
     const Catalogue cat = loadCatalogue(catalogue);
     const Scenario sc = loadScenario(scenario, cat);
     Robot robot = Robot::fromFile(urdf);
+    robot.setBasePose(sc.workspace_T_base);
     if (sc.head_look_at) robot.lookAt(sc.look_at);
     else {
       robot.setPosition("head_pan_joint", sc.head_pan);

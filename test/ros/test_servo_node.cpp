@@ -412,8 +412,9 @@ TEST(ServoGrasp, ReachesThePreGraspPoseAndStopsThere) {
 }
 
 // ServoCalibration (calibration.test): `calibrate` writes the robot's pose in the workspace from the
-// chessboard seen at several head poses; it must match the simulation's (the URDF's workspace ->
-// base_link, through tf) within 2 mm and 0.2 degrees.
+// chessboard seen at several head poses; it must match the simulation's truth (tf's workspace ->
+// gt/base_link, the scenario's robot:) within 2 mm and 0.2 degrees, while tf's workspace -> base_link
+// is a calibration file centimetres off (which calibrate must not use).
 TEST(ServoCalibration, RecoversTheRobotInTheWorkspace) {
   ros::NodeHandle pnh("~");
   const std::string file = pnh.param<std::string>("calibration_file", "");
@@ -440,8 +441,10 @@ TEST(ServoCalibration, RecoversTheRobotInTheWorkspace) {
     }
     return t.size() == 3 && q.size() == 4;
   }, 180)) << "no calibration in " << file;
+  ASSERT_TRUE(tf.canTransform("workspace", "gt/base_link", ros::Time(0), ros::Duration(10)));
+  const Eigen::Isometry3d truth = tf2::transformToEigen(tf.lookupTransform("workspace", "gt/base_link", ros::Time(0)));
   ASSERT_TRUE(tf.canTransform("workspace", "base_link", ros::Time(0), ros::Duration(10)));
-  const Eigen::Isometry3d truth = tf2::transformToEigen(tf.lookupTransform("workspace", "base_link", ros::Time(0)));
+  const Eigen::Isometry3d published = tf2::transformToEigen(tf.lookupTransform("workspace", "base_link", ros::Time(0)));
   Eigen::Isometry3d est = Eigen::Isometry3d::Identity();
   est.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
   est.linear() = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized().toRotationMatrix();
@@ -451,6 +454,12 @@ TEST(ServoCalibration, RecoversTheRobotInTheWorkspace) {
               t[0], t[1], t[2], truth.translation().x(), truth.translation().y(), truth.translation().z(), dt * 1000, dr);
   EXPECT_LT(dt, 0.002);
   EXPECT_LT(dr, 0.2);
+  // The published calibration was far off: had calibrate used it, the result would be too.
+  const double dt_pub = (published.translation() - truth.translation()).norm();
+  std::printf("[ figures  ] calibration: tf's workspace -> base_link during the run (a file deliberately off) was "
+              "%.1f mm, %.2f deg from the truth\n", dt_pub * 1000,
+              Eigen::AngleAxisd(published.linear().transpose() * truth.linear()).angle() * 180 / M_PI);
+  EXPECT_GT(dt_pub, 0.01);
 }
 
 int main(int argc, char** argv) {

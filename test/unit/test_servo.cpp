@@ -14,6 +14,7 @@
 #include "neurodyn/servo/grasp_law.h"
 #include "neurodyn/servo/kinematics.h"
 #include "neurodyn/sim/robot.h"
+#include "neurodyn/sim/scenario.h"
 
 using namespace neurodyn;
 using namespace neurodyn::servo;
@@ -88,7 +89,7 @@ TEST(ServoGating, VelocityOfALineAndTooLittleEvidence) {
 }
 
 TEST(ServoKinematics, ChainMatchesTheSimulatedRobotAndItsJacobianTheDerivative) {
-  const ChainKinematics arm(urdf(), "workspace", "gripper_frame");
+  const ChainKinematics arm(urdf(), "base_link", "gripper_frame");
   ASSERT_EQ(arm.joints(), sim::armJoints());
   sim::Robot r = sim::Robot::fromFile(kUrdfPath);
   const std::vector<double> q = {0.3, 0.5, -0.2, 1.1, 0.4, 0.7, -0.3};
@@ -109,14 +110,15 @@ TEST(ServoKinematics, ChainMatchesTheSimulatedRobotAndItsJacobianTheDerivative) 
     }
   }
   EXPECT_THROW(arm.jacobianInTip({0.0}), Error);
-  EXPECT_THROW(ChainKinematics(urdf(), "workspace", "no_such_link"), Error);
+  EXPECT_THROW(ChainKinematics(urdf(), "base_link", "no_such_link"), Error);
 }
 
 // The gaze law round the simulated head: a table point 17 cm off the line of sight is brought to the
 // image centre (f = 525 px) within 2 px in under 2 s at 30 Hz.
 TEST(ServoGazeLaw, CentresATablePointOnTheSimulatedHead) {
   sim::Robot r = sim::Robot::fromFile(kUrdfPath);
-  const ChainKinematics head(urdf(), "workspace", "head_tilt_link");
+  r.setBasePose(sim::Scenario::defaultRobotBase());  // workspace coordinates below
+  const ChainKinematics head(urdf(), "base_link", "head_tilt_link");
   r.lookAt({0.0, 0.0, 0.0});
   const Eigen::Vector3d target(0.12, 0.12, 0.0);
   GazeLaw law;
@@ -150,7 +152,8 @@ TEST(ServoGazeLaw, CentresATablePointOnTheSimulatedHead) {
 TEST(ServoGazeLaw, FollowsASlidingPointWithTheFeedForward) {
   for (bool ff : {true, false}) {
     sim::Robot r = sim::Robot::fromFile(kUrdfPath);
-    const ChainKinematics head(urdf(), "workspace", "head_tilt_link");
+    r.setBasePose(sim::Scenario::defaultRobotBase());
+    const ChainKinematics head(urdf(), "base_link", "head_tilt_link");
     r.lookAt({0.0, -0.1, 0.0});
     GazeLaw law;
     const double f = 525.0, dt = 1.0 / 30;
@@ -197,13 +200,15 @@ TEST(ServoGraspLaw, PreGraspPoseIsAboveTheObjectPointingDown) {
 // gripper reaches a pre-grasp pose 15 cm above a point on the table within 5 mm and 2 degrees, and keeps within them.
 TEST(ServoGraspLaw, ReachesThePreGraspPoseOnTheSimulatedArm) {
   sim::Robot r = sim::Robot::fromFile(kUrdfPath);
-  const ChainKinematics arm(urdf(), "workspace", "gripper_frame");
+  r.setBasePose(sim::Scenario::defaultRobotBase());
+  const ChainKinematics arm(urdf(), "base_link", "gripper_frame");  // poses in base_link
   const std::vector<double> q0 = {0, 0, 0, 0, 0, 0, 0};
   for (std::size_t i = 0; i < q0.size(); ++i) r.setPosition(arm.joints()[i], q0[i]);
   Eigen::Isometry3d o = Eigen::Isometry3d::Identity();
   o.translation() = Eigen::Vector3d(0.05, -0.10, 0.0);
   o.linear() = Eigen::AngleAxisd(-0.5, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  const Eigen::Isometry3d gd = preGraspPose(o, PreGraspParams{}, yawOf(r.pose("gripper_frame").linear()));
+  const Eigen::Isometry3d gd =  // the object is in the workspace; the chain's poses are in base_link
+      r.basePose().inverse() * preGraspPose(o, PreGraspParams{}, yawOf(r.pose("gripper_frame").linear()));
   GraspLaw law;
   const double dt = 1.0 / 30;
   double t_reached = -1;

@@ -15,8 +15,35 @@ using namespace neurodyn::sim;
 
 namespace {
 const std::string kShare = NEURODYN_SOURCE_DIR;
-Robot robot() { return Robot::fromFile(kShare + "/urdf/neurodyn_robot.urdf"); }
+Robot robot() {
+  Robot r = Robot::fromFile(kShare + "/urdf/neurodyn_robot.urdf");
+  r.setBasePose(Scenario::defaultRobotBase());  // where the scenarios' robot stands
+  return r;
+}
 }  // namespace
+
+// The URDF is rooted at base_link; where it stands in the workspace is the simulation's own truth
+// (the scenario's `robot:`), applied to every pose the robot gives.
+TEST(SimRobot, BasePoseCarriesEveryFrameIntoTheWorkspace) {
+  Robot r = Robot::fromFile(kShare + "/urdf/neurodyn_robot.urdf");
+  EXPECT_EQ(r.rootFrame(), "base_link");
+  EXPECT_TRUE(r.basePose().isApprox(Eigen::Isometry3d::Identity()));
+  r.setPosition("head_tilt_joint", 0.8);
+  const Eigen::Isometry3d b_M_c = r.cameraPose(), b_M_g = r.pose("gripper_frame");
+  const Catalogue cat = loadCatalogue(kShare + "/config/objects.yaml");
+  const Scenario moved = parseScenario(
+      "robot: {x: -0.47, y: 0.02, z: 0.003, yaw_deg: 2.0}\nobjects: [{object: tuna_can}]", "moved", cat);
+  EXPECT_NEAR(moved.workspace_T_base.translation().x(), -0.47, 1e-12);
+  EXPECT_NEAR(std::atan2(moved.workspace_T_base.linear()(1, 0), moved.workspace_T_base.linear()(0, 0)),
+              2.0 * M_PI / 180, 1e-12);
+  r.setBasePose(moved.workspace_T_base);
+  EXPECT_TRUE(r.cameraPose().isApprox(moved.workspace_T_base * b_M_c, 1e-12));
+  EXPECT_TRUE(r.pose("gripper_frame").isApprox(moved.workspace_T_base * b_M_g, 1e-12));
+  // Unset, the scenario's robot stands where it always has; an unknown key is refused.
+  const Scenario plain = parseScenario("objects: [{object: tuna_can}]", "plain", cat);
+  EXPECT_TRUE(plain.workspace_T_base.isApprox(Eigen::Isometry3d(Eigen::Translation3d(-0.45, 0, 0))));
+  EXPECT_THROW(parseScenario("robot: {yaw: 1}\nobjects: [{object: tuna_can}]", "bad", cat), neurodyn::Error);
+}
 
 TEST(SimRobot, JointsStopAtTheirLimitsAndVelocitiesAreClamped) {
   Robot r = robot();

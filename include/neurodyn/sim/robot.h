@@ -48,7 +48,12 @@ public:
   /// Integrates the commands over dt [s]; returns the velocities actually applied (URDF order).
   std::vector<double> step(double dt);
 
-  /// Pose of `frame` in the root frame (workspace) at the current joint positions.
+  /// Where the URDF's root (base_link) stands in the workspace; identity until set. The simulation
+  /// sets its ground truth here (Scenario::workspace_T_base), never the calibration's estimate.
+  void setBasePose(const Eigen::Isometry3d& workspace_T_base) { workspace_T_base_ = workspace_T_base; }
+  const Eigen::Isometry3d& basePose() const { return workspace_T_base_; }
+  /// Pose of `frame` in the workspace (basePose() times the kinematics from the URDF's root) at the
+  /// current joint positions.
   Eigen::Isometry3d pose(const std::string& frame) const;
   /// camera_optical_frame in workspace.
   Eigen::Isometry3d cameraPose() const { return pose("camera_optical_frame"); }
@@ -57,6 +62,7 @@ public:
   /// as the joint limits allow; returns the remaining angle off the axis [rad].
   double lookAt(const Eigen::Vector3d& target);
 
+  /// The URDF's root link (base_link).
   const std::string& rootFrame() const { return root_; }
 
   /// The URDF's box, cylinder and sphere visuals of the links whose names start with one of
@@ -76,6 +82,7 @@ private:
   std::vector<JointInfo> joints_;
   std::vector<double> q_, v_cmd_;
   std::string root_;
+  Eigen::Isometry3d workspace_T_base_ = Eigen::Isometry3d::Identity();
   int index(const std::string& joint) const;
 };
 

@@ -2,6 +2,12 @@
 //
 //   head: {pan: 0.0, tilt: 1.2}              # initial head joints [rad], or
 //   head: {look_at: [0.0, 0.0, 0.0]}         # turn the head to look at a workspace point [m]
+//   robot: {x: -0.45, y: 0.0, z: 0.0, yaw_deg: 0, pitch_deg: 0, roll_deg: 0}
+//                                            # where the robot's base_link truly stands in the
+//                                            # workspace [m, deg]; every key optional, default as
+//                                            # written. The simulation renders from it and publishes
+//                                            # it as gt/base_link; tf's workspace -> base_link is the
+//                                            # calibration's (launch/calibration.launch), never this.
 //   objects:
 //     - object: cola_can                     # catalogue name ("hand": the distractor)
 //       name: can                            # instance name, tf frame gt/<name> (default: object)
@@ -57,6 +63,11 @@ struct Scenario {
   bool head_look_at = false;
   Eigen::Vector3d look_at = Eigen::Vector3d::Zero();
   double head_pan = 0, head_tilt = 1.0;  ///< [rad], when not look_at
+  /// The robot's base_link in the workspace: the simulation's ground truth (default x = -0.45 m).
+  Eigen::Isometry3d workspace_T_base = defaultRobotBase();
+  static Eigen::Isometry3d defaultRobotBase() {
+    return Eigen::Isometry3d(Eigen::Translation3d(-0.45, 0.0, 0.0));
+  }
   Scene sceneAt(double t) const;
 };
 
