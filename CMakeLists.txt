@@ -289,6 +289,13 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(tests neurodyn_servo_nodelets neurodyn_sim_nodelets neurodyn_nodelets)
   add_rostest(test/ros/servo_grasp.test DEPENDENCIES test_servo_node)
   add_rostest(test/ros/calibration.test DEPENDENCIES test_servo_node calibrate)
+  # The grasp approach driven by the recogniser's ~object_pose, against the ground truth's pre-grasp.
+  add_rostest_gtest(test_servo_grasp_recognized test/ros/servo_grasp_recognized.test
+    test/ros/test_servo_grasp_recognized.cpp)
+  target_include_directories(test_servo_grasp_recognized PRIVATE ${catkin_INCLUDE_DIRS}
+    ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+  target_link_libraries(test_servo_grasp_recognized ${catkin_LIBRARIES} ${OpenCV_LIBS})
+  add_dependencies(test_servo_grasp_recognized ${PROJECT_NAME}_generate_messages_cpp)
   # The calibration file as tf's workspace -> base_link; the simulation's own truth beside it.
   add_rostest_gtest(test_calibration_tf test/ros/calibration_tf.test test/ros/test_calibration_tf.cpp)
   target_include_directories(test_calibration_tf PRIVATE ${catkin_INCLUDE_DIRS})

@@ -11,14 +11,18 @@
 //      "idle: why", "approaching", "reached", "aborted: why").
 // Every exit from approaching (reached, aborted, recognition lost, a stale pose, an exception) commands
 // zero; in idle, reached and aborted every cycle commands zero too. A new target farther than
-// 2 x the thresholds from the reached one starts a new approach.
+// 2 x the thresholds from the reached one starts a new approach. With ~latch_target the target is
+// taken from the object pose when an approach starts and held until it ends, and a reached target is
+// kept: once the arm enters the camera's view it hides and drags the recogniser's estimate, which the
+// arm would otherwise follow (test/ros/servo_grasp_recognized.test). The pose must still keep coming
+// and recognition hold: a stale pose or LOST aborts as without it.
 //
 // Parameters (private): rate [Hz] (30), max_age [s] (1.0: the object pose's), workspace_frame
 // (workspace), arm_base_link (base_link), gripper_link (gripper_frame), offset [m] (0.15),
 // yaw_offset [rad] (0), symmetric_gripper (true), stop_translation [m] (0.002), stop_rotation_deg
 // (0.5), timeout [s] (30: approaching longer aborts), max_velocity [rad/s] (URDF limits),
 // gain_at_zero, gain_at_infinity, slope_at_zero (1.5, 0.6, 10), require_recognition (true),
-// drive_arm (true), robot_description.
+// drive_arm (true), latch_target (false), robot_description.
 #include <cmath>
 #include <mutex>
 #include <optional>
@@ -62,7 +66,7 @@ private:
   servo::PreGraspParams pre_;
   std::string workspace_frame_, base_link_;
   double max_age_ = 1.0, stop_t_ = 0.002, stop_r_ = 0.5 * M_PI / 180, timeout_ = 30;
-  bool require_recognition_ = true, drive_arm_ = true;
+  bool require_recognition_ = true, drive_arm_ = true, latch_ = false;
   std::vector<double> limits_, q_;
   std::vector<bool> have_q_;
   std::optional<Eigen::Isometry3d> object_w_, target_w_, reached_target_;
@@ -119,6 +123,7 @@ void GraspApproach::onInit() {
   timeout_ = pnh.param("timeout", timeout_);
   require_recognition_ = pnh.param("require_recognition", true);
   drive_arm_ = pnh.param("drive_arm", true);
+  latch_ = pnh.param("latch_target", false);
   q_.assign(arm_->joints().size(), 0.0);
   have_q_.assign(arm_->joints().size(), false);
   tf_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(10));
@@ -195,8 +200,9 @@ void GraspApproach::tick(const ros::TimerEvent&) {
         tf2::transformToEigen(tf_->lookupTransform(workspace_frame_, base_link_, ros::Time(0)));
     const Eigen::Isometry3d w_M_g = w_M_b * arm_->pose(q_);
     const bool stale = servo::isStale(ros::Time::now().toSec(), pose_stamp_.toSec(), max_age_);
+    const bool held = latch_ && target_w_ && (mode_ == Mode::Approaching || (mode_ == Mode::Reached && reached_target_));
     if (!stale) {
-      target_w_ = servo::preGraspPose(*object_w_, pre_, servo::yawOf(w_M_g.linear()));
+      if (!held) target_w_ = servo::preGraspPose(*object_w_, pre_, servo::yawOf(w_M_g.linear()));
       geometry_msgs::PoseStamped t;
       t.header.stamp = pose_stamp_;
       t.header.frame_id = workspace_frame_;
