@@ -25,8 +25,9 @@ grasp_approach:
   stop_translation: 0.002    # [m] reached below this ...
   stop_rotation_deg: 0.5     # [deg] ... and this
   timeout: 30.0              # [s] approaching longer aborts
-  latch_target: true         # hold the target from an approach's start to its end (and once
-                             # reached), so the arm seen over the object cannot drag it (servo_grasp_recognized.test)
+  latch_target: true         # hold the target from an approach's start (through aborts for lost
+                             # recognition, and once reached) until the pose goes stale, so the arm seen
+                             # over the object cannot drag it (servo_grasp_recognized.test)
   gain_at_zero: 1.5
   gain_at_infinity: 0.6
   slope_at_zero: 10.0

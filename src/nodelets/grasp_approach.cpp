@@ -12,10 +12,12 @@
 // Every exit from approaching (reached, aborted, recognition lost, a stale pose, an exception) commands
 // zero; in idle, reached and aborted every cycle commands zero too. A new target farther than
 // 2 x the thresholds from the reached one starts a new approach. With ~latch_target the target is
-// taken from the object pose when an approach starts and held until it ends, and a reached target is
-// kept: once the arm enters the camera's view it hides and drags the recogniser's estimate, which the
-// arm would otherwise follow (test/ros/servo_grasp_recognized.test). The pose must still keep coming
-// and recognition hold: a stale pose or LOST aborts as without it.
+// taken from the object pose when an approach starts and held, through aborts for lost recognition
+// and once reached, until the object pose goes stale (no pose for max_age: the object is gone, and the
+// next pose starts afresh): once the arm enters the camera's view it hides and drags the recogniser's
+// estimate, which the arm would otherwise follow, and recognition flickers (each flicker would take a
+// new, dragged target; test/ros/servo_grasp_recognized.test). The pose must still keep coming and
+// recognition hold: a stale pose or LOST aborts as without it.
 //
 // Parameters (private): rate [Hz] (30), max_age [s] (1.0: the object pose's), workspace_frame
 // (workspace), arm_base_link (base_link), gripper_link (gripper_frame), offset [m] (0.15),
@@ -66,7 +68,7 @@ private:
   servo::PreGraspParams pre_;
   std::string workspace_frame_, base_link_;
   double max_age_ = 1.0, stop_t_ = 0.002, stop_r_ = 0.5 * M_PI / 180, timeout_ = 30;
-  bool require_recognition_ = true, drive_arm_ = true, latch_ = false;
+  bool require_recognition_ = true, drive_arm_ = true, latch_ = false, latched_ = false;
   std::vector<double> limits_, q_;
   std::vector<bool> have_q_;
   std::optional<Eigen::Isometry3d> object_w_, target_w_, reached_target_;
@@ -200,7 +202,8 @@ void GraspApproach::tick(const ros::TimerEvent&) {
         tf2::transformToEigen(tf_->lookupTransform(workspace_frame_, base_link_, ros::Time(0)));
     const Eigen::Isometry3d w_M_g = w_M_b * arm_->pose(q_);
     const bool stale = servo::isStale(ros::Time::now().toSec(), pose_stamp_.toSec(), max_age_);
-    const bool held = latch_ && target_w_ && (mode_ == Mode::Approaching || (mode_ == Mode::Reached && reached_target_));
+    if (stale) latched_ = false;
+    const bool held = latch_ && latched_ && target_w_;
     if (!stale) {
       if (!held) target_w_ = servo::preGraspPose(*object_w_, pre_, servo::yawOf(w_M_g.linear()));
       geometry_msgs::PoseStamped t;
@@ -230,6 +233,7 @@ void GraspApproach::tick(const ros::TimerEvent&) {
     cmd.data = v;
     cmd_pub_.publish(cmd);
     mode_ = Mode::Approaching;
+    latched_ = latch_;
     if (last_state_ != "approaching") {
       std_msgs::String msg;
       msg.data = last_state_ = "approaching";
