@@ -274,6 +274,8 @@ add_executable(calibrate src/tools/calibrate.cpp)
 target_include_directories(calibrate PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(calibrate ${catkin_LIBRARIES} ${OpenCV_LIBS} Eigen3::Eigen)
 install(TARGETS calibrate RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# Its result as tf's workspace -> base_link (launch/calibration.launch).
+install(PROGRAMS scripts/publish_calibration.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})  # no devel relay: rosrun finds it in scripts/
 
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_servo test/unit/main.cpp test/unit/test_servo.cpp)
