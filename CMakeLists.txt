@@ -274,6 +274,8 @@ add_executable(calibrate src/tools/calibrate.cpp)
 target_include_directories(calibrate PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(calibrate ${catkin_LIBRARIES} ${OpenCV_LIBS} Eigen3::Eigen)
 install(TARGETS calibrate RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# Its result as tf's workspace -> base_link (launch/calibration.launch).
+install(PROGRAMS scripts/publish_calibration.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})  # no devel relay: rosrun finds it in scripts/
 
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_servo test/unit/main.cpp test/unit/test_servo.cpp)
@@ -289,6 +291,17 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(tests neurodyn_servo_nodelets neurodyn_sim_nodelets neurodyn_nodelets)
   add_rostest(test/ros/servo_grasp.test DEPENDENCIES test_servo_node)
   add_rostest(test/ros/calibration.test DEPENDENCIES test_servo_node calibrate)
+  # The grasp approach driven by the recogniser's ~object_pose, against the ground truth's pre-grasp.
+  add_rostest_gtest(test_servo_grasp_recognized test/ros/servo_grasp_recognized.test
+    test/ros/test_servo_grasp_recognized.cpp)
+  target_include_directories(test_servo_grasp_recognized PRIVATE ${catkin_INCLUDE_DIRS}
+    ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+  target_link_libraries(test_servo_grasp_recognized ${catkin_LIBRARIES} ${OpenCV_LIBS})
+  add_dependencies(test_servo_grasp_recognized ${PROJECT_NAME}_generate_messages_cpp)
+  # The calibration file as tf's workspace -> base_link; the simulation's own truth beside it.
+  add_rostest_gtest(test_calibration_tf test/ros/calibration_tf.test test/ros/test_calibration_tf.cpp)
+  target_include_directories(test_calibration_tf PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(test_calibration_tf ${catkin_LIBRARIES} ${OpenCV_LIBS} yaml-cpp Eigen3::Eigen)
 endif()
 # ===========================================================================
 # End of issue 6's block.
