@@ -35,6 +35,7 @@ dynamics:                    # the recurrent loop, paper II-D to II-F; times in 
   gamma_rotation: {hue: 0.0, y: 100.0, cr: 0.0, cb: 0.0, shape: 500.0} # hue carries no rotation
   shift_energy: 0.5          # shift input b'.h - energy * |h|^2, scaled by the match's selectivity
   rotation_energy: 0.3       # rotation input f.m(r) - energy * |m(r)|^2 (0.5: negative squared distance)
+  one_object_turn_search: true  # one object known or looked for: shift input at the best turn per place
   forward_power: 8.0         # forward pathway weighted by (shift read-out)^power, L1-normalised
   evidence_fraction: 0.25    # inputs weaken below this fraction of a memory's feature mass (0: off)
   rotation_after_shift: true # rotation input gated by the shift field's peak detector (cascade)

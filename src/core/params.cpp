@@ -110,6 +110,7 @@ void describe(Params& p, Visitor& v) {
   v.gammas("gamma_rotation", d.gamma_rotation);
   v.key("shift_energy", d.shift_energy);
   v.key("rotation_energy", d.rotation_energy);
+  v.key("one_object_turn_search", d.one_object_turn_search);
   v.key("forward_power", d.forward_power);
   v.key("rotation_after_shift", d.rotation_after_shift);
   v.key("evidence_fraction", d.evidence_fraction);

@@ -165,11 +165,16 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   for (int l = 0; l < n; ++l) {
     w(l) = allowed[l] ? static_cast<float>(wp[l]) : 0.0f;
   }
-  // Looking for one object, the backward pathway predicts that object at full strength from the first
-  // iteration: its views' weights sum to 1 (the rotation read-out already does), so that with the
-  // energy term below, b . h - e |h|^2, the shift input prefers where the input is like the
-  // prediction, not where it has the most features.
-  const bool predict = !target_.empty();
+  // When the views taking part are of one object (a target is set, or only one object is known),
+  // the backward pathway predicts that object at full strength from the first iteration: its views'
+  // weights sum to 1 (the rotation read-out already does), so that with the energy term below,
+  // b . h - e |h|^2, the shift input prefers where the input is like the prediction, not where it
+  // has the most features.
+  bool predict = !target_.empty();
+  if (!predict && dyn_.one_object_turn_search) {
+    predict = true;
+    for (int l = 1; l < n && predict; ++l) predict = memory.views()[l].label == memory.views()[0].label;
+  }
   if (predict && w.sum() > 0) w /= w.sum();
   for (int l = 0; l < n; ++l) omega.segment(l * rot, rot) = w(l) * wr;
   const float cells2 = static_cast<float>(m.cells2);
@@ -180,7 +185,7 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   // Backward pathway (eq. 2), turned by the rotation estimate, correlated at every shift (eq. 5, 6).
   Eigen::VectorXf s_shift;
   if (predict) {
-    // Looking for one object: while the rotation is not known, its orientation and shape predictions
+    // One object predicted: while the rotation is not known, its orientation and shape predictions
     // blurred over every turn (an L turned every way looks like a disc) would match whatever is round
     // and feature-rich. So at every place the prediction is compared turned by every rotation, and
     // the best turn counts: -e |h - b(r)|^2 + |h| |b(r)| terms up to a constant, i.e.

@@ -146,6 +146,14 @@ struct DynamicsParams {
   /// correlation, which favours rotations at which a turned template keeps more of its cells (its
   /// corners leave the square); 0.5 makes it the negative squared distance up to a constant.
   double rotation_energy = 0.3;
+  /// With one object known (or looked for with Recognizer::setTarget), the shift input compares its
+  /// prediction turned by every rotation at every place and keeps the best turn, instead of the
+  /// prediction turned by the rotation read-out: at rest that read-out is flat, and the object
+  /// blurred over every turn matched its own mirror image (a box learned off its visual centre was
+  /// read turned by 180 degrees and 25 px off on the very view it was learned from). With several
+  /// objects and no target the paper's blend is kept (the cost grows with the views: 2.7 ms per view
+  /// per new 640 x 480 frame). false: the blend always (a target still searches every turn).
+  bool one_object_turn_search = true;
   /// The forward pathway weighs the input by the shift read-out raised to this power (L1-normalised
   /// again): 1 is equation (3); larger values narrow the read-out's broad, saturated peak, whose width
   /// otherwise blurs the summed shape template and makes it match turned memories better.
