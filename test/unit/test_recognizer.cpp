@@ -162,3 +162,29 @@ TEST(Recognizer, FindsTheNamedObjectAmongOthers) {
   fewer.forget(b.label);
   EXPECT_THROW(rec.step(maps, fewer, p.dynamics.dt), Error);
 }
+
+// One object known, learned at a point off its visual centre (as a click or a projected ground truth
+// gives): on the very view it was learned from, the learned point comes back within one grid step and
+// unturned. With the shift input of the rotation-blurred prediction (one_object_turn_search off) the
+// estimate went to the visual centre, 18 px away.
+TEST(Recognizer, OneObjectLearnedOffItsCentreComesBackAtTheLearnedPoint) {
+  const Params p;
+  ASSERT_TRUE(p.dynamics.one_object_turn_search);
+  cv::Mat img(240, 320, CV_8UC3, cv::Scalar(90, 140, 180));
+  auto fill = [&](cv::Size2f size, cv::Scalar colour) {
+    cv::Point2f pts[4];
+    cv::RotatedRect({160, 120}, size, 20).points(pts);
+    cv::fillConvexPoly(img, std::vector<cv::Point>(pts, pts + 4), colour);
+  };
+  fill({150, 100}, {20, 200, 230});  // a box seen from above: nearly symmetric by a half turn
+  fill({150, 30}, {30, 30, 200});
+  cv::putText(img, "CORN", {125, 128}, cv::FONT_HERSHEY_SIMPLEX, 0.8, cv::Scalar::all(255), 2);
+  const cv::Point2d learned(150, 132);
+  Memory memory(p);
+  memory.learn(img, "box", learned);
+  Recognizer rec(p);
+  const Estimate e = runToDecision(rec, computeFeatures(img, p.features), memory);
+  ASSERT_TRUE(e.decided);
+  EXPECT_LT(cv::norm(e.position - learned), p.histograms.grid_step * p.features.downsample) << e.position;
+  EXPECT_LT(std::abs(e.angle_deg), 5.0);
+}
