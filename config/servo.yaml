@@ -26,8 +26,9 @@ grasp_approach:
   stop_rotation_deg: 0.5     # [deg] ... and this
   timeout: 30.0              # [s] approaching longer aborts
   latch_target: true         # hold the target from an approach's start (through aborts for lost
-                             # recognition, and once reached) until the pose goes stale, so the arm seen
-                             # over the object cannot drag it (servo_grasp_recognized.test)
+                             # recognition and stale poses, and once reached) ...
+  latch_release_after: 5.0   # [s] ... until no pose came for this long, so the arm seen over the
+                             # object cannot drag it (servo_grasp_recognized.test)
   gain_at_zero: 1.5
   gain_at_infinity: 0.6
   slope_at_zero: 10.0

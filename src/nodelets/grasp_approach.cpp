@@ -13,8 +13,8 @@
 // zero; in idle, reached and aborted every cycle commands zero too. A new target farther than
 // 2 x the thresholds from the reached one starts a new approach. With ~latch_target the target is
 // taken from the object pose when an approach starts and held, through aborts for lost recognition
-// and once reached, until the object pose goes stale (no pose for max_age: the object is gone, and the
-// next pose starts afresh): once the arm enters the camera's view it hides and drags the recogniser's
+// and once reached, until no object pose has come for latch_release_after [s] (5: the object is gone,
+// and the next pose starts afresh; shorter gaps, while the arm hides the object, keep it): once the arm enters the camera's view it hides and drags the recogniser's
 // estimate, which the arm would otherwise follow, and recognition flickers (each flicker would take a
 // new, dragged target; test/ros/servo_grasp_recognized.test). The pose must still keep coming and
 // recognition hold: a stale pose or LOST aborts as without it.
@@ -24,7 +24,7 @@
 // yaw_offset [rad] (0), symmetric_gripper (true), stop_translation [m] (0.002), stop_rotation_deg
 // (0.5), timeout [s] (30: approaching longer aborts), max_velocity [rad/s] (URDF limits),
 // gain_at_zero, gain_at_infinity, slope_at_zero (1.5, 0.6, 10), require_recognition (true),
-// drive_arm (true), latch_target (false), robot_description.
+// drive_arm (true), latch_target (false), latch_release_after [s] (5.0), robot_description.
 #include <cmath>
 #include <mutex>
 #include <optional>
@@ -67,7 +67,7 @@ private:
   std::unique_ptr<tf2_ros::TransformListener> listener_;
   servo::PreGraspParams pre_;
   std::string workspace_frame_, base_link_;
-  double max_age_ = 1.0, stop_t_ = 0.002, stop_r_ = 0.5 * M_PI / 180, timeout_ = 30;
+  double max_age_ = 1.0, latch_release_after_ = 5.0, stop_t_ = 0.002, stop_r_ = 0.5 * M_PI / 180, timeout_ = 30;
   bool require_recognition_ = true, drive_arm_ = true, latch_ = false, latched_ = false;
   std::vector<double> limits_, q_;
   std::vector<bool> have_q_;
@@ -126,6 +126,7 @@ void GraspApproach::onInit() {
   require_recognition_ = pnh.param("require_recognition", true);
   drive_arm_ = pnh.param("drive_arm", true);
   latch_ = pnh.param("latch_target", false);
+  latch_release_after_ = pnh.param("latch_release_after", latch_release_after_);
   q_.assign(arm_->joints().size(), 0.0);
   have_q_.assign(arm_->joints().size(), false);
   tf_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(10));
@@ -202,7 +203,9 @@ void GraspApproach::tick(const ros::TimerEvent&) {
         tf2::transformToEigen(tf_->lookupTransform(workspace_frame_, base_link_, ros::Time(0)));
     const Eigen::Isometry3d w_M_g = w_M_b * arm_->pose(q_);
     const bool stale = servo::isStale(ros::Time::now().toSec(), pose_stamp_.toSec(), max_age_);
-    if (stale) latched_ = false;
+    // The latch outlives short gaps in the poses (the arm hides the object, a loaded recogniser
+    // flickers): only an object gone for latch_release_after starts afresh.
+    if (servo::isStale(ros::Time::now().toSec(), pose_stamp_.toSec(), latch_release_after_)) latched_ = false;
     const bool held = latch_ && latched_ && target_w_;
     if (!stale) {
       if (!held) target_w_ = servo::preGraspPose(*object_w_, pre_, servo::yawOf(w_M_g.linear()));

@@ -203,11 +203,14 @@ TEST(ServoGraspRecognized, ReachesThePreGraspPoseOfTheGroundTruthFromTheRecognis
   EXPECT_LT(g_t_mm, 5.0);
   EXPECT_LT(g_t_deg, 2.0);
   EXPECT_EQ(state_after.rfind("reached", 0), 0u) << state_after;
-  // Against the ground truth: the rotation meets the 2 degrees (measured 0.45). The position
-  // does not meet its 5 mm: 42.6 to 43.4 mm measured, all of it the recogniser's half-turn reading of
-  // the learned view (above); asserted at what is measured, with room for its 2 to 3 px of jitter.
+  // Against the ground truth: the rotation meets the 2 degrees (measured 1.44). The position
+  // does not meet its 5 mm: 8.9 to 9.1 mm measured, all of it the recogniser's estimate on the learned
+  // view itself (4.9 px from the learned pixel: the first object pose is 8.7 mm from gt/box); asserted
+  // at what is measured, with room for its 2 to 3 px of jitter. (Before the one-object turn search
+  // the half-turn reading of the learned view gave 43 mm; before latch_release_after, the arm's
+  // dragging of the estimate 86 to 89 mm.)
   EXPECT_LT(g.deg_rot, 2.0);
-  EXPECT_LT(g.mm, 50.0);
+  EXPECT_LT(g.mm, 15.0);
 
   // The picture of the arm at its pre-grasp pose, as the head camera sees it.
   image.reset();
