@@ -300,6 +300,8 @@ endif()
 # ===========================================================================
 # The image message check and conversion, ROS-free so that it is fuzzed without a message type.
 target_sources(neurodyn_ros PRIVATE src/ros/image_input.cpp)
+# The master restarts: re-registers the process with a new master (include/neurodyn/ros/master_watch.h).
+target_sources(neurodyn_ros PRIVATE src/ros/master_watch.cpp)
 
 # The renderer calls OpenGL as OSMesa provides it; where another libOpenGL/libGL (GLVND, pulled in
 # through OpenCV's viz module when --as-needed is off, as in the sanitizer build) loads before

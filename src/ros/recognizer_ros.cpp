@@ -18,6 +18,7 @@
 
 #include "neurodyn/core/error.h"
 #include "neurodyn/core/visualize.h"
+#include "neurodyn/ros/master_watch.h"
 #include "neurodyn/ros/memory_folder.h"
 #include "neurodyn/ros/table_geometry.h"
 
@@ -116,11 +117,35 @@ RecognizerRos::RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   reconfigure_ = std::make_unique<dynamic_reconfigure::Server<RecognizerConfig>>(reconfigure_mutex_, pnh_);
   reconfigure_->updateConfig(currentConfig());
   reconfigure_->setCallback([this](RecognizerConfig& config, uint32_t level) { reconfigure(config, level); });
+  watchMaster();
   ROS_INFO("neurodyn recogniser: %zu views of %zu objects, %d iterations per frame, memory in %s",
            memory_.size(), memory_.labels().size(), iterations_per_frame_, memory_dir_.c_str());
 }
 
+// Issue 8: the master restarts. The watch registers the whole process (topics, services, the private
+// parameters it copied) with a new master; this puts the nodelet's own values, the ones in use, back
+// on the parameter server and on parameter_updates. The memory is untouched throughout.
+void RecognizerRos::watchMaster() {
+  double period = 1.0;
+  pnh_.param("master_check_period", period, 1.0);
+  if (period <= 0) return;
+  ros_edge::MasterWatch::Options options;
+  options.period = period;
+  options.param_namespaces = {pnh_.getNamespace()};
+  master_watch_ = std::make_unique<ros_edge::MasterWatch>(options, [this] {
+    RecognizerConfig config;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      config = currentConfig();
+      ROS_INFO("neurodyn recogniser: registered with a new master; %zu views of %zu objects kept",
+               memory_.size(), memory_.labels().size());
+    }
+    reconfigure_->updateConfig(config);
+  });
+}
+
 RecognizerRos::~RecognizerRos() {
+  master_watch_.reset();  // first: its callback uses what follows
   image_sub_.shutdown();
   info_sub_.shutdown();
   click_sub_.shutdown();

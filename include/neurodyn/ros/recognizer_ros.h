@@ -20,7 +20,9 @@
 // parameter rebuilds the core's recogniser (fields to rest, learned views kept).
 // Parameters: config (path of the core's parameter file, default the package's config/recognizer.yaml),
 //   iterations_per_frame (3), memory_dir ($ROS_HOME/neurodyn), lost_after_frames (10),
-//   image_timeout (1.0 s; 0 turns the check off), workspace_frame ("": no pose), table_z (0 m).
+//   image_timeout (1.0 s; 0 turns the check off), workspace_frame ("": no pose), table_z (0 m),
+//   master_check_period (1.0 s between polls of the master, 0 turns it off: see master_watch.h; after
+//   the master restarts, the topics, services and private parameters are registered with the new one).
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -56,6 +58,10 @@
 
 namespace neurodyn {
 
+namespace ros_edge {
+class MasterWatch;
+}
+
 class RecognizerRos {
 public:
   /// Reads the parameters, loads the memory, advertises and subscribes. Throws neurodyn::Error for a
@@ -87,6 +93,7 @@ private:
   bool reset(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
 
   void loadMemoryAtStart();
+  void watchMaster();
   /// Saves the memory to memory_dir/memory.ndm; "" on success, else what went wrong (logged).
   std::string persist();
   void publish(const std_msgs::Header& header, RecognitionState state, const Estimate& estimate);
@@ -109,6 +116,7 @@ private:
   diagnostic_updater::Updater diagnostics_;
   boost::recursive_mutex reconfigure_mutex_;
   std::unique_ptr<dynamic_reconfigure::Server<RecognizerConfig>> reconfigure_;
+  std::unique_ptr<ros_edge::MasterWatch> master_watch_;
 
   // Everything below is guarded by mutex_ (a multi-threaded nodelet manager may run the image and
   // service callbacks at once).
