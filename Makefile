@@ -126,14 +126,16 @@ test-sanitize: deps
 ASAN_EXCLUDE ?= servo_gaze
 # The soak run: synthetic camera at 30 fps, recogniser, learn and forget at intervals, for DURATION s;
 # one line per WINDOW s (frames, dropped, latency percentiles, RSS) and a summary in $(OUT)/soak.json.
+# SOAK_ARGS go to scripts/soak.py (e.g. "--max_labels 4 --warmup 120 --learn_every 20").
 .PHONY: soak
 DURATION ?= 600
 WINDOW ?= 60
+SOAK_ARGS ?=
 soak: build
 	@mkdir -p $(OUT)
 	source $(DEVEL)/setup.bash && port=$$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("", 0)); print(s.getsockname()[1])') && \
 	  ROS_MASTER_URI=http://localhost:$$port roslaunch -p $$port test/soak/soak.launch \
-	    duration:=$(DURATION) window:=$(WINDOW) out:=$(abspath $(OUT))/soak.json
+	    duration:=$(DURATION) window:=$(WINDOW) out:=$(abspath $(OUT))/soak.json soak_args:="$(SOAK_ARGS)"
 # --- End of issue 8 --------------------------------------------------------------------------------
 
 clean:

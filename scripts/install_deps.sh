@@ -22,6 +22,8 @@ PACKAGES=(
   libvisp-dev liborocos-kdl-dev libkdl-parser-dev libtf2-ros-dev libimage-geometry-dev
   # issue 8: make fuzz (clang with libFuzzer, which Debian 12 ships in libclang-rt-dev)
   clang libclang-rt-dev
+  # issue 8: make soak (scripts/soak.py reads the recogniser's diagnostics and roscpp's topic statistics)
+  python3-diagnostic-msgs python3-rosgraph-msgs
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

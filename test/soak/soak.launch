@@ -1,11 +1,15 @@
 <!-- Issue 8's soak run (make soak): the synthetic camera at 30 fps on the default scenario (a ball
      rolling round a square for ever, a hand passing at the start), the recogniser in a manager of
      its own (so that its resident memory is its own), and scripts/soak.py driving learn and forget
-     and measuring. -->
+     and measuring. roscpp's topic statistics are on, in windows of about 1 s, so that soak.py can tell
+     frames dropped in the recogniser's input queue from frames that never reached it. -->
 <launch>
   <arg name="duration" default="600" />
   <arg name="window" default="60" />
   <arg name="out" default="" />
+  <arg name="soak_args" default="" />
+  <param name="/enable_statistics" value="true" />
+  <param name="/statistics_window_max_size" value="1" />
   <include file="$(find neurodyn)/launch/sim.launch">
     <arg name="rate" value="30" />
   </include>
@@ -15,5 +19,5 @@
     <arg name="memory_dir" value="/tmp/neurodyn_soak_$(anon memory)" />
   </include>
   <node pkg="neurodyn" type="soak.py" name="soak" output="screen" required="true"
-        args="--duration $(arg duration) --window $(arg window) --out '$(arg out)'" />
+        args="--duration $(arg duration) --window $(arg window) --out '$(arg out)' $(arg soak_args)" />
 </launch>
