@@ -8,6 +8,12 @@
   <arg name="window" default="60" />
   <arg name="out" default="" />
   <arg name="soak_args" default="" />
+  <!-- A nodelet's `nodelet load` client and its manager exchange bond heartbeats and unload the nodelet
+       after 4 s without one. On this shared 2-core machine (load average 15 and more while other work
+       runs) that timed out in 3 of 5 soak runs within the first 2 minutes and unloaded the recogniser,
+       so the soak measured nothing after it. The soak is about the recogniser, so it turns the
+       heartbeat timeout off (bondcpp's global switch); recognizer.launch keeps the default. -->
+  <param name="/bond_disable_heartbeat_timeout" value="true" />
   <param name="/enable_statistics" value="true" />
   <param name="/statistics_window_max_size" value="1" />
   <include file="$(find neurodyn)/launch/sim.launch">
