@@ -198,6 +198,8 @@ def main():
             if rss_after_warmup is None and next_window - t0 >= args.warmup:
                 rss_after_warmup = w['rss_kb']
             rospy.loginfo('soak window %s', json.dumps(w))
+            if w['frames'] == 0:
+                rospy.logerr('soak: no camera frame in this window: the camera stopped')
             if w['frames'] > 0 and w['dropped'] == w['frames']:
                 rospy.logerr('soak: the recogniser answered none of %d frames in this window; stopping', w['frames'])
                 break
@@ -217,6 +219,7 @@ def main():
                'rss_anon_end_kb': anon_end,
                'rss_anon_slope_after_warmup_kb_per_min': slope_kb_per_min([(w['t_end_s'], w['rss_anon_kb']) for w in after]),
                'stopped_answering': any(w['frames'] > 0 and w['dropped'] == w['frames'] for w in windows),
+               'camera_stopped': any(w['frames'] == 0 for w in windows),
                'rss_slope_after_warmup_kb_per_min': slope_kb_per_min([(w['t_end_s'], w['rss_kb']) for w in after]),
                'rss_start_kb': rss_start, 'rss_after_warmup_kb': rss_after_warmup, 'rss_end_kb': rss_end,
                'rss_growth_after_warmup': round((rss_end - rss_after_warmup) / rss_after_warmup, 4)
