@@ -183,19 +183,23 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   const auto& gp = params_.match.gamma_pattern;
 
   // Backward pathway (eq. 2), turned by the rotation estimate, correlated at every shift (eq. 5, 6).
-  Eigen::VectorXf s_shift;
-  if (predict) {
-    // One object predicted: while the rotation is not known, its orientation and shape predictions
-    // blurred over every turn (an L turned every way looks like a disc) would match whatever is round
-    // and feature-rich. So at every place the prediction is compared turned by every rotation, and
-    // the best turn counts: -e |h - b(r)|^2 + |h| |b(r)| terms up to a constant, i.e.
-    // max_r [b(r) . h - e (|h|^2 + |b(r)|^2)], plus the turn-invariant hue.
+  // One object predicted: while the rotation is not known, its orientation and shape predictions
+  // blurred over every turn would match whatever is round and feature-rich, so the search compares
+  // the prediction turned by every rotation at every place (below). Once the rotation field holds a
+  // peak, the prediction turned by the estimate is sharp and right, and tracking goes on with the
+  // paper's blend; the rotation's peak detector hands over from one to the other.
+  const float turn_known = predict ? static_cast<float>(rotation_.peakOutput()) : 1.0f;
+  Eigen::VectorXf s_shift = Eigen::VectorXf::Zero(in.hist[kHue].rows());
+  if (turn_known < 0.999f) {
+    // The search: at every place the prediction turned by every rotation (an L turned every way looks
+    // like a disc), the best turn counting: max_r [b(r) . h - e (|h|^2 + |b(r)|^2)], the terms of
+    // -e |h - b(r)|^2 with e = 1/2, plus the turn-invariant hue.
     const float e = static_cast<float>(dyn_.shift_energy);
-    s_shift = static_cast<float>(gs[kHue]) *
+    Eigen::VectorXf s_turn = static_cast<float>(gs[kHue]) *
               (in.hist[kHue] * (m.hue * w) - e * in.hist_norm2[kHue]);
     // The correlations of the input with each of the target's views at every turn depend on the grid
     // only: computed once per grid (a new frame or mask), weighted by the neurons every iteration.
-    const int cells = static_cast<int>(s_shift.size());
+    const int cells = static_cast<int>(s_turn.size());
     if (target_cache_serial_ != grid_serial_ || target_cache_revision_ != memory_revision_ ||
         target_cache_label_ != target_) {
       target_corr_.assign(n, Eigen::MatrixXf());
@@ -229,22 +233,25 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
       if (w(l) != 0) by_turn += w(l) * target_corr_[l];
     by_turn.rowwise() -= e * pred_energy;
     by_turn.colwise() -= e * target_input_energy_;
-    s_shift += by_turn.rowwise().maxCoeff();
-  } else {
-    s_shift = static_cast<float>(gs[kHue]) * (in.hist[kHue] * (m.hue * w));
+    s_turn += by_turn.rowwise().maxCoeff();
+    s_shift = (1 - turn_known) * s_turn;
+  }
+  if (turn_known > 0.001f) {
+    Eigen::VectorXf s_blend = static_cast<float>(gs[kHue]) * (in.hist[kHue] * (m.hue * w));
     for (int c = 0; c < 3; ++c)
-      s_shift += static_cast<float>(gs[kY + c]) * (in.hist[kY + c] * (m.orient[c] * omega));
-    s_shift += static_cast<float>(gs[kShape] / cells2) * (in.patches * (m.templates * omega));
-    // The energy term grows with the pattern match's selectivity: while every memory still has a vote
-    // the blend matches nothing exactly and pure correlation finds where the features are; as one
-    // memory wins, the estimate sharpens to where that memory sits exactly.
+      s_blend += static_cast<float>(gs[kY + c]) * (in.hist[kY + c] * (m.orient[c] * omega));
+    s_blend += static_cast<float>(gs[kShape] / cells2) * (in.patches * (m.templates * omega));
+    // The paper's blend. The energy term grows with the pattern match's selectivity: while every
+    // memory still has a vote the blend matches nothing exactly and pure correlation finds where the
+    // features are; as one memory wins, the estimate sharpens to where that memory sits exactly.
     const float selectivity = n_allowed > 1 ? static_cast<float>(neurons_.switchOutput()) : 1.0f;
     if (dyn_.shift_energy != 0 && selectivity > 0) {
       Eigen::VectorXf energy = static_cast<float>(gs[kHue]) * in.hist_norm2[kHue];
       for (int c = 0; c < 3; ++c) energy += static_cast<float>(gs[kY + c]) * in.hist_norm2[kY + c];
       energy += static_cast<float>(gs[kShape]) * in.patch_norm2;
-      s_shift -= static_cast<float>(dyn_.shift_energy) * selectivity * energy;
+      s_blend -= static_cast<float>(dyn_.shift_energy) * selectivity * energy;
     }
+    s_shift += turn_known * s_blend;
   }
   meanFreeNormalised(s_shift);
   // Evidence gates: inputs normalised to a maximum of 1 would turn an empty view into full-strength
