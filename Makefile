@@ -1,5 +1,5 @@
 # neurodyn: the two commands of the README, and the steps they are made of.
-#   make demo   installs what is missing, builds, runs the main job
+#   make demo   installs what is missing, builds, runs the closed-loop demo (out/demo/)
 #   make test   installs what is missing, builds, runs every test and prints CTest's summary
 #   make build  builds only (then: source build/devel/setup.bash; rosrun neurodyn ...)
 
@@ -37,9 +37,11 @@ test: build
 	$(MAKE) -C $(BUILD) -j$(JOBS) tests
 	cd $(BUILD) && ctest --output-on-failure
 
-# For now the main job is the evaluation on the shared COIL photographs (clean2, both modes).
+# The closed-loop demo on the synthetic camera (issue 7): scripts/demo.sh runs launch/demo.launch on a
+# master of its own and drives it with scripts/demo.py (config/demo.yaml); writes $(OUT)/demo/.
+# DEMO_ARGS="--no-rviz" leaves out rviz and its captures.
 demo: build
-	@bash scripts/eval_coil.sh $(DEVEL) $(COIL) $(OUT) clean2
+	@bash scripts/demo.sh $(DEVEL) $(OUT)/demo $(DEMO_ARGS)
 
 # All five COIL protocols, the figures of the closing note.
 eval-coil: build

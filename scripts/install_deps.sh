@@ -22,6 +22,11 @@ PACKAGES=(
   libvisp-dev liborocos-kdl-dev libkdl-parser-dev libtf2-ros-dev libimage-geometry-dev
   # issue 8: make fuzz (clang with libFuzzer, which Debian 12 ships in libclang-rt-dev)
   clang libclang-rt-dev
+  # issue 7: make demo (scripts/demo.py: rospy, tf2, numpy, PIL for the GIF; rosbag; rviz under Xvfb,
+  # captured with ImageMagick's import)
+  python3-rospy python3-rospkg python3-yaml python3-numpy python3-pil python3-tf2-ros python3-rosbag
+  python3-visualization-msgs python3-sensor-msgs python3-geometry-msgs python3-std-srvs
+  rviz xvfb xauth x11-apps imagemagick
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

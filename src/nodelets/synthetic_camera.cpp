@@ -16,6 +16,11 @@
 //   arm/joint_velocity  (std_msgs/Float64MultiArray): [arm_joint_1 .. arm_joint_7] rad/s
 //   Each is clamped to the URDF's velocity limits; joints stop at their position limits; a command
 //   older than ~command_timeout (s) counts as zero.
+//   scenario/hold_at (std_msgs/Float64): the scenario's time stops at this value [s] (the scene holds
+//   still while the robot goes on moving and frames go on coming) until a later value is sent; a
+//   driver uses it to wait on the robot, not on the clock (the demo). NaN: never holds. The private
+//   parameter ~hold_at [s] is its value at start (default: never holds).
+// Also publishes scenario/time (std_msgs/Float64): the scenario's time [s] of each frame.
 // Parameters (private): scenario (name in config/scenarios or a path), catalogue, rate [Hz],
 //   width, height [px], fx, fy [px] (default 525 at 640 px wide, scaled), cx, cy [px],
 //   command_timeout [s], render_arm (true: the arm's URDF visuals are drawn), and the URDF from
@@ -31,9 +36,12 @@
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
+#include <std_msgs/Float64.h>
 #include <std_msgs/Float64MultiArray.h>
 #include <tf2_ros/transform_broadcaster.h>
 
+#include <cmath>
+#include <limits>
 #include <memory>
 #include <mutex>
 
@@ -55,6 +63,7 @@ class SyntheticCamera : public nodelet::Nodelet {
   sim::Scenario scenario_;
   sim::CameraIntrinsics k_;
   double rate_ = 30, timeout_ = 0.5, sim_time_ = 0;
+  double scenario_time_ = 0, hold_at_ = std::numeric_limits<double>::infinity();  // [s]
   bool render_arm_ = true;
   std::string frame_id_ = "camera_optical_frame";
   std::mutex mutex_;  // the command callbacks and the timer
@@ -63,7 +72,8 @@ class SyntheticCamera : public nodelet::Nodelet {
   image_transport::CameraPublisher camera_pub_;
   image_transport::Publisher ids_pub_;
   ros::Publisher joints_pub_, gt_pub_;
-  ros::Subscriber head_sub_, arm_sub_;
+  ros::Subscriber head_sub_, arm_sub_, hold_sub_;
+  ros::Publisher scenario_time_pub_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
   ros::Timer timer_;
 };
@@ -87,6 +97,7 @@ void SyntheticCamera::setUp() {
   rate_ = pnh.param("rate", 30.0);
   timeout_ = pnh.param("command_timeout", 0.5);
   render_arm_ = pnh.param("render_arm", true);
+  hold_at_ = pnh.param("hold_at", hold_at_);
   k_.width = pnh.param("width", 640);
   k_.height = pnh.param("height", 480);
   k_.fx = pnh.param("fx", 525.0 * k_.width / 640.0);
@@ -126,6 +137,11 @@ void SyntheticCamera::setUp() {
       "head/joint_velocity", 10, [this](const auto& m) { onCommand(m, true); });
   arm_sub_ = nh.subscribe<std_msgs::Float64MultiArray>(
       "arm/joint_velocity", 10, [this](const auto& m) { onCommand(m, false); });
+  scenario_time_pub_ = nh.advertise<std_msgs::Float64>("scenario/time", 10);
+  hold_sub_ = nh.subscribe<std_msgs::Float64>("scenario/hold_at", 10, [this](const auto& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    hold_at_ = std::isnan(m->data) ? std::numeric_limits<double>::infinity() : m->data;
+  });
   timer_ = nh.createTimer(ros::Duration(1.0 / rate_), &SyntheticCamera::tick, this);
 }
 
@@ -145,8 +161,10 @@ void SyntheticCamera::tick(const ros::TimerEvent&) {
   try {
     const ros::Time now = ros::Time::now();
     const double dt = 1.0 / rate_;
+    double hold_at = 0;
     {
       std::lock_guard<std::mutex> lock(mutex_);
+      hold_at = hold_at_;
       auto live = [&](const std::vector<double>& cmd, const ros::Time& stamp, std::size_t n) {
         return !cmd.empty() && (now - stamp).toSec() <= timeout_ ? cmd : std::vector<double>(n, 0.0);
       };
@@ -155,7 +173,12 @@ void SyntheticCamera::tick(const ros::TimerEvent&) {
     }
     const std::vector<double> velocity = robot_->step(dt);
     sim_time_ += dt;
-    sim::Scene scene = scenario_.sceneAt(sim_time_);
+    // The scenario's clock follows the robot's, except that it stops at hold_at (to the frame).
+    if (scenario_time_ + dt <= hold_at + 1e-9) scenario_time_ += dt;
+    sim::Scene scene = scenario_.sceneAt(scenario_time_);
+    std_msgs::Float64 st;
+    st.data = scenario_time_;
+    scenario_time_pub_.publish(st);
     const std::size_t n_objects = scene.objects.size();
     if (render_arm_)  // after the objects: their ids stay 1..n; the arm's are above
       for (auto& v : robot_->visuals({"arm_", "gripper"})) scene.objects.push_back(std::move(v));

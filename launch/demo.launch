@@ -1,0 +1,30 @@
+<!-- Issue 7: the demo's nodes (make demo starts this, then scripts/demo.py drives it; scripts/demo.sh).
+       roslaunch neurodyn demo.launch out:=DIR
+     The synthetic camera on scenario demo, held at scenario time 0 until the driver lets it run
+     (scenario/hold_at); the recogniser with a fresh memory in DIR/memory and the pose on the table;
+     rosbag of the run into DIR/demo.bag. The driver starts the controllers (launch/servo.launch) when
+     the objects have been taught, and rviz under Xvfb. -->
+<launch>
+  <arg name="out" />
+  <arg name="scenario" default="demo" />
+  <arg name="record" default="true" />
+
+  <param name="synthetic_camera/hold_at" value="0.0" />
+  <include file="$(find neurodyn)/launch/sim.launch">
+    <arg name="scenario" value="$(arg scenario)" />
+  </include>
+  <include file="$(find neurodyn)/launch/recognizer.launch">
+    <arg name="image" value="/camera/image_raw" />
+    <arg name="camera_info" value="/camera/camera_info" />
+    <arg name="memory_dir" value="$(arg out)/memory" />
+    <arg name="workspace_frame" value="workspace" />
+  </include>
+  <!-- recognition, poses, joints, tf, controllers' states and commands, and the overlay as 320 px
+       JPEG at 5 Hz (published by the driver): a few MB a minute -->
+  <node if="$(arg record)" pkg="rosbag" type="record" name="demo_record"
+        args="--lz4 -O $(arg out)/demo.bag
+              /recognizer/recognition /recognizer/object_pose /recognizer/markers
+              /joint_states /tf /tf_static /gt/poses /scenario/time /camera/camera_info
+              /gaze_controller/state /grasp_approach/state /grasp_approach/grasp_target
+              /head/joint_velocity /arm/joint_velocity /demo/overlay/compressed /demo/scene_markers" />
+</launch>

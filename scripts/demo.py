@@ -1,0 +1,696 @@
+#!/usr/bin/env python3
+"""The closed-loop demo (issue 7), run by `make demo` through scripts/demo.sh beside launch/demo.launch.
+
+A person shows the robot three objects one at a time and names each; the demo teaches the recogniser
+each from that one view, at the object's ground-truth pixel (as a person clicking it in rviz would).
+Then the objects are on the table among others; for each named object in turn the robot finds it
+(/recognizer/find), turns its head to it (GazeController), follows it while a hand pushes it and
+passes over it (the first one), and brings the arm to its pre-grasp pose (GraspApproach). Every wait
+is a condition with a deadline; the scenario's clock is held at each cue (synthetic camera,
+scenario/hold_at) while the robot works, so the scene waits for the robot, not the other way round.
+
+Writes to OUT: summary.md and summary.json (per object: recognised, pose error, gaze error, grasp-
+approach error, time), rviz captures (rviz_*.png), demo.gif (the recogniser's overlay), and the
+progress on stdout. Exit 0 when it ran to its summary, whatever the figures; non-zero when it
+cannot run (no camera, a service missing, a learn refused).
+
+    scripts/demo.py --out DIR [--config config/demo.yaml] [--rviz rviz/neurodyn.rviz] [--no-rviz]
+"""
+import argparse
+import io
+import json
+import math
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import rospkg
+import rospy
+import tf2_ros
+import yaml
+from geometry_msgs.msg import PoseArray, PoseStamped
+from PIL import Image as PilImage
+from sensor_msgs.msg import CameraInfo, CompressedImage, Image
+from std_msgs.msg import Float64, String
+from std_srvs.srv import Trigger
+from visualization_msgs.msg import Marker, MarkerArray
+
+from neurodyn.msg import Recognition
+from neurodyn.srv import Learn, LearnRequest
+
+try:  # /recognizer/find (srv/Find.srv): recognition restricted to one label's views
+    from neurodyn.srv import Find, FindRequest
+except ImportError:
+    Find = None
+
+T0 = time.monotonic()
+
+
+class DemoError(RuntimeError):
+    """The demo cannot go on (not a missed figure)."""
+
+
+def fmt(v, spec=".1f"):
+    return "-" if v is None else format(v, spec)
+
+
+def log(msg, scen=None):
+    s = "" if scen is None else f" | scenario {scen:6.2f} s"
+    print(f"[demo {time.monotonic() - T0:6.1f} s{s}] {msg}", flush=True)
+
+
+# --- small geometry (numpy) --------------------------------------------------------------------
+def quat_to_rot(q):
+    x, y, z, w = q
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def rot_to_quat(r):
+    w = math.sqrt(max(0.0, 1 + r[0, 0] + r[1, 1] + r[2, 2])) / 2
+    x = math.copysign(math.sqrt(max(0.0, 1 + r[0, 0] - r[1, 1] - r[2, 2])) / 2, r[2, 1] - r[1, 2])
+    y = math.copysign(math.sqrt(max(0.0, 1 - r[0, 0] + r[1, 1] - r[2, 2])) / 2, r[0, 2] - r[2, 0])
+    z = math.copysign(math.sqrt(max(0.0, 1 - r[0, 0] - r[1, 1] + r[2, 2])) / 2, r[1, 0] - r[0, 1])
+    return x, y, z, w
+
+
+def rot_z(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+
+
+def rot_angle(r):
+    return math.acos(max(-1.0, min(1.0, (np.trace(r) - 1) / 2)))
+
+
+def wrap(a):
+    return math.remainder(a, 2 * math.pi)
+
+
+def yaw_of(r):
+    return math.atan2(r[1, 0], r[0, 0])
+
+
+def tf_to_rt(t):
+    tr, q = t.transform.translation, t.transform.rotation
+    return quat_to_rot((q.x, q.y, q.z, q.w)), np.array([tr.x, tr.y, tr.z])
+
+
+# --- the scene as rviz markers (the ground truth, from the catalogue's shapes) --------------------
+def marker_shapes(catalogue, scenario):
+    by_name = {o["name"]: o for o in catalogue["objects"]}
+    shapes = []
+    for o in scenario["objects"]:
+        spec = by_name.get(o["object"])
+        name = o.get("name", o["object"])
+        if o["object"] == "hand" or spec is None:
+            shapes.append((name, Marker.CUBE, (0.20, 0.08, 0.03), 0.015, False, (0.85, 0.65, 0.55)))
+            continue
+        size, shape, side = spec["size"], spec["shape"], spec.get("rest", "upright") == "side"
+        colour = tuple(c / 255.0 for c in spec["colour"])
+        if shape == "box":
+            dims = (size[2], size[0], size[1]) if side else tuple(size)
+            shapes.append((name, Marker.CUBE, dims, dims[2] / 2, False, colour))
+        elif shape == "ball":
+            shapes.append((name, Marker.SPHERE, (size[0],) * 3, size[0] / 2, False, colour))
+        else:  # cylinder, bottle, mug, cone: a cylinder of diameter size[0], length size[1]
+            d, l = size[0], size[1]
+            shapes.append((name, Marker.CYLINDER, (d, d, l), d / 2 if side else l / 2, side, colour))
+    return shapes
+
+
+class Demo:
+    def __init__(self, args):
+        self.args = args
+        share = rospkg.RosPack().get_path("neurodyn")
+        self.share = share
+        with open(args.config) as f:
+            self.cfg = yaml.safe_load(f)
+        scen = self.cfg["scenario"]
+        scen_path = scen if "/" in scen else os.path.join(share, "config", "scenarios", scen + ".yaml")
+        with open(scen_path) as f:
+            self.scenario = yaml.safe_load(f)
+        with open(os.path.join(share, "config", "objects.yaml")) as f:
+            self.catalogue = yaml.safe_load(f)
+        self.names = [o.get("name", o["object"]) for o in self.scenario["objects"]]
+        self.shapes = marker_shapes(self.catalogue, self.scenario)
+        self.out = args.out
+        os.makedirs(self.out, exist_ok=True)
+        self.lock = threading.Lock()
+        self.scen_t = None
+        self.info = None
+        self.ids = None          # (stamp, frame index, uint16 array)
+        self.frames = 0
+        self.recs = []           # (frame index, Recognition)
+        self.poses = []          # PoseStamped from the recogniser
+        self.gt = None
+        self.grasp_state = ""
+        self.grasp_target = None
+        self.gif_frames = []
+        self.last_gif = 0.0
+        self.last_small = 0.0
+        self.children = []
+        self.results = {}
+        self.events = []
+
+    # --- ROS plumbing ------------------------------------------------------------------------
+    def start_ros(self):
+        rospy.init_node("demo", disable_signals=True)
+        self.tf = tf2_ros.Buffer(rospy.Duration(120))
+        self.tf_listener = tf2_ros.TransformListener(self.tf)
+        self.hold_pub = rospy.Publisher("/scenario/hold_at", Float64, queue_size=1, latch=True)
+        self.small_pub = rospy.Publisher("/demo/overlay/compressed", CompressedImage, queue_size=2)
+        self.marker_pub = rospy.Publisher("/demo/scene_markers", MarkerArray, queue_size=1)
+        rospy.Subscriber("/scenario/time", Float64, self.on_time, queue_size=10)
+        rospy.Subscriber("/camera/camera_info", CameraInfo, self.on_info, queue_size=10)
+        rospy.Subscriber("/camera/object_ids", Image, self.on_ids, queue_size=2, buff_size=2 ** 22)
+        rospy.Subscriber("/recognizer/recognition", Recognition, self.on_rec, queue_size=50)
+        rospy.Subscriber("/recognizer/object_pose", PoseStamped, self.on_pose, queue_size=50)
+        rospy.Subscriber("/recognizer/debug/overlay", Image, self.on_overlay, queue_size=2, buff_size=2 ** 22)
+        rospy.Subscriber("/gt/poses", PoseArray, self.on_gt, queue_size=10)
+        rospy.Subscriber("/grasp_approach/state", String, self.on_grasp_state, queue_size=10)
+        rospy.Subscriber("/grasp_approach/grasp_target", PoseStamped, self.on_grasp_target, queue_size=10)
+
+    def on_time(self, m):
+        self.scen_t = m.data
+
+    def on_info(self, m):
+        self.info = m
+        with self.lock:
+            self.frames += 1
+
+    def on_ids(self, m):
+        a = np.frombuffer(m.data, dtype="<u2").reshape(m.height, m.width)
+        with self.lock:
+            self.ids = (m.header.stamp, self.frames, a)
+
+    def on_rec(self, m):
+        with self.lock:
+            self.recs.append((self.frames, m))
+
+    def on_pose(self, m):
+        with self.lock:
+            self.poses.append(m)
+
+    def on_gt(self, m):
+        self.gt = m
+        now = time.monotonic()
+        if now - getattr(self, "last_markers", 0) > 0.5:
+            self.last_markers = now
+            self.publish_markers(m)
+
+    def on_grasp_state(self, m):
+        self.grasp_state = m.data
+        self.events.append((time.monotonic() - T0, self.scen_t, "grasp_approach: " + m.data))
+
+    def on_grasp_target(self, m):
+        self.grasp_target = m
+
+    def on_overlay(self, m):
+        now = time.monotonic()
+        gif = self.cfg["gif"]
+        want_gif = now - self.last_gif >= gif["every_s"]
+        want_small = now - self.last_small >= 0.2  # 5 Hz into the bag
+        if not (want_gif or want_small) or m.encoding not in ("bgr8", "rgb8"):
+            return
+        a = np.frombuffer(m.data, dtype=np.uint8).reshape(m.height, m.width, 3)
+        if m.encoding == "bgr8":
+            a = a[:, :, ::-1]
+        w = gif["width"]
+        img = PilImage.fromarray(np.ascontiguousarray(a)).resize((w, w * m.height // m.width), PilImage.BILINEAR)
+        if want_small:
+            self.last_small = now
+            buf = io.BytesIO()
+            img.save(buf, format="JPEG", quality=70)
+            c = CompressedImage()
+            c.header = m.header
+            c.format = "jpeg"
+            c.data = buf.getvalue()
+            self.small_pub.publish(c)
+        if want_gif:
+            self.last_gif = now
+            self.gif_frames.append(img)
+
+    def publish_markers(self, gt):
+        arr = MarkerArray()
+        table = Marker()
+        table.header.frame_id = gt.header.frame_id
+        table.ns, table.id, table.type = "table", 0, Marker.CUBE
+        table.pose.position.x, table.pose.position.z = 0.1, -0.01
+        table.pose.orientation.w = 1.0
+        table.scale.x, table.scale.y, table.scale.z = 0.9, 0.9, 0.02
+        table.color.r, table.color.g, table.color.b, table.color.a = 0.82, 0.70, 0.52, 1.0
+        arr.markers.append(table)
+        for i, (pose, (name, kind, dims, zc, side, colour)) in enumerate(zip(gt.poses, self.shapes)):
+            mk = Marker()
+            mk.header.frame_id = gt.header.frame_id
+            mk.ns, mk.id, mk.type = "scene", i, kind
+            q = pose.orientation
+            r = quat_to_rot((q.x, q.y, q.z, q.w))
+            if side and kind == Marker.CYLINDER:  # its axis along the pose's x
+                r = r @ np.array([[0, 0, 1], [0, 1, 0], [-1, 0, 0.0]])
+            p = np.array([pose.position.x, pose.position.y, pose.position.z]) + r[:, 2] * 0 + np.array([0, 0, zc])
+            mk.pose.position.x, mk.pose.position.y, mk.pose.position.z = p
+            (mk.pose.orientation.x, mk.pose.orientation.y, mk.pose.orientation.z,
+             mk.pose.orientation.w) = rot_to_quat(r)
+            mk.scale.x, mk.scale.y, mk.scale.z = dims
+            mk.color.r, mk.color.g, mk.color.b = colour
+            mk.color.a = 1.0
+            arr.markers.append(mk)
+        self.marker_pub.publish(arr)
+
+    # --- waiting ----------------------------------------------------------------------------
+    def wait(self, pred, deadline_s, what, fatal=False):
+        end = time.monotonic() + deadline_s
+        while time.monotonic() < end and not rospy.is_shutdown():
+            if pred():
+                return True
+            time.sleep(0.01)
+        if pred():
+            return True
+        if fatal:
+            raise DemoError(f"{what}: not within {deadline_s:.0f} s")
+        log(f"MISSED: {what} not within {deadline_s:.0f} s", self.scen_t)
+        return False
+
+    def hold(self, t):
+        self.hold_pub.publish(Float64(t))
+
+    def run_scenario_to(self, t, deadline_s=120.0):
+        """Lets the scenario's clock run to t and hold there."""
+        self.hold(t)
+        self.wait(lambda: self.scen_t is not None and self.scen_t >= t - 1e-6, deadline_s,
+                  f"the scenario reaching {t:.2f} s", fatal=True)
+
+    def frames_pass(self, n, deadline_s=30.0):
+        f0 = self.frames
+        self.wait(lambda: self.frames >= f0 + n, deadline_s, f"{n} camera frames", fatal=True)
+
+    def spawn(self, cmd, name):
+        logf = open(os.path.join(self.out, name + ".log"), "w")
+        p = subprocess.Popen(cmd, stdout=logf, stderr=subprocess.STDOUT, start_new_session=True)
+        self.children.append(p)
+        return p
+
+    def stop(self, p):
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGINT)
+            try:
+                p.wait(15)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait()
+
+    # --- ground truth ---------------------------------------------------------------------------
+    def gt_pixel(self, name):
+        """The object's visible pixels' centroid in the latest id image (None if none are seen)."""
+        with self.lock:
+            ids = self.ids
+        if ids is None:
+            return None
+        idx = self.names.index(name) + 1
+        ys, xs = np.nonzero(ids[2] == idx)
+        if len(xs) < 20:
+            return None
+        return float(xs.mean()), float(ys.mean()), ids[0]
+
+    def centre(self):
+        return (self.info.width - 1) / 2.0, (self.info.height - 1) / 2.0
+
+    def lookup(self, target, source, stamp=rospy.Time(0)):
+        try:
+            return tf_to_rt(self.tf.lookup_transform(target, source, stamp, rospy.Duration(0.5)))
+        except tf2_ros.TransformException:
+            return tf_to_rt(self.tf.lookup_transform(target, source, rospy.Time(0), rospy.Duration(0.5)))
+
+    def pixel_on_table(self, u, v, stamp):
+        """The workspace point on z = 0 seen at pixel (u, v) (pinhole from camera_info; D is zero)."""
+        k = self.info.K
+        r, o = self.lookup("workspace", self.info.header.frame_id, stamp)
+        d = r @ np.array([(u - k[2]) / k[0], (v - k[5]) / k[4], 1.0])
+        return o + d * (-o[2] / d[2])
+
+    # --- the phases -------------------------------------------------------------------------------
+    def start(self):
+        dl = self.cfg["deadline_start_s"]
+        log("waiting for the synthetic camera, the recogniser, tf")
+        self.wait(lambda: self.info is not None and self.scen_t is not None, dl, "camera_info and scenario/time",
+                  fatal=True)
+        for s in ("/recognizer/learn", "/recognizer/reset"):
+            try:
+                rospy.wait_for_service(s, dl)
+            except rospy.ROSException:
+                raise DemoError(f"no service {s}")
+        self.have_find = False
+        if Find is not None:
+            try:
+                rospy.wait_for_service("/recognizer/find", 5.0)
+                self.have_find = True
+            except rospy.ROSException:
+                pass
+        if not self.have_find:
+            log("NOTE: no /recognizer/find; finding falls back to /recognizer/reset (whichever object wins)")
+        self.wait(lambda: self.ids is not None, dl, "camera/object_ids", fatal=True)
+        self.wait(lambda: self.tf.can_transform("workspace", self.info.header.frame_id, rospy.Time(0)), dl,
+                  "tf workspace -> camera", fatal=True)
+        self.learn = rospy.ServiceProxy("/recognizer/learn", Learn)
+        self.reset = rospy.ServiceProxy("/recognizer/reset", Trigger)
+        self.find = rospy.ServiceProxy("/recognizer/find", Find) if self.have_find else None
+        log(f"up: camera {self.info.width}x{self.info.height}, scenario {self.cfg['scenario']}, "
+            f"{len(self.names)} objects; held at {self.scen_t:.2f} s")
+
+    def teach(self):
+        for item in self.cfg["teach"]:
+            name, label, cue = item["name"], item["label"], item["cue_s"]
+            self.run_scenario_to(cue)
+            self.frames_pass(5)  # the recogniser has an image of the held scene
+            px = self.gt_pixel(name)
+            if px is None:
+                raise DemoError(f"{name} is not in view at the show spot")
+            u, v, stamp = px
+            # the recogniser's yaw convention: the table direction of the learned view's image x axis
+            a, b = self.pixel_on_table(u, v, stamp), self.pixel_on_table(u + 20.0, v, stamp)
+            yaw_image_x = math.atan2(b[1] - a[1], b[0] - a[0])
+            r_gt, _ = self.lookup("workspace", "gt/" + name, stamp)
+            req = LearnRequest(label=label, use_point=True)
+            req.point.x, req.point.y = u, v
+            res = self.learn(req)
+            if not res.success:
+                raise DemoError(f"learning {label} refused: {res.message}")
+            self.results[name] = {"label": label, "learned_px": [u, v],
+                                  "yaw_offset": wrap(yaw_image_x - yaw_of(r_gt))}
+            log(f"taught '{label}': shown at ({u:.1f}, {v:.1f}) px, learned from this one view", self.scen_t)
+            if item is self.cfg["teach"][0]:
+                self.frames_pass(20)
+                self.capture("rviz_1_teach")
+        log("putting the objects on the table among the others")
+        self.run_scenario_to(self.cfg["all_placed_s"])
+        self.reset()
+        self.frames_pass(10)
+        self.capture("rviz_2_table")
+
+    def recognised_now(self, label, since):
+        with self.lock:
+            r = [m for f, m in self.recs[since:]]
+        return bool(r) and r[-1].state == Recognition.RECOGNIZED and r[-1].label == label
+
+    def settle(self, label, deadline_s):
+        """Waits for settle_frames recognised frames in a row within settle_px of the centre."""
+        cx, cy = self.centre()
+        need, tol = self.cfg["settle_frames"], self.cfg["settle_px"]
+        state = {"i": len(self.recs), "run": 0}
+
+        def pred():
+            with self.lock:
+                new = self.recs[state["i"]:]
+                state["i"] = len(self.recs)
+            for _, m in new:
+                ok = m.state == Recognition.RECOGNIZED and m.label == label and \
+                    math.hypot(m.x - cx, m.y - cy) < tol
+                state["run"] = state["run"] + 1 if ok else 0
+            return state["run"] >= need
+        return self.wait(pred, deadline_s, f"the head settling on '{label}' (within {tol:.0f} px)")
+
+    def measure(self, name, label):
+        """Gaze (ground-truth pixel off the centre) and pose (object_pose vs gt/<name>) over frames."""
+        cx, cy = self.centre()
+        n = self.cfg["measure_frames"]
+        gaze, est, pos, ang = [], [], [], []
+        i_pose, i_rec, last_f = len(self.poses), len(self.recs), -1
+        end = time.monotonic() + 30
+        while len(gaze) < n and time.monotonic() < end:
+            time.sleep(0.005)
+            with self.lock:
+                f = self.ids[1] if self.ids else -1
+            if f != last_f:
+                last_f = f
+                p = self.gt_pixel(name)
+                if p:
+                    gaze.append(math.hypot(p[0] - cx, p[1] - cy))
+        with self.lock:
+            poses = self.poses[i_pose:]
+            recs = [m for _, m in self.recs[i_rec:]]
+        for m in recs:
+            if m.state == Recognition.RECOGNIZED and m.label == label:
+                est.append(math.hypot(m.x - cx, m.y - cy))
+        for ps in poses:
+            try:
+                r_gt, t_gt = self.lookup("workspace", "gt/" + name, ps.header.stamp)
+            except tf2_ros.TransformException:
+                continue
+            q = ps.pose.orientation
+            yaw = yaw_of(quat_to_rot((q.x, q.y, q.z, q.w)))
+            pos.append(math.hypot(ps.pose.position.x - t_gt[0], ps.pose.position.y - t_gt[1]))
+            ang.append(abs(wrap(yaw - (yaw_of(r_gt) + self.results[name]["yaw_offset"]))))
+        res = self.results[name]
+        res["gaze_px"] = float(np.mean(gaze)) if gaze else None
+        res["gaze_px_worst"] = float(np.max(gaze)) if gaze else None
+        res["estimate_off_centre_px"] = float(np.mean(est)) if est else None
+        res["pose_mm"] = 1000 * float(np.median(pos)) if pos else None
+        res["pose_deg"] = math.degrees(float(np.median(ang))) if ang else None
+        res["pose_samples"] = len(pos)
+
+    def follow_push(self, name, label):
+        """Lets the hand push the object and pass over it; the head must keep it in view."""
+        push = self.cfg["push"]
+        cx, cy = self.centre()
+        i_rec = len(self.recs)
+        worst, worst_t, others, last_f = 0.0, None, set(), -1
+        hover = push["hand_over_s"]
+        self.hold(push["until_s"])
+        log(f"a hand pushes '{label}' and passes over it", self.scen_t)
+        captured = False
+        end = time.monotonic() + 120
+        while (self.scen_t or 0) < push["until_s"] - 1e-6 and time.monotonic() < end:
+            time.sleep(0.005)
+            with self.lock:
+                f = self.ids[1] if self.ids else -1
+            if f != last_f:
+                last_f = f
+                p = self.gt_pixel(name)
+                if p:
+                    d = math.hypot(p[0] - cx, p[1] - cy)
+                    if d > worst:
+                        worst, worst_t = d, self.scen_t
+            if not captured and self.scen_t is not None and self.scen_t >= (hover[0] + hover[1]) / 2:
+                captured = True
+                self.hold(self.scen_t)  # hold the hand over the object for the capture
+                self.capture("rviz_4_hand")
+                self.hold(push["until_s"])
+        with self.lock:
+            recs = [m for _, m in self.recs[i_rec:]]
+        for m in recs:
+            if m.state == Recognition.RECOGNIZED and m.label != label:
+                others.add(m.label)
+        res = self.results[name]
+        res["push_worst_px"] = worst
+        res["push_worst_at_s"] = worst_t
+        res["push_other_labels"] = sorted(others)
+        res["push_lost_frames"] = sum(1 for m in recs if m.state != Recognition.RECOGNIZED)
+        res["push_frames"] = len(recs)
+        log(f"followed: worst {worst:.1f} px off the centre (at {worst_t or 0:.2f} s), other labels reported: "
+            f"{sorted(others) or 'none'}, {res['push_lost_frames']} of {len(recs)} frames not recognised", self.scen_t)
+
+    def grasp(self, name, label, deadline_s):
+        self.grasp_state = ""
+        p = self.spawn(["roslaunch", "neurodyn", "servo.launch", "gaze:=false", "manager:=grasp_manager"],
+                       "grasp_" + name)
+        ok = self.wait(lambda: self.grasp_state.startswith("reached"), deadline_s,
+                       f"the arm reaching the pre-grasp pose of '{label}'")
+        self.frames_pass(3)
+        res = self.results[name]
+        res["grasp_state"] = self.grasp_state
+        offset = rospy.get_param("/grasp_approach/offset", 0.15)
+        yaw_off = rospy.get_param("/grasp_approach/yaw_offset", 0.0)
+        symmetric = rospy.get_param("/grasp_approach/symmetric_gripper", True)
+        r_g, t_g = self.lookup("workspace", "gripper_frame")
+        r_o, t_o = self.lookup("workspace", "gt/" + name)
+        yaw = yaw_of(r_o) + res["yaw_offset"] + yaw_off
+        if symmetric and abs(wrap(yaw - yaw_of(r_g))) > math.pi / 2:
+            yaw += math.pi
+        r_t = rot_z(yaw) @ np.diag([1.0, -1.0, -1.0])  # gripper z down
+        t_t = t_o + np.array([0, 0, offset])
+        res["grasp_mm"] = 1000 * float(np.linalg.norm(t_g - t_t))
+        res["grasp_deg"] = math.degrees(rot_angle(r_g.T @ r_t))
+        if self.grasp_target is not None:
+            q, tp = self.grasp_target.pose.orientation, self.grasp_target.pose.position
+            r_c = quat_to_rot((q.x, q.y, q.z, q.w))
+            res["grasp_vs_own_target_mm"] = 1000 * float(np.linalg.norm(t_g - np.array([tp.x, tp.y, tp.z])))
+            res["grasp_vs_own_target_deg"] = math.degrees(rot_angle(r_g.T @ r_c))
+        return ok, p
+
+    def find_all(self):
+        gaze = self.spawn(["roslaunch", "neurodyn", "servo.launch", "grasp:=false", "manager:=gaze_manager"], "gaze")
+        self.wait(lambda: self.tf.can_transform("workspace", "gripper_frame", rospy.Time(0)), 30, "tf of the arm",
+                  fatal=True)
+        grasp_proc = None
+        for k, name in enumerate(self.cfg["find"]):
+            res = self.results[name]
+            label = res["label"]
+            t_start = time.monotonic()
+            i0 = len(self.recs)
+            if self.have_find:
+                r = self.find(FindRequest(label=label))
+                if not r.success:
+                    raise DemoError(f"/recognizer/find {label} refused: {r.message}")
+            else:
+                self.reset()
+            log(f"find '{label}'", self.scen_t)
+            res["recognised"] = self.wait(lambda: self.recognised_now(label, i0), self.cfg["deadline_recognise_s"],
+                                          f"'{label}' recognised")
+            with self.lock:
+                seen = [m.label for _, m in self.recs[i0:] if m.state == Recognition.RECOGNIZED]
+            res["labels_seen"] = sorted(set(seen))
+            if not res["recognised"]:
+                res["time_s"] = time.monotonic() - t_start
+                continue
+            res["recognise_s"] = time.monotonic() - t_start
+            log(f"recognised '{label}' after {res['recognise_s']:.1f} s; the head turns to it", self.scen_t)
+            res["settled"] = self.settle(label, self.cfg["deadline_settle_s"])
+            self.measure(name, label)
+            log(f"gaze on '{label}': {fmt(res['gaze_px'])} px off the centre (ground truth), "
+                f"pose {fmt(res['pose_mm'])} mm / {fmt(res['pose_deg'])} deg", self.scen_t)
+            if k == 0:
+                self.capture("rviz_3_gaze")
+            if name == self.cfg["push"]["name"]:
+                self.follow_push(name, label)
+                self.settle(label, self.cfg["deadline_settle_s"])
+            if grasp_proc is not None:
+                self.stop(grasp_proc)
+            ok, grasp_proc = self.grasp(name, label, self.cfg["deadline_reach_s"])
+            res["time_s"] = time.monotonic() - t_start
+            log(f"arm {'at' if ok else 'short of'} the pre-grasp pose of '{label}' ({res['grasp_state']}): "
+                f"{fmt(res['grasp_mm'])} mm / {fmt(res['grasp_deg'], '.2f')} deg from the ground truth's; "
+                f"{res['time_s']:.1f} s since find", self.scen_t)
+            if k == 0 or k == len(self.cfg["find"]) - 1:
+                self.capture(f"rviz_{5 + k}_grasp_{name}")
+        if grasp_proc is not None:
+            self.stop(grasp_proc)
+        self.stop(gaze)
+
+    # --- rviz under Xvfb --------------------------------------------------------------------------
+    def start_rviz(self):
+        self.display = None
+        if self.args.no_rviz:
+            return
+        for n in range(90, 140):
+            if not os.path.exists(f"/tmp/.X11-unix/X{n}") and not os.path.exists(f"/tmp/.X{n}-lock"):
+                self.display = f":{n}"
+                break
+        if self.display is None:
+            raise DemoError("no free X display for Xvfb")
+        self.xvfb = self.spawn(["Xvfb", self.display, "-screen", "0", "1500x1000x24", "-nolisten", "tcp"], "xvfb")
+        self.wait(lambda: os.path.exists(f"/tmp/.X11-unix/X{self.display[1:]}"), 10, "Xvfb", fatal=True)
+        env = dict(os.environ, DISPLAY=self.display, LIBGL_ALWAYS_SOFTWARE="1")
+        logf = open(os.path.join(self.out, "rviz.log"), "w")
+        self.rviz = subprocess.Popen(["rviz", "-d", self.args.rviz], stdout=logf, stderr=subprocess.STDOUT, env=env,
+                                     start_new_session=True)
+        self.children.append(self.rviz)
+
+    def capture(self, name):
+        if self.display is None:
+            return
+        if self.rviz.poll() is not None:
+            log(f"MISSED: capture {name}: rviz has exited (see rviz.log)")
+            return
+        time.sleep(2.0)  # rviz draws the held scene
+        path = os.path.join(self.out, name + ".png")
+        r = subprocess.run(["import", "-window", "root", path], env=dict(os.environ, DISPLAY=self.display),
+                           capture_output=True, text=True)
+        if r.returncode == 0:
+            log(f"captured {path}")
+        else:
+            log(f"MISSED: capture {name}: {r.stderr.strip()}")
+
+    # --- the end ----------------------------------------------------------------------------------
+    def write_gif(self):
+        if not self.gif_frames:
+            log("MISSED: no overlay images for the GIF")
+            return
+        path = os.path.join(self.out, "demo.gif")
+        frames = [f.convert("P", palette=PilImage.ADAPTIVE, colors=128) for f in self.gif_frames]
+        frames[0].save(path, save_all=True, append_images=frames[1:], duration=int(1000 / self.cfg["gif"]["fps"]),
+                       loop=0, optimize=True)
+        log(f"wrote {path}: {len(frames)} frames, {os.path.getsize(path) / 1e6:.1f} MB")
+
+    def summary(self):
+        def f(v, fmt):
+            return "-" if v is None else format(v, fmt)
+        rows = ["| object | recognised | pose error mm / deg | gaze error px | grasp-approach error mm / deg | time s |",
+                "|---|---|---|---|---|---|"]
+        for name in self.cfg["find"]:
+            r = self.results[name]
+            rec = "yes" if r.get("recognised") else "no" + (f" (saw {', '.join(r.get('labels_seen', [])) or 'none'})")
+            rows.append(f"| {r['label']} | {rec} | {f(r.get('pose_mm'), '.1f')} / {f(r.get('pose_deg'), '.1f')} | "
+                        f"{f(r.get('gaze_px'), '.1f')} | {f(r.get('grasp_mm'), '.1f')} / {f(r.get('grasp_deg'), '.2f')}"
+                        f" | {f(r.get('time_s'), '.1f')} |")
+        push = self.results[self.cfg["push"]["name"]]
+        notes = []
+        if "push_worst_px" in push:
+            notes.append(f"While pushed and passed over by the hand, '{push['label']}' was at worst "
+                         f"{push['push_worst_px']:.1f} px off the image centre (ground truth); other labels reported: "
+                         f"{', '.join(push['push_other_labels']) or 'none'}; {push['push_lost_frames']} of "
+                         f"{push['push_frames']} frames not RECOGNIZED.")
+        notes.append("Pose error: median over the settled frames of the recogniser's ~object_pose against the "
+                     "gt/<name> frame (table distance; yaw relative to the learned view). Gaze error: mean distance "
+                     "of the object's visible pixels' centroid from the image centre once settled. Grasp-approach "
+                     "error: gripper_frame against the pre-grasp pose built from the ground truth. Time: from find "
+                     "to the arm at its pre-grasp pose (wall clock; load "
+                     f"{os.getloadavg()[0]:.1f}).")
+        if not self.have_find:
+            notes.append("No /recognizer/find: each object was looked for by a reset, so another learned object "
+                         "may have won.")
+        text = "\n".join(rows) + "\n\n" + "\n\n".join(notes) + "\n"
+        with open(os.path.join(self.out, "summary.md"), "w") as fh:
+            fh.write(text)
+        with open(os.path.join(self.out, "summary.json"), "w") as fh:
+            json.dump({"objects": self.results, "events": self.events, "load": os.getloadavg(),
+                       "wall_s": time.monotonic() - T0}, fh, indent=1)
+        print("\n" + text, flush=True)
+
+    def shutdown(self):
+        for p in reversed(self.children):
+            try:
+                self.stop(p)
+            except Exception:  # noqa: BLE001  (cleaning up whatever state the run ended in)
+                pass
+
+
+def main():
+    share = rospkg.RosPack().get_path("neurodyn")
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--config", default=os.path.join(share, "config", "demo.yaml"))
+    ap.add_argument("--rviz", default=os.path.join(share, "rviz", "neurodyn.rviz"))
+    ap.add_argument("--no-rviz", action="store_true")
+    args = ap.parse_args()
+    if not args.no_rviz and not (shutil.which("Xvfb") and shutil.which("rviz") and shutil.which("import")):
+        print("demo: needs Xvfb, rviz and ImageMagick's import (scripts/install_deps.sh)", file=sys.stderr)
+        return 2
+    demo = Demo(args)
+    try:
+        demo.start_ros()
+        demo.start()
+        demo.start_rviz()
+        demo.teach()
+        demo.find_all()
+        demo.hold(float("nan"))
+        demo.write_gif()
+        demo.summary()
+        return 0
+    except DemoError as e:
+        log(f"FAILED: {e}")
+        return 1
+    finally:
+        demo.shutdown()
+        rospy.signal_shutdown("done")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
