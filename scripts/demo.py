@@ -36,7 +36,8 @@ import yaml
 from geometry_msgs.msg import PoseArray, PoseStamped
 from PIL import Image as PilImage
 from sensor_msgs.msg import CameraInfo, CompressedImage, Image
-from std_msgs.msg import Float64, String
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64, Float64MultiArray, String
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -156,6 +157,9 @@ class Demo:
         self.last_gif = 0.0
         self.last_small = 0.0
         self.children = []
+        self.captures, self.overlays = [], []
+        self.seen = {}  # name -> the recogniser's PoseStamped the arm reaches for
+        self.arm_q = None
         self.results = {}
         self.events = []
 
@@ -169,13 +173,29 @@ class Demo:
         self.marker_pub = rospy.Publisher("/demo/scene_markers", MarkerArray, queue_size=1)
         rospy.Subscriber("/scenario/time", Float64, self.on_time, queue_size=10)
         rospy.Subscriber("/camera/camera_info", CameraInfo, self.on_info, queue_size=10)
-        rospy.Subscriber("/camera/object_ids", Image, self.on_ids, queue_size=2, buff_size=2 ** 22)
+        self.ids_sub = None  # subscribed only while ground-truth pixels are wanted (it costs a render pass)
         rospy.Subscriber("/recognizer/recognition", Recognition, self.on_rec, queue_size=50)
         rospy.Subscriber("/recognizer/object_pose", PoseStamped, self.on_pose, queue_size=50)
         rospy.Subscriber("/recognizer/debug/overlay", Image, self.on_overlay, queue_size=2, buff_size=2 ** 22)
         rospy.Subscriber("/gt/poses", PoseArray, self.on_gt, queue_size=10)
+        rospy.Subscriber("/joint_states", JointState, self.on_joints, queue_size=10)
+        self.arm_pub = rospy.Publisher("/arm/joint_velocity", Float64MultiArray, queue_size=10)
+        self.seen_pub = rospy.Publisher("/demo/grasp_object_pose", PoseStamped, queue_size=10)
         rospy.Subscriber("/grasp_approach/state", String, self.on_grasp_state, queue_size=10)
         rospy.Subscriber("/grasp_approach/grasp_target", PoseStamped, self.on_grasp_target, queue_size=10)
+
+    def want_ids(self, on):
+        if on and self.ids_sub is None:
+            with self.lock:
+                self.ids = None
+            self.ids_sub = rospy.Subscriber("/camera/object_ids", Image, self.on_ids, queue_size=2, buff_size=2 ** 22)
+            self.wait(lambda: self.ids is not None, 30, "camera/object_ids", fatal=True)
+        elif not on and self.ids_sub is not None:
+            self.ids_sub.unregister()
+            self.ids_sub = None
+
+    def on_joints(self, m):
+        self.arm_q = [p for n, p in zip(m.name, m.position) if n.startswith("arm_joint_")]
 
     def on_time(self, m):
         self.scen_t = m.data
@@ -213,6 +233,7 @@ class Demo:
         self.grasp_target = m
 
     def on_overlay(self, m):
+        self.overlay = m
         now = time.monotonic()
         gif = self.cfg["gif"]
         want_gif = now - self.last_gif >= gif["every_s"]
@@ -356,7 +377,8 @@ class Demo:
                 pass
         if not self.have_find:
             log("NOTE: no /recognizer/find; finding falls back to /recognizer/reset (whichever object wins)")
-        self.wait(lambda: self.ids is not None, dl, "camera/object_ids", fatal=True)
+        self.want_ids(True)
+        self.want_ids(False)
         self.wait(lambda: self.tf.can_transform("workspace", self.info.header.frame_id, rospy.Time(0)), dl,
                   "tf workspace -> camera", fatal=True)
         self.learn = rospy.ServiceProxy("/recognizer/learn", Learn)
@@ -369,8 +391,10 @@ class Demo:
         for item in self.cfg["teach"]:
             name, label, cue = item["name"], item["label"], item["cue_s"]
             self.run_scenario_to(cue)
+            self.want_ids(True)
             self.frames_pass(5)  # the recogniser has an image of the held scene
             px = self.gt_pixel(name)
+            self.want_ids(False)
             if px is None:
                 raise DemoError(f"{name} is not in view at the show spot")
             u, v, stamp = px
@@ -421,6 +445,7 @@ class Demo:
         """Gaze (ground-truth pixel off the centre) and pose (object_pose vs gt/<name>) over frames."""
         cx, cy = self.centre()
         n = self.cfg["measure_frames"]
+        self.want_ids(True)
         gaze, est, pos, ang = [], [], [], []
         i_pose, i_rec, last_f = len(self.poses), len(self.recs), -1
         end = time.monotonic() + 30
@@ -433,6 +458,7 @@ class Demo:
                 p = self.gt_pixel(name)
                 if p:
                     gaze.append(math.hypot(p[0] - cx, p[1] - cy))
+        self.want_ids(False)
         with self.lock:
             poses = self.poses[i_pose:]
             recs = [m for _, m in self.recs[i_rec:]]
@@ -448,13 +474,19 @@ class Demo:
             yaw = yaw_of(quat_to_rot((q.x, q.y, q.z, q.w)))
             pos.append(math.hypot(ps.pose.position.x - t_gt[0], ps.pose.position.y - t_gt[1]))
             ang.append(abs(wrap(yaw - (yaw_of(r_gt) + self.results[name]["yaw_offset"]))))
-        res = self.results[name]
-        res["gaze_px"] = float(np.mean(gaze)) if gaze else None
-        res["gaze_px_worst"] = float(np.max(gaze)) if gaze else None
-        res["estimate_off_centre_px"] = float(np.mean(est)) if est else None
-        res["pose_mm"] = 1000 * float(np.median(pos)) if pos else None
-        res["pose_deg"] = math.degrees(float(np.median(ang))) if ang else None
-        res["pose_samples"] = len(pos)
+        out = {"gaze_px": float(np.mean(gaze)) if gaze else None,
+               "gaze_px_worst": float(np.max(gaze)) if gaze else None,
+               "estimate_off_centre_px": float(np.mean(est)) if est else None,
+               "pose_mm": 1000 * float(np.median(pos)) if pos else None,
+               "pose_deg": math.degrees(float(np.median(ang))) if ang else None,
+               "pose_samples": len(pos)}
+        # the pose the arm will reach for: the sample nearest the median position
+        mine = [ps for ps in poses if ps.header.frame_id == "workspace"]
+        if mine:
+            xy = np.array([[ps.pose.position.x, ps.pose.position.y] for ps in mine])
+            med = np.median(xy, axis=0)
+            self.seen[name] = mine[int(np.argmin(np.linalg.norm(xy - med, axis=1)))]
+        return out
 
     def follow_push(self, name, label):
         """Lets the hand push the object and pass over it; the head must keep it in view."""
@@ -463,6 +495,7 @@ class Demo:
         i_rec = len(self.recs)
         worst, worst_t, others, last_f = 0.0, None, set(), -1
         hover = push["hand_over_s"]
+        self.want_ids(True)
         self.hold(push["until_s"])
         log(f"a hand pushes '{label}' and passes over it", self.scen_t)
         captured = False
@@ -483,6 +516,7 @@ class Demo:
                 self.hold(self.scen_t)  # hold the hand over the object for the capture
                 self.capture("rviz_4_hand")
                 self.hold(push["until_s"])
+        self.want_ids(False)
         with self.lock:
             recs = [m for _, m in self.recs[i_rec:]]
         for m in recs:
@@ -499,8 +533,22 @@ class Demo:
 
     def grasp(self, name, label, deadline_s):
         self.grasp_state = ""
-        p = self.spawn(["roslaunch", "neurodyn", "servo.launch", "gaze:=false", "manager:=grasp_manager"],
-                       "grasp_" + name)
+        self.grasp_target = None
+        seen = self.seen.get(name)
+        if seen is None:
+            log(f"MISSED: no pose of '{label}' to reach for")
+            return False
+        done = threading.Event()
+
+        def republish():  # the seen pose, fresh for GraspApproach's max_age
+            while not done.is_set() and not rospy.is_shutdown():
+                seen.header.stamp = rospy.Time.now()
+                self.seen_pub.publish(seen)
+                time.sleep(0.1)
+        th = threading.Thread(target=republish, daemon=True)
+        th.start()
+        p = self.spawn(["roslaunch", "neurodyn", "servo.launch", "gaze:=false", "manager:=grasp_manager",
+                        "object_pose:=/demo/grasp_object_pose", "require_recognition:=false"], "grasp_" + name)
         ok = self.wait(lambda: self.grasp_state.startswith("reached"), deadline_s,
                        f"the arm reaching the pre-grasp pose of '{label}'")
         self.frames_pass(3)
@@ -523,16 +571,39 @@ class Demo:
             r_c = quat_to_rot((q.x, q.y, q.z, q.w))
             res["grasp_vs_own_target_mm"] = 1000 * float(np.linalg.norm(t_g - np.array([tp.x, tp.y, tp.z])))
             res["grasp_vs_own_target_deg"] = math.degrees(rot_angle(r_g.T @ r_c))
-        return ok, p
+        self.stop(p)
+        done.set()
+        th.join()
+        return ok
+
+    def home_arm(self):
+        """Back to the start (all arm joints 0: upright, out of the camera's view)."""
+        h = self.cfg["home"]
+        cmd = Float64MultiArray()
+
+        def at_home():
+            q = self.arm_q
+            if q is None:
+                return False
+            if max(abs(x) for x in q) < h["tolerance_rad"]:
+                return True
+            cmd.data = [max(-h["max_velocity"], min(h["max_velocity"], -h["gain"] * x)) for x in q]
+            self.arm_pub.publish(cmd)
+            time.sleep(1 / 30.0)
+            return False
+        ok = self.wait(at_home, h["deadline_s"], "the arm back at its start")
+        cmd.data = [0.0] * 7
+        self.arm_pub.publish(cmd)
+        return ok
 
     def find_all(self):
-        gaze = self.spawn(["roslaunch", "neurodyn", "servo.launch", "grasp:=false", "manager:=gaze_manager"], "gaze")
         self.wait(lambda: self.tf.can_transform("workspace", "gripper_frame", rospy.Time(0)), 30, "tf of the arm",
                   fatal=True)
-        grasp_proc = None
         for k, name in enumerate(self.cfg["find"]):
             res = self.results[name]
             label = res["label"]
+            gaze = self.spawn(["roslaunch", "neurodyn", "servo.launch", "grasp:=false", "manager:=gaze_manager"],
+                              "gaze_" + name)
             t_start = time.monotonic()
             i0 = len(self.recs)
             if self.have_find:
@@ -549,11 +620,13 @@ class Demo:
             res["labels_seen"] = sorted(set(seen))
             if not res["recognised"]:
                 res["time_s"] = time.monotonic() - t_start
+                self.stop(gaze)
                 continue
             res["recognise_s"] = time.monotonic() - t_start
             log(f"recognised '{label}' after {res['recognise_s']:.1f} s; the head turns to it", self.scen_t)
             res["settled"] = self.settle(label, self.cfg["deadline_settle_s"])
-            self.measure(name, label)
+            res["settle_s"] = time.monotonic() - t_start
+            res.update(self.measure(name, label))
             log(f"gaze on '{label}': {fmt(res['gaze_px'])} px off the centre (ground truth), "
                 f"pose {fmt(res['pose_mm'])} mm / {fmt(res['pose_deg'])} deg", self.scen_t)
             if k == 0:
@@ -561,18 +634,21 @@ class Demo:
             if name == self.cfg["push"]["name"]:
                 self.follow_push(name, label)
                 self.settle(label, self.cfg["deadline_settle_s"])
-            if grasp_proc is not None:
-                self.stop(grasp_proc)
-            ok, grasp_proc = self.grasp(name, label, self.cfg["deadline_reach_s"])
+                after = self.measure(name, label)  # where it is now: the arm reaches for this
+                res["after_push_pose_mm"], res["after_push_pose_deg"] = after["pose_mm"], after["pose_deg"]
+                res["after_push_gaze_px"] = after["gaze_px"]
+                log(f"after the push: gaze {fmt(after['gaze_px'])} px, pose {fmt(after['pose_mm'])} mm / "
+                    f"{fmt(after['pose_deg'])} deg", self.scen_t)
+            self.stop(gaze)  # the head holds still while the arm crosses its view
+            ok = self.grasp(name, label, self.cfg["deadline_reach_s"])
             res["time_s"] = time.monotonic() - t_start
-            log(f"arm {'at' if ok else 'short of'} the pre-grasp pose of '{label}' ({res['grasp_state']}): "
-                f"{fmt(res['grasp_mm'])} mm / {fmt(res['grasp_deg'], '.2f')} deg from the ground truth's; "
+            log(f"arm {'at' if ok else 'short of'} the pre-grasp pose of '{label}' ({res.get('grasp_state')}): "
+                f"{fmt(res.get('grasp_mm'))} mm / {fmt(res.get('grasp_deg'), '.2f')} deg from the ground truth's; "
                 f"{res['time_s']:.1f} s since find", self.scen_t)
             if k == 0 or k == len(self.cfg["find"]) - 1:
                 self.capture(f"rviz_{5 + k}_grasp_{name}")
-        if grasp_proc is not None:
-            self.stop(grasp_proc)
-        self.stop(gaze)
+            if k < len(self.cfg["find"]) - 1:
+                self.home_arm()
 
     # --- rviz under Xvfb --------------------------------------------------------------------------
     def start_rviz(self):
@@ -603,21 +679,62 @@ class Demo:
         path = os.path.join(self.out, name + ".png")
         r = subprocess.run(["import", "-window", "root", path], env=dict(os.environ, DISPLAY=self.display),
                            capture_output=True, text=True)
+        self.save_overlay(name.replace("rviz_", "overlay_"))
         if r.returncode == 0:
+            self.captures.append(path)
             log(f"captured {path}")
         else:
             log(f"MISSED: capture {name}: {r.stderr.strip()}")
 
+    def save_overlay(self, name):
+        m = getattr(self, "overlay", None)
+        if m is None or m.encoding not in ("bgr8", "rgb8"):
+            return
+        a = np.frombuffer(m.data, dtype=np.uint8).reshape(m.height, m.width, 3)
+        if m.encoding == "bgr8":
+            a = a[:, :, ::-1]
+        path = os.path.join(self.out, name + ".png")
+        PilImage.fromarray(np.ascontiguousarray(a)).save(path)
+        self.overlays.append(path)
+
+    def write_doc_images(self):
+        """Small pictures for the README (OUT/doc): an rviz capture at the grasp, the overlay at 4 phases."""
+        d = os.path.join(self.out, "doc")
+        os.makedirs(d, exist_ok=True)
+        for path in self.captures:
+            if "grasp" in path or "table" in path:
+                img = PilImage.open(path).convert("RGB")
+                img = img.resize((750, 750 * img.height // img.width), PilImage.LANCZOS)
+                img.quantize(colors=128).save(os.path.join(d, "demo_" + os.path.basename(path)[5:]), optimize=True)
+        if self.overlays:
+            tiles = [PilImage.open(p).convert("RGB").resize((320, 240), PilImage.LANCZOS) for p in self.overlays[:4]]
+            strip = PilImage.new("RGB", (320 * len(tiles) + 4 * (len(tiles) - 1), 240), (255, 255, 255))
+            for i, t in enumerate(tiles):
+                strip.paste(t, (i * 324, 0))
+            strip.quantize(colors=192).save(os.path.join(d, "demo_overlay_phases.png"), optimize=True)
+        log(f"wrote the README's pictures to {d}")
+
     # --- the end ----------------------------------------------------------------------------------
     def write_gif(self):
+        """The overlay stream as an animated GIF: frames that barely differ from the last kept one are
+        dropped (the scene holds still while the robot works), then at most max_frames, evenly."""
         if not self.gif_frames:
             log("MISSED: no overlay images for the GIF")
             return
+        g = self.cfg["gif"]
+        kept, last = [], None
+        for f in self.gif_frames:
+            a = np.asarray(f, dtype=np.int16)
+            if last is None or np.mean(np.abs(a - last)) >= g["min_change"]:
+                kept.append(f)
+                last = a
+        if len(kept) > g["max_frames"]:
+            kept = [kept[int(i * len(kept) / g["max_frames"])] for i in range(g["max_frames"])]
         path = os.path.join(self.out, "demo.gif")
-        frames = [f.convert("P", palette=PilImage.ADAPTIVE, colors=128) for f in self.gif_frames]
-        frames[0].save(path, save_all=True, append_images=frames[1:], duration=int(1000 / self.cfg["gif"]["fps"]),
-                       loop=0, optimize=True)
-        log(f"wrote {path}: {len(frames)} frames, {os.path.getsize(path) / 1e6:.1f} MB")
+        frames = [f.convert("P", palette=PilImage.ADAPTIVE, colors=g["colours"]) for f in kept]
+        frames[0].save(path, save_all=True, append_images=frames[1:], duration=int(1000 / g["fps"]), loop=0,
+                       optimize=True)
+        log(f"wrote {path}: {len(frames)} of {len(self.gif_frames)} frames, {os.path.getsize(path) / 1e6:.1f} MB")
 
     def summary(self):
         def f(v, fmt):
@@ -682,6 +799,7 @@ def main():
         demo.find_all()
         demo.hold(float("nan"))
         demo.write_gif()
+        demo.write_doc_images()
         demo.summary()
         return 0
     except DemoError as e:
