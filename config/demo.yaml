@@ -11,7 +11,7 @@ teach:
 all_placed_s: 38.0          # every object on the table (by 37.5 s), the hand not yet in
 # found in this order; the pushed one is followed through the push and the passing hand
 find: [mug, juice, book]
-push: {name: mug, until_s: 60.0, hand_over_s: [53.17, 54.17]}   # the hand out of view by until_s
+push: {name: mug, until_s: 60.0, hand_over_s: [53.0, 54.0]}   # the hand out of view by until_s
 settle_px: 4.0              # gaze settled: recognised this near the image centre ...
 settle_frames: 15           # ... this many recognised frames in a row
 measure_frames: 30          # the figures: means over this many frames once settled
@@ -20,9 +20,9 @@ deadline_settle_s: 20.0
 deadline_reach_s: 90.0
 # The arm reaches for the pose the recogniser gave once the head had settled (its median over
 # measure_frames), republished to GraspApproach: the arm crosses the camera's view on its way and
-# would disturb the recognition it depends on. Between objects it goes back to its start (all
-# joints 0, upright, out of view) with a joint-space proportional move, and the head holds still
-# while the arm moves.
+# would disturb the recognition it depends on. The head holds still while the arm moves. Between
+# objects the arm goes back to its start (all joints 0, upright, out of view) and the head to its
+# start (the overview of the table), with a joint-space proportional move.
 home: {gain: 1.5, max_velocity: 0.8, tolerance_rad: 0.02, deadline_s: 40.0}   # [1/s], [rad/s], [rad], [s]
 deadline_start_s: 120.0     # for the camera, the recogniser's services, tf
 # the GIF: a 240 px wide overlay frame every every_s of wall time; frames whose mean absolute change

@@ -160,6 +160,7 @@ class Demo:
         self.captures, self.overlays = [], []
         self.seen = {}  # name -> the recogniser's PoseStamped the arm reaches for
         self.arm_q = None
+        self.head_q = self.head_q0 = None
         self.results = {}
         self.events = []
 
@@ -180,6 +181,7 @@ class Demo:
         rospy.Subscriber("/gt/poses", PoseArray, self.on_gt, queue_size=10)
         rospy.Subscriber("/joint_states", JointState, self.on_joints, queue_size=10)
         self.arm_pub = rospy.Publisher("/arm/joint_velocity", Float64MultiArray, queue_size=10)
+        self.head_pub = rospy.Publisher("/head/joint_velocity", Float64MultiArray, queue_size=10)
         self.seen_pub = rospy.Publisher("/demo/grasp_object_pose", PoseStamped, queue_size=10)
         rospy.Subscriber("/grasp_approach/state", String, self.on_grasp_state, queue_size=10)
         rospy.Subscriber("/grasp_approach/grasp_target", PoseStamped, self.on_grasp_target, queue_size=10)
@@ -196,6 +198,10 @@ class Demo:
 
     def on_joints(self, m):
         self.arm_q = [p for n, p in zip(m.name, m.position) if n.startswith("arm_joint_")]
+        head = dict(zip(m.name, m.position))
+        self.head_q = [head.get("head_pan_joint"), head.get("head_tilt_joint")]
+        if self.head_q0 is None and None not in self.head_q:
+            self.head_q0 = list(self.head_q)
 
     def on_time(self, m):
         self.scen_t = m.data
@@ -415,14 +421,17 @@ class Demo:
                 self.capture("rviz_1_teach")
         log("putting the objects on the table among the others")
         self.run_scenario_to(self.cfg["all_placed_s"])
-        self.reset()
         self.frames_pass(10)
         self.capture("rviz_2_table")
 
     def recognised_now(self, label, since):
         with self.lock:
             r = [m for f, m in self.recs[since:]]
-        return bool(r) and r[-1].state == Recognition.RECOGNIZED and r[-1].label == label
+        if not r:
+            return False
+        m = r[-1]  # after a find, only a decision that looked for this label counts
+        return m.state == Recognition.RECOGNIZED and m.label == label and \
+            (not self.have_find or getattr(m, "target", label) == label)
 
     def settle(self, label, deadline_s):
         """Waits for settle_frames recognised frames in a row within settle_px of the centre."""
@@ -576,24 +585,31 @@ class Demo:
         th.join()
         return ok
 
-    def home_arm(self):
-        """Back to the start (all arm joints 0: upright, out of the camera's view)."""
+    def home(self):
+        """The arm back to its start (all joints 0: upright, out of the camera's view) and the head to
+        its start (the overview of the table), for the next object."""
         h = self.cfg["home"]
-        cmd = Float64MultiArray()
+        arm, head = Float64MultiArray(), Float64MultiArray()
+
+        def law(q, q0):
+            e = [a - b for a, b in zip(q, q0)]
+            return e, [max(-h["max_velocity"], min(h["max_velocity"], -h["gain"] * x)) for x in e]
 
         def at_home():
-            q = self.arm_q
-            if q is None:
+            if self.arm_q is None or self.head_q is None or self.head_q0 is None:
                 return False
-            if max(abs(x) for x in q) < h["tolerance_rad"]:
+            ea, arm.data = law(self.arm_q, [0.0] * len(self.arm_q))
+            eh, head.data = law(self.head_q, self.head_q0)
+            if max(abs(x) for x in ea + eh) < h["tolerance_rad"]:
                 return True
-            cmd.data = [max(-h["max_velocity"], min(h["max_velocity"], -h["gain"] * x)) for x in q]
-            self.arm_pub.publish(cmd)
+            self.arm_pub.publish(arm)
+            self.head_pub.publish(head)
             time.sleep(1 / 30.0)
             return False
-        ok = self.wait(at_home, h["deadline_s"], "the arm back at its start")
-        cmd.data = [0.0] * 7
-        self.arm_pub.publish(cmd)
+        ok = self.wait(at_home, h["deadline_s"], "the arm and the head back at their start")
+        arm.data, head.data = [0.0] * 7, [0.0, 0.0]
+        self.arm_pub.publish(arm)
+        self.head_pub.publish(head)
         return ok
 
     def find_all(self):
@@ -621,6 +637,7 @@ class Demo:
             if not res["recognised"]:
                 res["time_s"] = time.monotonic() - t_start
                 self.stop(gaze)
+                self.home()
                 continue
             res["recognise_s"] = time.monotonic() - t_start
             log(f"recognised '{label}' after {res['recognise_s']:.1f} s; the head turns to it", self.scen_t)
@@ -648,7 +665,7 @@ class Demo:
             if k == 0 or k == len(self.cfg["find"]) - 1:
                 self.capture(f"rviz_{5 + k}_grasp_{name}")
             if k < len(self.cfg["find"]) - 1:
-                self.home_arm()
+                self.home()
 
     # --- rviz under Xvfb --------------------------------------------------------------------------
     def start_rviz(self):

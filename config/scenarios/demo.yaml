@@ -4,14 +4,14 @@
 # head's initial line of sight, stays there 2 s (the demo learns it there, holding the scenario's clock
 # with scenario/hold_at while it does) and is put down at its place. Then three other objects are put
 # on the table. Then a hand comes in from the robot's right, pushes the mug 12 cm to the left, lifts,
-# hovers over the near half of the mug for 1 s, and leaves. Objects stand at least 0.24 m apart (about
+# hovers over the near quarter of the mug for 1 s, and leaves. Objects stand at least 0.24 m apart (about
 # 150 px; the recogniser's receptive fields are wide: sigma 48 px at 640 x 480).
 #   juice  at S 5.00 .. 7.00 s, placed at 8.89 s
 #   mug    at S 21.50 .. 23.50 s, placed at 26.48 s
 #   book   at S 27.00 .. 29.00 s, placed at 30.89 s
 #   others start at 31 .. 32 s, all placed by 37.5 s
-#   hand   starts at 38.5 s, touches the mug at 47.79 s, has pushed it by 49.79 s, is over it 53.17 ..
-#          54.17 s, out of view by about 60 s
+#   hand   starts at 38.5 s, touches the mug at 47.79 s, has pushed it by 49.79 s, is over it 53.00 ..
+#          54.00 s, out of view by about 60 s
 # The cue times the demo holds at are in config/demo.yaml; they must agree with these.
 description: three objects shown and named, put down among three others; a hand pushes the mug and passes over it
 head: {look_at: [0.10, 0.0, 0.0]}
@@ -43,6 +43,6 @@ objects:
         - [0.02, -0.3125, 0.12]                      # beside the mug (45.79 s)
         - [0.02, -0.3125, 0.0]                       # down, fingertips touch it (47.79 s)
         - {x: 0.02, y: -0.1925, z: 0.0, wait_s: 0.5} # pushes it 12 cm at 6 cm/s (49.79 s)
-        - [0.02, -0.1925, 0.12]                      # lifts (52.29 s)
-        - {x: 0.02, y: -0.14, z: 0.12, wait_s: 1.0}  # over the mug's near half (53.17 .. 54.17 s)
+        - [0.02, -0.1925, 0.14]                      # lifts (52.63 s)
+        - {x: 0.02, y: -0.17, z: 0.14, wait_s: 1.0}  # over the mug's near quarter (53.00 .. 54.00 s)
         - [0.02, -0.85, 0.12]                        # and out (fingertips out of view at about 60 s)
