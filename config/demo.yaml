@@ -6,12 +6,12 @@ scenario: demo
 # taught one at a time, each learned from the one view at the show spot, at the cue (mid-wait)
 teach:
   - {name: juice, label: juice, cue_s: 6.0}
-  - {name: mug, label: mug, cue_s: 22.5}
-  - {name: book, label: book, cue_s: 28.0}
-all_placed_s: 38.0          # every object on the table (by 37.5 s), the hand not yet in
+  - {name: mug, label: mug, cue_s: 19.4}
+  - {name: book, label: book, cue_s: 23.5}
+all_placed_s: 27.0          # every object on the table (by 26.1 s), the hand not yet in
 # found in this order; the pushed one is followed through the push and the passing hand
 find: [mug, juice, book]
-push: {name: mug, until_s: 60.0, hand_over_s: [53.0, 54.0]}   # the hand out of view by until_s
+push: {name: mug, until_s: 51.5, hand_over_s: [40.59, 41.59]}   # the hand out of view by until_s
 settle_px: 4.0              # gaze settled: recognised this near the image centre ...
 settle_frames: 15           # ... this many recognised frames in a row
 measure_frames: 30          # the figures: means over this many frames once settled
