@@ -12,6 +12,9 @@ all_placed_s: 27.0          # every object on the table (by 26.1 s), the hand no
 # found in this order; the pushed one is followed through the push and the passing hand
 find: [mug, juice, book]
 push: {name: mug, until_s: 51.5, hand_over_s: [40.59, 41.59]}   # the hand out of view by until_s
+# the head's speed limit for the demo (launch/demo_servo.launch; servo.yaml has 1.0): the recogniser
+# follows an object moving a few pixels a frame, and a turn at 1 rad/s moves the picture by tens
+gaze_max_velocity: [0.12, 0.12]   # [rad/s] pan, tilt
 settle_px: 4.0              # gaze settled: recognised this near the image centre ...
 settle_frames: 15           # ... this many recognised frames in a row
 measure_frames: 30          # the figures: means over this many frames once settled

@@ -556,7 +556,7 @@ class Demo:
                 time.sleep(0.1)
         th = threading.Thread(target=republish, daemon=True)
         th.start()
-        p = self.spawn(["roslaunch", "neurodyn", "servo.launch", "gaze:=false", "manager:=grasp_manager",
+        p = self.spawn(["roslaunch", "neurodyn", "demo_servo.launch", "gaze:=false", "manager:=grasp_manager",
                         "object_pose:=/demo/grasp_object_pose", "require_recognition:=false"], "grasp_" + name)
         ok = self.wait(lambda: self.grasp_state.startswith("reached"), deadline_s,
                        f"the arm reaching the pre-grasp pose of '{label}'")
@@ -618,8 +618,9 @@ class Demo:
         for k, name in enumerate(self.cfg["find"]):
             res = self.results[name]
             label = res["label"]
-            gaze = self.spawn(["roslaunch", "neurodyn", "servo.launch", "grasp:=false", "manager:=gaze_manager"],
-                              "gaze_" + name)
+            vmax = "[%s]" % ", ".join(str(v) for v in self.cfg["gaze_max_velocity"])
+            gaze = self.spawn(["roslaunch", "neurodyn", "demo_servo.launch", "grasp:=false", "manager:=gaze_manager",
+                               "gaze_max_velocity:=" + vmax], "gaze_" + name)
             t_start = time.monotonic()
             i0 = len(self.recs)
             if self.have_find:

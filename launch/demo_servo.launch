@@ -1,0 +1,19 @@
+<!-- Issue 7: launch/servo.launch for the demo (scripts/demo.py starts it per phase), with the head's
+     speed limit of config/demo.yaml (gaze_max_velocity, rad/s): the recogniser follows an object over
+     a few pixels a frame, and at servo.yaml's 1 rad/s the head's turn moves the picture by tens. -->
+<launch>
+  <arg name="gaze" default="true" />
+  <arg name="grasp" default="true" />
+  <arg name="manager" default="servo_manager" />
+  <arg name="object_pose" default="/recognizer/object_pose" />
+  <arg name="require_recognition" default="true" />
+  <arg name="gaze_max_velocity" default="[1.0, 1.0]" />
+  <include file="$(find neurodyn)/launch/servo.launch">
+    <arg name="gaze" value="$(arg gaze)" />
+    <arg name="grasp" value="$(arg grasp)" />
+    <arg name="manager" value="$(arg manager)" />
+    <arg name="object_pose" value="$(arg object_pose)" />
+    <arg name="require_recognition" value="$(arg require_recognition)" />
+  </include>
+  <rosparam param="gaze_controller/max_velocity" subst_value="true">$(arg gaze_max_velocity)</rosparam>
+</launch>
