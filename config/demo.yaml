@@ -30,4 +30,4 @@ home: {gain: 1.5, max_velocity: 0.8, tolerance_rad: 0.02, deadline_s: 40.0}   # 
 deadline_start_s: 120.0     # for the camera, the recogniser's services, tf
 # the GIF: a 240 px wide overlay frame every every_s of wall time; frames whose mean absolute change
 # from the last kept one is under min_change (of 255) are dropped; then at most max_frames, evenly
-gif: {width: 240, every_s: 0.5, min_change: 1.5, max_frames: 160, colours: 64, fps: 5}
+gif: {width: 240, every_s: 0.5, min_change: 1.5, max_frames: 120, colours: 64, fps: 5}

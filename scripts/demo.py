@@ -647,6 +647,7 @@ class Demo:
             res.update(self.measure(name, label))
             log(f"gaze on '{label}': {fmt(res['gaze_px'])} px off the centre (ground truth), "
                 f"pose {fmt(res['pose_mm'])} mm / {fmt(res['pose_deg'])} deg", self.scen_t)
+            self.save_overlay(f"overlay_gaze_{name}", doc=False)
             if k == 0:
                 self.capture("rviz_3_gaze")
             if name == self.cfg["push"]["name"]:
@@ -704,7 +705,7 @@ class Demo:
         else:
             log(f"MISSED: capture {name}: {r.stderr.strip()}")
 
-    def save_overlay(self, name):
+    def save_overlay(self, name, doc=True):
         m = getattr(self, "overlay", None)
         if m is None or m.encoding not in ("bgr8", "rgb8"):
             return
@@ -713,7 +714,8 @@ class Demo:
             a = a[:, :, ::-1]
         path = os.path.join(self.out, name + ".png")
         PilImage.fromarray(np.ascontiguousarray(a)).save(path)
-        self.overlays.append(path)
+        if doc:
+            self.overlays.append(path)
 
     def write_doc_images(self):
         """Small pictures for the README (OUT/doc): an rviz capture at the grasp, the overlay at 4 phases."""
