@@ -556,10 +556,24 @@ class Demo:
                 time.sleep(0.1)
         th = threading.Thread(target=republish, daemon=True)
         th.start()
-        p = self.spawn(["roslaunch", "neurodyn", "demo_servo.launch", "gaze:=false", "manager:=grasp_manager",
-                        "object_pose:=/demo/grasp_object_pose", "require_recognition:=false"], "grasp_" + name)
-        ok = self.wait(lambda: self.grasp_state.startswith("reached"), deadline_s,
-                       f"the arm reaching the pre-grasp pose of '{label}'")
+        # GraspApproach's own timeout (servo.yaml, 30 s) aborts for good until a restart: on this shared
+        # machine an approach can take longer, so the demo restarts it, within its own deadline
+        end = time.monotonic() + deadline_s
+        ok, tries = False, 0
+        while not ok and time.monotonic() < end:
+            tries += 1
+            self.grasp_state = ""
+            p = self.spawn(["roslaunch", "neurodyn", "demo_servo.launch", "gaze:=false", "manager:=grasp_manager",
+                            "object_pose:=/demo/grasp_object_pose", "require_recognition:=false"],
+                           f"grasp_{name}_{tries}")
+            ok = self.wait(lambda: self.grasp_state.startswith("reached") or
+                           self.grasp_state.startswith("aborted: timeout"), max(1.0, end - time.monotonic()),
+                           f"the arm reaching the pre-grasp pose of '{label}'")
+            ok = ok and self.grasp_state.startswith("reached")
+            if not ok and time.monotonic() < end:
+                log(f"GraspApproach says '{self.grasp_state}'; restarting it", self.scen_t)
+                self.stop(p)
+        self.results[name]["grasp_tries"] = tries
         self.frames_pass(3)
         res = self.results[name]
         res["grasp_state"] = self.grasp_state
