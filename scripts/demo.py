@@ -739,7 +739,7 @@ class Demo:
             if "grasp" in path or "table" in path:
                 img = PilImage.open(path).convert("RGB")
                 img = img.resize((750, 750 * img.height // img.width), PilImage.LANCZOS)
-                img.quantize(colors=128).save(os.path.join(d, "demo_" + os.path.basename(path)[5:]), optimize=True)
+                img.quantize(colors=256).save(os.path.join(d, "demo_" + os.path.basename(path)[5:]), optimize=True)
         if self.overlays:
             tiles = [PilImage.open(p).convert("RGB").resize((320, 240), PilImage.LANCZOS) for p in self.overlays[:4]]
             strip = PilImage.new("RGB", (320 * len(tiles) + 4 * (len(tiles) - 1), 240), (255, 255, 255))
