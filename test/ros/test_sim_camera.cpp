@@ -1,6 +1,8 @@
 // The SyntheticCamera nodelet's outputs agree with each other: every ground-truth frame gt/<name>,
 // looked up in tf at the image's stamp and projected with the published camera_info, lands on that
 // object's pixels in camera/object_ids; image and camera_info share stamp, frame and size.
+// ScenarioClockHoldsAtHoldAt: scenario/hold_at stops scenario/time at the last frame not after it while
+// frames go on coming, and NaN lets it run again (the demo's cues, scripts/demo.py).
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
@@ -10,7 +12,11 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <std_msgs/Float64.h>
+
+#include <cmath>
 #include <cstring>
+#include <limits>
 
 namespace {
 // The pairs scenario's objects in their order (object_ids i + 1 is the i-th).
@@ -68,6 +74,38 @@ TEST(SimCamera, GroundTruthFramesProjectOntoTheirMasks) {
     std::memcpy(&id, &frame->data[v * frame->step + 2 * u], 2);
     EXPECT_EQ(int(id), i + 1) << gt << " projects to " << uv << ", which shows object id " << id;
   }
+}
+
+TEST(SimCamera, ScenarioClockHoldsAtHoldAt) {
+  ros::NodeHandle nh;
+  double scen = -1;
+  int frames = 0;
+  auto s1 = nh.subscribe<std_msgs::Float64>("scenario/time", 50, [&](const auto& m) { scen = m->data; });
+  auto s2 = nh.subscribe<sensor_msgs::CameraInfo>("camera/camera_info", 50, [&](const auto&) { ++frames; });
+  ros::Publisher hold = nh.advertise<std_msgs::Float64>("scenario/hold_at", 1, true);
+  auto spinFor = [&](auto pred, double wall_s) {
+    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(wall_s);
+    while (ros::ok() && ros::WallTime::now() < end && !pred()) {
+      ros::spinOnce();
+      ros::WallDuration(0.002).sleep();
+    }
+    return pred();
+  };
+  ASSERT_TRUE(spinFor([&] { return scen > 0 && frames > 3; }, 60)) << "no scenario/time";
+  const double rate = 15.0;  // sim_camera.test
+  // A hold 1 s ahead, between two frames: the clock stops at the last frame before it.
+  const double at = std::floor(scen * rate) / rate + 1.0 + 0.5 / rate;
+  std_msgs::Float64 m;
+  m.data = at;
+  hold.publish(m);
+  ASSERT_TRUE(spinFor([&] { return scen >= at - 1.0 / rate; }, 30)) << "the clock never reached the hold";
+  const int f0 = frames;
+  ASSERT_TRUE(spinFor([&] { return frames >= f0 + int(rate); }, 30)) << "frames stopped while held";
+  EXPECT_NEAR(scen, at - 0.5 / rate, 1e-6) << "held at the wrong time";
+  EXPECT_LE(scen, at);
+  m.data = std::numeric_limits<double>::quiet_NaN();  // NaN: no hold
+  hold.publish(m);
+  EXPECT_TRUE(spinFor([&] { return scen > at + 0.5; }, 30)) << "the clock did not run again";
 }
 
 int main(int argc, char** argv) {
