@@ -45,6 +45,7 @@ add_library(neurodyn_core
   src/core/recognizer.cpp
   src/core/visualize.cpp
   src/core/dynamics.cpp
+  src/core/refine.cpp
   src/core/manifest.cpp
 )
 target_include_directories(neurodyn_core PUBLIC include ${OpenCV_INCLUDE_DIRS})
@@ -187,6 +188,7 @@ if(CATKIN_ENABLE_TESTING)
     test/unit/test_feedforward.cpp
     test/unit/test_dynamics.cpp
     test/unit/test_recognizer.cpp
+    test/unit/test_refine.cpp
   )
   target_link_libraries(test_core neurodyn_core)
   target_compile_definitions(test_core PRIVATE

@@ -70,3 +70,10 @@ dynamics:                    # the recurrent loop, paper II-D to II-F; times in 
     feed_gain: 4.0
     exc2: 2.0
     inh2: 3.0
+
+refine:                      # precise position once decided: the winner's shape template correlated with
+  enabled: true              # the shape map at full map resolution around the shift field's peak
+  search_cells: 4.0          # search window half-width [grid cells] (the field may lag a moving object)
+  min_score: 0.3             # correlation coefficient below which the field's position is kept
+  max_offset_cells: 10.0     # the search starts at the last read-out; one farther than this from the
+                             # field's peak is dropped for the field's [grid cells]

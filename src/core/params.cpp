@@ -136,6 +136,13 @@ void describe(Params& p, Visitor& v) {
   v.key("inh2", n.inh2);
   v.end();
   v.end();
+  auto& r = p.refine;
+  v.begin("refine");
+  v.key("enabled", r.enabled);
+  v.key("search_cells", r.search_cells);
+  v.key("min_score", r.min_score);
+  v.key("max_offset_cells", r.max_offset_cells);
+  v.end();
 }
 
 // Reads what the YAML holds; a key it holds that describe() does not name is an error.
@@ -259,6 +266,9 @@ void validate(const Params& p) {
   require(d.pattern.tau1 > 0 && d.pattern.tau2 > 0 && d.pattern.beta > 0, "dynamics.pattern tau and beta > 0");
   require(m.histogram_power > 0 && m.histogram_power <= 2, "match.histogram_power in (0, 2]");
   require(m.rotation_blur >= 0 && m.rotation_blur <= 3, "match.rotation_blur in [0, 3] grid cells");
+  require(p.refine.search_cells > 0 && p.refine.search_cells <= 8, "refine.search_cells in (0, 8] grid cells");
+  require(p.refine.min_score >= -1 && p.refine.min_score <= 1, "refine.min_score in [-1, 1]");
+  require(p.refine.max_offset_cells > 0 && p.refine.max_offset_cells <= 64, "refine.max_offset_cells in (0, 64] grid cells");
 }
 
 Params parseParams(const std::string& text, const std::string& origin) {

@@ -7,6 +7,7 @@
 
 #include "neurodyn/core/error.h"
 #include "neurodyn/core/receptive_field.h"
+#include "neurodyn/core/refine.h"
 #include "neurodyn/core/shape.h"
 
 namespace neurodyn {
@@ -65,6 +66,7 @@ void Recognizer::reset() {
   input_.reset();
   grid_mask_.release();
   grid_source_ = 0;
+  refined_ = {};
 }
 
 void Recognizer::setTarget(const std::string& label, const Memory& memory) {
@@ -366,6 +368,27 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   }
   e.decided = decided_;
   e.decided_at = decided_ ? decided_at_ : -1;
+  // Once decided, the position is read out precisely (refine.h); the fields keep their own estimate.
+  // The search starts where the last read-out found the winner (the field's peak lags a moving image
+  // by up to several cells), else at the field's peak; a read-out that drifts farther than
+  // max_offset_cells from the field's peak, or finds no fit, falls back to the field. Several
+  // iterations on one frame share one read-out.
+  if (!decided_ || !params_.refine.enabled) {
+    refined_ = {};
+  } else {
+    if (maps.id == 0 || refined_.maps != maps.id || refined_.view != winner ||
+        std::abs(wrapDegrees(angle_ - refined_.angle)) > dyn_.backprojection_turn_deg) {
+      const cv::Mat1f t = rotateTemplate(memory.views()[winner].shape, angle_);
+      const int step = params_.histograms.grid_step;
+      const double reach = params_.refine.max_offset_cells * step;
+      const bool track = refined_.result.valid && refined_.view == winner;
+      Refinement r = refinePosition(maps.shape, t, step, track ? refined_.result.map_px : map_pt, params_.refine);
+      if (r.valid && cv::norm(r.map_px - map_pt) > reach) r.valid = false;
+      if (!r.valid && track) r = refinePosition(maps.shape, t, step, map_pt, params_.refine);
+      refined_.maps = maps.id, refined_.view = winner, refined_.angle = angle_, refined_.result = r;
+    }
+    if (refined_.result.valid) e.position = maps.toImage(refined_.result.map_px);
+  }
   if (decided_ && dyn_.backprojection) {
     const bool moved = mask_.empty() || mask_view_ != winner || mask_.size() != maps.size() ||
                        cv::norm(grid_pos_ - mask_pos_) > dyn_.backprojection_move_cells ||

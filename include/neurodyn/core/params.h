@@ -182,11 +182,26 @@ struct DynamicsParams {
   bool backprojection = true;
 };
 
+/// The precise position read-out once decided (refine.h): the winner's shape template correlated with
+/// the shape map at full map resolution around the shift field's peak.
+struct RefineParams {
+  bool enabled = true;
+  /// Half-width of the search window around the shift field's peak [grid cells]: the field's lag
+  /// behind a moving object and its sub-cell error must fit within it.
+  double search_cells = 4.0;
+  /// Below this normalised correlation coefficient (-1..1) the field's own position is kept.
+  double min_score = 0.3;
+  /// The search starts at the last read-out's position (it follows the image while the field's peak
+  /// lags); a read-out farther than this from the field's peak is dropped for the field's [grid cells].
+  double max_offset_cells = 10.0;
+};
+
 struct Params {
   FeatureParams features;
   HistogramParams histograms;
   MatchParams match;
   DynamicsParams dynamics;
+  RefineParams refine;
 };
 
 /// Checks ranges; throws neurodyn::Error naming the first bad parameter.

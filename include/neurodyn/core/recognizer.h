@@ -26,6 +26,7 @@
 #include "neurodyn/core/features.h"
 #include "neurodyn/core/memory.h"
 #include "neurodyn/core/params.h"
+#include "neurodyn/core/refine.h"
 
 namespace neurodyn {
 
@@ -103,6 +104,13 @@ private:
   cv::Mat1b grid_mask_;
   std::unique_ptr<GridFeatures> grid_;
   std::unique_ptr<InputBank> input_;
+  // The last precise read-out (refine.h) and what it was made from: maps, view, angle.
+  struct {
+    std::uint64_t maps = 0;
+    int view = -1;
+    double angle = 0;
+    Refinement result;
+  } refined_;
   const Memory* memory_ = nullptr;
   std::uint64_t memory_revision_ = 0;
   std::uint64_t grid_serial_ = 0;  // counts the grids made
