@@ -246,7 +246,10 @@ endif()
 # ===========================================================================
 find_package(VISP REQUIRED COMPONENTS visp_core visp_vs visp_visual_features)
 # Layer 2 of the architecture: ViSP and KDL, no ROS header (kdl_parser only parses URDF text).
+# cv::KalmanFilter (servo/target_filter.h) is OpenCV's video module.
+find_package(OpenCV 4 REQUIRED COMPONENTS core video)
 add_library(neurodyn_servo
+  src/servo/target_filter.cpp
   src/servo/gating.cpp
   src/servo/kinematics.cpp
   src/servo/gaze_law.cpp
@@ -254,7 +257,7 @@ add_library(neurodyn_servo
 )
 target_include_directories(neurodyn_servo PUBLIC include ${VISP_INCLUDE_DIRS}
   ${kdl_parser_INCLUDE_DIRS} ${orocos_kdl_INCLUDE_DIRS})
-target_link_libraries(neurodyn_servo PUBLIC Eigen3::Eigen ${VISP_LIBRARIES}
+target_link_libraries(neurodyn_servo PUBLIC Eigen3::Eigen opencv_core opencv_video ${VISP_LIBRARIES}
   ${kdl_parser_LIBRARIES} ${orocos_kdl_LIBRARIES})
 
 # The two controllers' nodelets (wiring; the laws and decisions are neurodyn_servo).

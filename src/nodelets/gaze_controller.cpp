@@ -8,19 +8,21 @@
 //      ~state (std_msgs/String: "tracking" or why it holds still).
 // Each RECOGNIZED message's pixel is normalised with camera_info (image_geometry, rectified) and its
 // viewing ray, at the image's stamp, is cut with the table plane z = table_z of workspace_frame: that
-// point is the object. Every cycle (~rate) the point is brought into the camera frame at the head's
-// present pose (tf), which gives the feature (x, y) and its depth Z, so that the head's motion since
-// the image was taken is accounted for. A message of another state, an estimate older than ~max_age,
-// or any missing input command zero at once.
+// point is the object, measured at the image's stamp. A constant-velocity Kalman filter of these
+// points (servo/target_filter.h) gives the object's position and velocity on the table. Every cycle
+// (~rate) the filtered point, carried to now by its velocity, is brought into the camera frame at the
+// head's present pose (tf), which gives the feature (x, y) and its depth Z: the head's motion since
+// the image was taken and the object's own motion since then are both accounted for. A message of
+// another state, an estimate older than ~max_age, or any missing input command zero at once.
 //
 // Parameters (private): rate [Hz] (30), max_age [s] (0.5), workspace_frame (workspace), table_z [m]
 // (0), head_base_link (head_mount), head_end_link (head_tilt_link), max_velocity [rad/s] ([1.0, 1.0]),
 // gain_at_zero, gain_at_infinity [1/s], slope_at_zero (4.0, 1.5, 30; config/servo.yaml sets 3.0 at
-// zero, see the README), enabled (true), feedforward (false;
-// when true: a moving object's table velocity, from the last velocity_window [s] (1.0) of estimates,
-// predicts it to now and is fed forward, once the object is within feedforward_max_error [px] (20)
-// of the centre; off by default: on the recogniser's lagging estimates it unsettled the head), and
-// robot_description (the URDF, for the head's Jacobian).
+// zero, see the README), enabled (true), filter_position_noise [m], filter_acceleration_noise
+// [m/s^2], filter_reset_distance [m] (servo/target_filter.h), filter (true; false: the last measured
+// point as it is, not carried forward), feedforward (true: the filtered table
+// velocity is fed forward as ViSP's moving-target term, once the object is within
+// feedforward_max_error [px] of the centre), and robot_description (the URDF, for the head's Jacobian).
 #include <algorithm>
 #include <mutex>
 #include <optional>
@@ -44,6 +46,7 @@
 #include "neurodyn/servo/gating.h"
 #include "neurodyn/servo/gaze_law.h"
 #include "neurodyn/servo/kinematics.h"
+#include "neurodyn/servo/target_filter.h"
 
 namespace neurodyn {
 
@@ -56,6 +59,7 @@ private:
   void publish(const std::vector<double>& v, const std::string& state);
 
   std::mutex mutex_;
+  std::mutex publish_mutex_;  // orders the commands of tick() and onRecognition(); taken before mutex_
   std::unique_ptr<servo::ChainKinematics> head_;
   std::unique_ptr<servo::GazeLaw> law_;
   std::unique_ptr<tf2_ros::Buffer> tf_;
@@ -68,11 +72,11 @@ private:
   std::vector<double> limits_, q_;
   std::vector<bool> have_q_;
   Recognition::ConstPtr last_;
-  std::optional<Eigen::Vector3d> target_w_;  // the object on the table, workspace frame
-  ros::Time target_stamp_;
+  std::optional<Eigen::Vector3d> target_w_;  // the last measured table point, workspace frame
   cv::Point2d m_px_;  // the last recognised pixel
-  servo::VelocityEstimator motion_;  // of target_w_, for the feed-forward of a moving object
-  bool feedforward_ = false;
+  servo::TargetFilter filter_;  // of the table points: position and velocity on the table
+  bool feedforward_ = true;
+  bool filter_position_ = true;  // false: the last measured point, as it is
   double ff_max_error_ = 20.0;  // [px]
   std::string target_error_;
   ros::Publisher cmd_pub_, state_pub_;
@@ -104,8 +108,18 @@ void GazeController::onInit() {
   workspace_frame_ = pnh.param<std::string>("workspace_frame", "workspace");
   table_z_ = pnh.param("table_z", 0.0);
   enabled_ = pnh.param("enabled", true);
-  feedforward_ = pnh.param("feedforward", false);
-  motion_ = servo::VelocityEstimator(pnh.param("velocity_window", 1.0), 10);
+  feedforward_ = pnh.param("feedforward", true);
+  filter_position_ = pnh.param("filter", true);
+  servo::TargetFilterParams fp;
+  fp.position_noise = pnh.param("filter_position_noise", fp.position_noise);
+  fp.acceleration_noise = pnh.param("filter_acceleration_noise", fp.acceleration_noise);
+  fp.reset_distance = pnh.param("filter_reset_distance", fp.reset_distance);
+  fp.max_gap = max_age_;
+  try {
+    filter_ = servo::TargetFilter(fp);
+  } catch (const std::exception& e) {
+    NODELET_ERROR("GazeController: %s; using the filter's defaults", e.what());
+  }
   ff_max_error_ = pnh.param("feedforward_max_error", ff_max_error_);
   limits_ = pnh.param("max_velocity", std::vector<double>(head_->joints().size(), 1.0));
   if (limits_.size() != head_->joints().size()) {
@@ -147,7 +161,7 @@ void GazeController::onRecognition(const Recognition::ConstPtr& m) {
     target_w_.reset();
     if (m->state != Recognition::RECOGNIZED) {
       hold = true;
-      motion_.reset();
+      filter_.reset();
     } else if (have_info_) {
       // The object's table point from the viewing ray at the image's stamp (latest tf if not yet there).
       try {
@@ -159,9 +173,8 @@ void GazeController::onRecognition(const Recognition::ConstPtr& m) {
             ros_edge::imageToTable(camera_, w_M_c, cv::Point2d(m->x, m->y), m->angle, table_z_);
         if (p.valid) {
           target_w_ = p.position;
-          target_stamp_ = m->header.stamp;
           m_px_ = cv::Point2d(m->x, m->y);
-          motion_.add(m->header.stamp.toSec(), p.position);
+          filter_.update(m->header.stamp.toSec(), p.position.head<2>());
         }
         else
           target_error_ = p.error;
@@ -171,7 +184,10 @@ void GazeController::onRecognition(const Recognition::ConstPtr& m) {
     }
   }
   // Not RECOGNIZED: zero at once, not at the next tick.
-  if (hold) publish(std::vector<double>(head_->joints().size(), 0.0), servo::holdName(servo::Hold::NotRecognized));
+  if (hold) {
+    std::lock_guard<std::mutex> lock(publish_mutex_);
+    publish(std::vector<double>(head_->joints().size(), 0.0), servo::holdName(servo::Hold::NotRecognized));
+  }
 }
 
 void GazeController::publish(const std::vector<double>& v, const std::string& state) {
@@ -186,6 +202,9 @@ void GazeController::publish(const std::vector<double>& v, const std::string& st
 void GazeController::tick(const ros::TimerEvent&) {
   std::vector<double> v(head_->joints().size(), 0.0);
   std::string state;
+  // Held until the command is published: a tick computed on a RECOGNIZED estimate must not publish
+  // after onRecognition() has published the zero of a newer, other state.
+  std::lock_guard<std::mutex> lock(publish_mutex_);
   try {
     std::lock_guard<std::mutex> lock(mutex_);
     servo::GateInput in;
@@ -206,15 +225,15 @@ void GazeController::tick(const ros::TimerEvent&) {
           tf2::transformToEigen(tf_->lookupTransform(camera_frame_, workspace_frame_, ros::Time(0)));
       const Eigen::Isometry3d c_M_e =
           tf2::transformToEigen(tf_->lookupTransform(camera_frame_, end_link_, ros::Time(0)));
-      // A moving object: its velocity on the table (a line through the last velocity_window s of
-      // estimates) carries it to now and is fed forward through the task's Jacobian.
-      // Only near the centre: while the head turns fast the recogniser's lag makes a still object's
-      // table point seem to move (measured: fed forward from the start, the head never settled).
+      // The filtered table point carried to now by the filtered velocity, which is also fed forward
+      // through the task's Jacobian (ViSP's moving-target term), once the object is near the centre.
+      const double now = std::min(ros::Time::now().toSec(), filter_.stamp() + max_age_);
+      const Eigen::Vector2d xy = filter_position_ ? filter_.position(now) : Eigen::Vector2d(target_w_->head<2>());
       const bool ff = feedforward_ && std::hypot(m_px_.x - camera_.fullResolution().width / 2.0,
                                                  m_px_.y - camera_.fullResolution().height / 2.0) < ff_max_error_;
-      const Eigen::Vector3d v_w = ff ? motion_.velocity() : Eigen::Vector3d::Zero();
-      const double age = std::clamp((ros::Time::now() - target_stamp_).toSec(), 0.0, max_age_);
-      const Eigen::Vector3d p = c_M_w * (*target_w_ + v_w * age);
+      const Eigen::Vector3d v_w = ff ? Eigen::Vector3d(filter_.velocity().x(), filter_.velocity().y(), 0.0)
+                                     : Eigen::Vector3d::Zero();
+      const Eigen::Vector3d p = c_M_w * Eigen::Vector3d(xy.x(), xy.y(), target_w_->z());
       if (p.z() <= 0) throw Error("the object is behind the camera");
       const Eigen::Vector2d sdot = servo::GazeLaw::pointMotion(p, c_M_w.linear() * v_w);
       // desired: the image centre, normalised (rectified image: its principal point is P's)

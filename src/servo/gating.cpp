@@ -47,27 +47,4 @@ std::vector<double> limitVelocity(const std::vector<double>& v, const std::vecto
   return out;
 }
 
-void VelocityEstimator::add(double t_s, const Eigen::Vector3d& p) {
-  if (!samples_.empty() && t_s < samples_.back().first) samples_.clear();  // time went back
-  samples_.emplace_back(t_s, p);
-  while (!samples_.empty() && samples_.front().first < t_s - window_) samples_.pop_front();
-}
-
-Eigen::Vector3d VelocityEstimator::velocity() const {
-  if (int(samples_.size()) < min_samples_) return Eigen::Vector3d::Zero();
-  if (samples_.back().first - samples_.front().first < window_ / 2) return Eigen::Vector3d::Zero();
-  double mt = 0;
-  Eigen::Vector3d mp = Eigen::Vector3d::Zero();
-  for (const auto& s : samples_) mt += s.first, mp += s.second;
-  mt /= samples_.size();
-  mp /= double(samples_.size());
-  double stt = 0;
-  Eigen::Vector3d stp = Eigen::Vector3d::Zero();
-  for (const auto& s : samples_) {
-    stt += (s.first - mt) * (s.first - mt);
-    stp += (s.first - mt) * (s.second - mp);
-  }
-  return stt > 0 ? Eigen::Vector3d(stp / stt) : Eigen::Vector3d::Zero();
-}
-
 }  // namespace neurodyn::servo

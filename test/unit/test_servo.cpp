@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 #include "neurodyn/core/error.h"
@@ -13,6 +14,7 @@
 #include "neurodyn/servo/gaze_law.h"
 #include "neurodyn/servo/grasp_law.h"
 #include "neurodyn/servo/kinematics.h"
+#include "neurodyn/servo/target_filter.h"
 #include "neurodyn/sim/robot.h"
 #include "neurodyn/sim/scenario.h"
 
@@ -76,16 +78,35 @@ TEST(ServoGating, LimitKeepsDirectionAndRefusesNonFinite) {
   EXPECT_EQ(v, std::vector<double>({0.0}));
 }
 
-TEST(ServoGating, VelocityOfALineAndTooLittleEvidence) {
-  VelocityEstimator v(0.5, 6);
-  EXPECT_EQ(v.velocity(), Eigen::Vector3d::Zero());
-  for (int k = 0; k < 3; ++k) v.add(k / 30.0, Eigen::Vector3d(0.05 * k / 30.0, 0, 0));
-  EXPECT_EQ(v.velocity(), Eigen::Vector3d::Zero());  // 3 samples, 0.07 s
-  for (int k = 3; k < 40; ++k) v.add(k / 30.0, Eigen::Vector3d(0.05 * k / 30.0, -0.02 * k / 30.0, 0));
-  EXPECT_NEAR(v.velocity().x(), 0.05, 1e-9);
-  EXPECT_NEAR(v.velocity().y(), -0.02, 1e-9);
-  v.add(0.0, Eigen::Vector3d::Zero());  // time went back: start again
-  EXPECT_EQ(v.velocity(), Eigen::Vector3d::Zero());
+// The constant-velocity filter: on a point sliding at 5 cm/s measured with 2 mm of noise at 30 Hz,
+// the velocity within 10 mm/s after 2 s and the position within 2 mm; a still point's velocity under
+// 10 mm/s (the raw difference of two measurements would be some 85 mm/s); a jump beyond reset_distance restarts at the new point; a stamp from the past is ignored.
+TEST(ServoTargetFilter, FollowsASlidingPointAndRestartsOnAJump) {
+  TargetFilter f;
+  EXPECT_FALSE(f.initialised());
+  EXPECT_EQ(f.velocity(), Eigen::Vector2d::Zero());
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.002);
+  const Eigen::Vector2d v(0.0, 0.05), p0(0.06, -0.12);
+  double t = 0;
+  for (int k = 0; k < 60; ++k) {
+    t = k / 30.0;
+    f.update(t, p0 + v * t + Eigen::Vector2d(noise(rng), noise(rng)));
+  }
+  EXPECT_NEAR(f.velocity().x(), 0.0, 0.01);
+  EXPECT_NEAR(f.velocity().y(), 0.05, 0.01);
+  EXPECT_LT((f.position(t) - (p0 + v * t)).norm(), 0.002);
+  EXPECT_LT((f.position(t + 0.1) - (p0 + v * (t + 0.1))).norm(), 0.003);  // carried forward
+  EXPECT_FALSE(f.update(t - 0.5, p0));  // from the past
+  // a jump of 20 cm: restarted there, at rest
+  EXPECT_TRUE(f.update(t + 1.0 / 30, Eigen::Vector2d(0.3, 0.3)));
+  EXPECT_LT((f.position(t + 1.0 / 30) - Eigen::Vector2d(0.3, 0.3)).norm(), 1e-12);
+  EXPECT_EQ(f.velocity(), Eigen::Vector2d::Zero());
+  // a still point: no velocity to speak of
+  TargetFilter still;
+  for (int k = 0; k < 90; ++k) still.update(k / 30.0, p0 + Eigen::Vector2d(noise(rng), noise(rng)));
+  EXPECT_LT(still.velocity().norm(), 0.01);
+  EXPECT_THROW(TargetFilter(TargetFilterParams{0.0, 0.1, 0.08, 0.5}), Error);
 }
 
 TEST(ServoKinematics, ChainMatchesTheSimulatedRobotAndItsJacobianTheDerivative) {

@@ -2,7 +2,6 @@
 // unit tests see them alone: when an estimate is too old, whether a controller may move at all, and
 // how a joint velocity is brought within its limits.
 #pragma once
-#include <deque>
 #include <string>
 #include <utility>
 #include <vector>
@@ -34,22 +33,5 @@ Hold gate(const GateInput& in);
 /// `v` scaled down as a whole (its direction kept) so that |v_i| <= limit_i for every i; a non-finite
 /// entry, or vectors of different lengths, give all zeros. Limits <= 0 mean "no limit" for that joint.
 std::vector<double> limitVelocity(const std::vector<double>& v, const std::vector<double>& limit);
-
-/// A target's velocity from its recent positions: the least-squares line through the samples of the
-/// last `window_s` seconds (times on one clock, passed in). Below `min_samples` or a span under half
-/// the window, the velocity is zero: no feed-forward from too little evidence.
-class VelocityEstimator {
-public:
-  explicit VelocityEstimator(double window_s = 0.5, int min_samples = 6)
-      : window_(window_s), min_samples_(min_samples) {}
-  void add(double t_s, const Eigen::Vector3d& p);
-  void reset() { samples_.clear(); }
-  Eigen::Vector3d velocity() const;
-
-private:
-  double window_;
-  int min_samples_;
-  std::deque<std::pair<double, Eigen::Vector3d>> samples_;
-};
 
 }  // namespace neurodyn::servo
