@@ -1,18 +1,23 @@
 # Issue 6: the controllers' parameters (launch/servo.launch). Units in the comments.
 gaze_controller:
   rate: 30.0                 # [Hz] control cycle
-  max_age: 0.5               # [s] an estimate older than this holds the head still
+  max_age: 1.0               # [s] an estimate older than this holds the head still (the filter
+                             # carries a younger one forward; 0.5 stalled the head under load)
   workspace_frame: workspace # the table is its plane z = table_z
   table_z: 0.0               # [m]
   head_base_link: head_mount
   head_end_link: head_tilt_link   # ViSP's e: cVe from tf (camera_optical_frame vs this), eJe from KDL
-  max_velocity: [1.0, 1.0]   # [rad/s] pan, tilt; the command is scaled as a whole
-  gain_at_zero: 3.0          # vpAdaptiveGain lambda(0) [1/s] (4.0 overshot to 51 px once, under load)
-  gain_at_infinity: 1.5      # lambda(inf) [1/s] (2.5 with 6.0 at zero oscillated: 30 s to settle)
-  slope_at_zero: 30.0        # lambda'(0)
-  feedforward: false         # a moving object's table velocity fed forward (off: see README) ...
-  velocity_window: 1.0       # [s] ... estimated over this long ...
-  feedforward_max_error: 20.0  # [px] ... once it is this near the centre
+  max_velocity: [0.3, 0.3]   # [rad/s] pan, tilt; the command is scaled as a whole (0.3: the image
+                             # moves at most some 160 px/s, which the recogniser follows under load)
+  gain_at_zero: 6.0          # vpAdaptiveGain lambda(0) [1/s], near the centre
+  gain_at_infinity: 1.5      # lambda(inf) [1/s], far off: 5.0 / 3.0 turned the image faster than the
+  slope_at_zero: 60.0        # lambda'(0)   recogniser followed (6 answers/s): it lost the box
+  filter: true               # the object's table point from a constant-velocity Kalman filter (false: as measured)
+  filter_position_noise: 0.002     # [m] one recognised table point's error (Kalman filter, constant velocity)
+  filter_acceleration_noise: 0.1   # [m/s^2] the object's acceleration the filter allows (higher: quicker, noisier velocity)
+  filter_reset_distance: 0.08      # [m] a point this far from the prediction restarts the filter
+  feedforward: true          # the filtered table velocity fed forward (ViSP's moving-target term) ...
+  feedforward_max_error: 20.0  # [px] ... once the object is this near the centre
 grasp_approach:
   rate: 30.0                 # [Hz]
   max_age: 1.0               # [s] of the object pose

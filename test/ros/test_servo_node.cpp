@@ -5,7 +5,9 @@
 // where it stands; from its first RECOGNIZED message the GazeController must bring the recognised
 // position to settle within 4 px of the centre (15 frames in a row) in at most 8 s of simulated time
 // (the 2 px / 2 s is reported, not asserted: see the README), and the ground truth must then
-// stay within 8 px for 2 s. Then
+// stay within 4 px for 2 s. The estimate itself, against the ground truth projected with tf at the
+// image's stamp, must be within 6 px while the head turns and 1.5 px on average while it holds (the
+// precise read-out, core/refine.h; the shift field's own read-out: 57 to 95 px and 2.8 px). Then
 // the recogniser is reset: from its first message that is not RECOGNIZED, every head command after one
 // control cycle is zero until it recognises again. Then the box slides at 5 cm/s (bound 35 px, target
 // 10 px reported), then a hand hovers over part of it: no other label, no jump of the head.
@@ -17,8 +19,10 @@
 #include <ros/ros.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <memory>
 #include <mutex>
 
 #include <geometry_msgs/PoseArray.h>
@@ -92,6 +96,51 @@ TEST(ServoGaze, CentresTheLearnedObjectAndHoldsStillWhenRecognitionIsLost) {
     const Eigen::Vector3d p = c_M_o * Eigen::Vector3d(0, 0, 0.02);  // inside the lying box
     return cam.project3dToPixel(cv::Point3d(p.x(), p.y(), p.z()));
   };
+  // The ground truth where the camera was when the image was taken (tf at the recognition's stamp):
+  // the estimate's own error, apart from the loop's.
+  auto gtPixelAt = [&](const ros::Time& stamp, cv::Point2d& px) {
+    try {
+      const Eigen::Isometry3d c_M_o =
+          tf2::transformToEigen(tf.lookupTransform(info->header.frame_id, "gt/box", stamp));
+      const Eigen::Vector3d p = c_M_o * Eigen::Vector3d(0, 0, 0.02);
+      px = cam.project3dToPixel(cv::Point3d(p.x(), p.y(), p.z()));
+      return true;
+    } catch (const std::exception&) {
+      return false;
+    }
+  };
+  struct EstimateError {
+    double sum = 0, worst = 0, sx = 0, sy = 0, sxx = 0, syy = 0;
+    int n = 0;
+    void add(const cv::Point2d& d) {
+      const double e = std::hypot(d.x, d.y);
+      sum += e, worst = std::max(worst, e), sx += d.x, sy += d.y, sxx += d.x * d.x, syy += d.y * d.y, ++n;
+    }
+    std::string str() const {
+      if (n == 0) return "no frames";
+      const double mx = sx / n, my = sy / n;
+      char b[200];
+      std::snprintf(b, sizeof b, "mean %.2f px, worst %.2f px, bias (%.2f, %.2f) px, sd (%.2f, %.2f) px over %d",
+                    sum / n, worst, mx, my, std::sqrt(std::max(0.0, sxx / n - mx * mx)),
+                    std::sqrt(std::max(0.0, syy / n - my * my)), n);
+      return b;
+    }
+  };
+  EstimateError err_turning, err_holding, err_sliding;
+  // NEURODYN_GAZE_TRACE=FILE: every compared estimate as a line (phase, stamp, estimate, ground truth
+  // [px], angle [deg]).
+  std::unique_ptr<std::ofstream> trace;
+  if (const char* path = std::getenv("NEURODYN_GAZE_TRACE")) trace = std::make_unique<std::ofstream>(path);
+  auto addError = [&](EstimateError& acc, const neurodyn::Recognition& r) {
+    cv::Point2d g;
+    if (r.state == neurodyn::Recognition::RECOGNIZED && gtPixelAt(r.header.stamp, g)) {
+      acc.add(cv::Point2d(r.x, r.y) - g);
+      if (trace)
+        *trace << (&acc == &err_turning ? "centring" : &acc == &err_holding ? "holding" : "sliding") << ' '
+               << std::fixed << r.header.stamp.toSec() << ' ' << r.x << ' ' << r.y << ' ' << g.x << ' ' << g.y
+               << ' ' << r.angle * 180 / M_PI << '\n';
+    }
+  };
   ASSERT_TRUE(tf.canTransform(info->header.frame_id, "gt/box", ros::Time(0), ros::Duration(20)));
   const cv::Point2d at = gtPixel();
   EXPECT_GT(cv::norm(at - centre), 60.0) << "the scenario should put the box off-centre";
@@ -117,10 +166,10 @@ TEST(ServoGaze, CentresTheLearnedObjectAndHoldsStillWhenRecognitionIsLost) {
     const auto& r = recs.back();
     return r.state == neurodyn::Recognition::RECOGNIZED ? std::hypot(r.x - centre.x, r.y - centre.y) : 1e9;
   };
-  // The target is 2 px within 2 s. The recogniser's position jitters by 2 to 3 px on a still
-  // image and lags a moving one, so the first crossing of the centre is not yet settled (the box
-  // overshoots while the estimate catches up). Settled: 15 recognised frames in a row within 4 px;
-  // asserted within 8 s; the first crossings of 4 and 2 px are reported.
+  // The target is 2 px within 2 s. Reached after 2.5 s here, with the recogniser answering one
+  // camera frame in five to seven on the loaded machine; the head's speed is limited so that it keeps
+  // up. Settled: 15 recognised frames in a row within 4 px; asserted within 8 s; the first crossings of
+  // 4 and 2 px are reported.
   const int f0 = frames;
   double t2 = -1, t4 = -1;
   int run = 0;
@@ -131,6 +180,7 @@ TEST(ServoGaze, CentresTheLearnedObjectAndHoldsStillWhenRecognitionIsLost) {
         run = 0;
         continue;
       }
+      addError(err_turning, recs[scan]);
       const double e = std::hypot(recs[scan].x - centre.x, recs[scan].y - centre.y);
       if (t2 < 0 && e < 2.0) t2 = (frames - f0) / kRate;
       if (t4 < 0 && e < 4.0) t4 = (frames - f0) / kRate;
@@ -155,6 +205,7 @@ TEST(ServoGaze, CentresTheLearnedObjectAndHoldsStillWhenRecognitionIsLost) {
   waitFor([&] {
     for (; k < recs.size(); ++k)
       if (recs[k].state == neurodyn::Recognition::RECOGNIZED) {
+        addError(err_holding, recs[k]);
         const double e = std::hypot(recs[k].x - centre.x, recs[k].y - centre.y);
         worst = std::max(worst, e);
         sum += e;
@@ -175,8 +226,15 @@ TEST(ServoGaze, CentresTheLearnedObjectAndHoldsStillWhenRecognitionIsLost) {
               "%.2f s of simulated time, settled (15 frames within 4 px) after %.2f s; then over 2 s the estimate "
               "worst %.2f px, mean %.2f px off-centre; the ground truth worst %.2f px, at the end %.2f px\n",
               off0, t4, t2, t_centred, worst, n ? sum / n : 0.0, worst_gt, gt_off);
+  std::printf("[ figures  ] gaze, the estimate against the ground truth at the image's stamp: while centring %s; "
+              "while holding %s; the recogniser answered %zu of %d camera frames\n", err_turning.str().c_str(),
+              err_holding.str().c_str(), recs.size() - first, frames - f0);
   EXPECT_LE(t_centred, 8.0);
-  EXPECT_LT(worst_gt, 8.0);
+  EXPECT_LT(worst_gt, 4.0);
+  EXPECT_GT(err_turning.n, 5);
+  EXPECT_LT(err_turning.worst, 6.0) << "the estimate lost the box while the head turned";
+  ASSERT_GT(err_holding.n, 0);
+  EXPECT_LT(err_holding.sum / err_holding.n, 1.5) << "the estimate is not precise on a still image";
 
   // Recognition lost: reset the recogniser; commands one cycle after its first other state are zero.
   const std::size_t n_before = recs.size();
@@ -224,7 +282,7 @@ TEST(ServoGaze, CentresTheLearnedObjectAndHoldsStillWhenRecognitionIsLost) {
   auto moved = [&] { return std::hypot(gt->poses[0].position.x - x0, gt->poses[0].position.y - y0); };
   ASSERT_TRUE(waitFor([&] { return moved() > 0.005; }, 60)) << "the box did not start sliding";
   std::size_t j = recs.size();
-  double worst_slide = 0, sum_slide = 0;
+  double worst_slide = 0, sum_slide = 0, worst_gt_slide = 0;
   int n_slide = 0, not_recognized = 0;
   waitFor([&] {
     for (; j < recs.size(); ++j) {
@@ -232,6 +290,9 @@ TEST(ServoGaze, CentresTheLearnedObjectAndHoldsStillWhenRecognitionIsLost) {
         ++not_recognized;
         continue;
       }
+      addError(err_sliding, recs[j]);
+      cv::Point2d g;
+      if (gtPixelAt(recs[j].header.stamp, g)) worst_gt_slide = std::max(worst_gt_slide, cv::norm(g - centre));
       const double e = std::hypot(recs[j].x - centre.x, recs[j].y - centre.y);
       worst_slide = std::max(worst_slide, e);
       sum_slide += e;
@@ -240,10 +301,14 @@ TEST(ServoGaze, CentresTheLearnedObjectAndHoldsStillWhenRecognitionIsLost) {
     return moved() > 0.245;
   }, 60);
   std::printf("[ figures  ] gaze, sliding at 5 cm/s: worst %.2f px, mean %.2f px off-centre over %d recognised "
-              "frames (%d not recognised)\n", worst_slide, n_slide ? sum_slide / n_slide : 0.0, n_slide, not_recognized);
-  // The target is 10 px; a proportional law lags by about v / lambda, and the recogniser's own
-  // lag adds to it (measured 11 to 20 px mean, 13 to 24 px worst over runs), so 35 px is asserted and the
-  // target is not claimed.
+              "frames (%d not recognised), the ground truth worst %.2f px; the estimate against the ground truth %s\n",
+              worst_slide, n_slide ? sum_slide / n_slide : 0.0, n_slide, not_recognized, worst_gt_slide,
+              err_sliding.str().c_str());
+  // The target is 10 px. With the filtered velocity fed forward the estimate stayed within 9.3
+  // to 11.2 px while the recogniser answered 7 to 8 frames per second, 17 px at 2 per second (the load
+  // of the shared machine); the ground truth is some 15 px farther (the rotation field settles on the
+  // box's 180-degree twin after the reset, whose centre is mirrored: see the README). 35 px is asserted
+  // and the target is not claimed.
   EXPECT_GT(n_slide, 40);
   EXPECT_LT(worst_slide, 35.0);
   EXPECT_EQ(not_recognized, 0);
