@@ -73,7 +73,8 @@ dynamics:                    # the recurrent loop, paper II-D to II-F; times in 
 
 refine:                      # precise position once decided: the winner's shape template correlated with
   enabled: true              # the shape map at full map resolution around the shift field's peak
-  search_cells: 4.0          # search window half-width [grid cells] (the field may lag a moving object)
+  search_cells: 5.0          # search window half-width [grid cells]: the image may move this far between answers
   min_score: 0.3             # correlation coefficient below which the field's position is kept
   max_offset_cells: 10.0     # the search starts at the last read-out; one farther than this from the
                              # field's peak is dropped for the field's [grid cells]
+  twin_margin: 0.1           # the angle followed is kept over its twin (half a circle) within this fit margin

@@ -7,8 +7,9 @@ gaze_controller:
   table_z: 0.0               # [m]
   head_base_link: head_mount
   head_end_link: head_tilt_link   # ViSP's e: cVe from tf (camera_optical_frame vs this), eJe from KDL
-  max_velocity: [0.3, 0.3]   # [rad/s] pan, tilt; the command is scaled as a whole (0.3: the image
-                             # moves at most some 160 px/s, which the recogniser follows under load)
+  max_velocity: [0.2, 0.2]   # [rad/s] pan, tilt; the command is scaled as a whole (0.2: the image
+                             # moves at most some 105 px/s, which the recogniser follows under load;
+                             # at 0.3 it lost the box once in four runs at 4 to 5 answers per s)
   gain_at_zero: 6.0          # vpAdaptiveGain lambda(0) [1/s], near the centre
   gain_at_infinity: 1.5      # lambda(inf) [1/s], far off: 5.0 / 3.0 turned the image faster than the
   slope_at_zero: 60.0        # lambda'(0)   recogniser followed (6 answers/s): it lost the box

@@ -142,6 +142,7 @@ void describe(Params& p, Visitor& v) {
   v.key("search_cells", r.search_cells);
   v.key("min_score", r.min_score);
   v.key("max_offset_cells", r.max_offset_cells);
+  v.key("twin_margin", r.twin_margin);
   v.end();
 }
 
@@ -269,6 +270,7 @@ void validate(const Params& p) {
   require(p.refine.search_cells > 0 && p.refine.search_cells <= 8, "refine.search_cells in (0, 8] grid cells");
   require(p.refine.min_score >= -1 && p.refine.min_score <= 1, "refine.min_score in [-1, 1]");
   require(p.refine.max_offset_cells > 0 && p.refine.max_offset_cells <= 64, "refine.max_offset_cells in (0, 64] grid cells");
+  require(p.refine.twin_margin >= 0 && p.refine.twin_margin <= 2, "refine.twin_margin in [0, 2]");
 }
 
 Params parseParams(const std::string& text, const std::string& origin) {

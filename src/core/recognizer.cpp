@@ -385,7 +385,18 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
       Refinement r = refinePosition(maps.shape, t, step, track ? refined_.result.map_px : map_pt, params_.refine);
       if (r.valid && cv::norm(r.map_px - map_pt) > reach) r.valid = false;
       if (!r.valid && track) r = refinePosition(maps.shape, t, step, map_pt, params_.refine);
-      refined_.maps = maps.id, refined_.view = winner, refined_.angle = angle_, refined_.result = r;
+      // An object that looks alike turned by half a circle: the rotation field may switch to the twin
+      // angle, whose template fits at the learned point mirrored through the object's centre. While
+      // the template at the angle the read-out has been following fits within twin_margin as well, it
+      // is kept, so that the position stays the learned point's.
+      double angle = angle_;
+      if (track && std::abs(wrapDegrees(angle_ - refined_.angle)) > 90.0) {
+        const Refinement kept = refinePosition(maps.shape, rotateTemplate(memory.views()[winner].shape, refined_.angle),
+                                               step, refined_.result.map_px, params_.refine);
+        if (kept.valid && cv::norm(kept.map_px - map_pt) <= reach && (!r.valid || kept.score >= r.score - params_.refine.twin_margin))
+          r = kept, angle = refined_.angle;
+      }
+      refined_.maps = maps.id, refined_.view = winner, refined_.angle = angle, refined_.result = r;
     }
     if (refined_.result.valid) e.position = maps.toImage(refined_.result.map_px);
   }

@@ -188,12 +188,16 @@ struct RefineParams {
   bool enabled = true;
   /// Half-width of the search window around the shift field's peak [grid cells]: the field's lag
   /// behind a moving object and its sub-cell error must fit within it.
-  double search_cells = 4.0;
+  double search_cells = 5.0;
   /// Below this normalised correlation coefficient (-1..1) the field's own position is kept.
   double min_score = 0.3;
   /// The search starts at the last read-out's position (it follows the image while the field's peak
   /// lags); a read-out farther than this from the field's peak is dropped for the field's [grid cells].
   double max_offset_cells = 10.0;
+  /// When the rotation field switches to the twin angle (half a circle away) of an object that looks
+  /// alike both ways, the template at the angle followed so far is kept while its fit is within this
+  /// margin of the twin's (correlation coefficient): its position is the learned point's.
+  double twin_margin = 0.1;
 };
 
 struct Params {
