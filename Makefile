@@ -90,7 +90,8 @@ bench-sim: build
 FUZZ_BUILD ?= build-fuzz
 FUZZ_TIME ?= 60
 FUZZ_TARGETS ?= memory manifest params scenario image
-FUZZ_FLAGS := -O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+FUZZ_FLAGS := -O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all \
+  -DEIGEN_MALLOC_ALREADY_ALIGNED=1
 # The fuzz targets only, built with clang in their own folders (build and devel apart from BUILD's).
 fuzz-build: deps
 	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=None -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
@@ -115,7 +116,14 @@ fuzz: fuzz-build
 .PHONY: test-sanitize
 ASAN_BUILD ?= build-asan
 ASAN_DEVEL ?= $(CURDIR)/devel-asan
-ASAN_FLAGS := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
+# EIGEN_MALLOC_ALREADY_ALIGNED=1: under AddressSanitizer Eigen switches to its own aligned allocator
+# (it stores an offset before each block), while Debian's KDL and ViSP, built without it, export an
+# out-of-line Eigen::internal::aligned_malloc that is plain malloc. The dynamic linker binds every
+# library's call to one of them, so a block from KDL's malloc was freed by our handmade free (a
+# heap-buffer-overflow in Recognizer::step, recognizer_standalone.test). glibc's and ASan's malloc
+# both return 16-byte aligned blocks, which is all Eigen needs here (no AVX).
+EIGEN_SAN := -DEIGEN_MALLOC_ALREADY_ALIGNED=1
+ASAN_FLAGS := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined $(EIGEN_SAN)
 test-sanitize: deps
 	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=None "-DCMAKE_CXX_FLAGS=$(ASAN_FLAGS)" \
 	  "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" "-DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=address,undefined" \
