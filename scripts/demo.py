@@ -290,7 +290,10 @@ class Demo:
             mk.color.r, mk.color.g, mk.color.b = colour
             mk.color.a = 1.0
             arr.markers.append(mk)
-        self.marker_pub.publish(arr)
+        try:
+            self.marker_pub.publish(arr)
+        except rospy.ROSException:
+            pass  # shutting down: the topic is closed while a last ground-truth message comes in
 
     # --- waiting ----------------------------------------------------------------------------
     def wait(self, pred, deadline_s, what, fatal=False):
