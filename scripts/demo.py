@@ -338,6 +338,17 @@ class Demo:
                 p.wait()
 
     # --- ground truth ---------------------------------------------------------------------------
+    def next_gt_offset(self, name, last_f, cx, cy):
+        """Waits a moment; on a new id-mask frame, the object's ground-truth pixel distance from
+        (cx, cy). Returns (the frame seen, the distance or None)."""
+        time.sleep(0.005)
+        with self.lock:
+            f = self.ids[1] if self.ids else -1
+        if f == last_f:
+            return last_f, None
+        p = self.gt_pixel(name)
+        return f, (math.hypot(p[0] - cx, p[1] - cy) if p else None)
+
     def gt_pixel(self, name):
         """The object's visible pixels' centroid in the latest id image (None if none are seen)."""
         with self.lock:
@@ -462,14 +473,9 @@ class Demo:
         i_pose, i_rec, last_f = len(self.poses), len(self.recs), -1
         end = time.monotonic() + 30
         while len(gaze) < n and time.monotonic() < end:
-            time.sleep(0.005)
-            with self.lock:
-                f = self.ids[1] if self.ids else -1
-            if f != last_f:
-                last_f = f
-                p = self.gt_pixel(name)
-                if p:
-                    gaze.append(math.hypot(p[0] - cx, p[1] - cy))
+            last_f, d = self.next_gt_offset(name, last_f, cx, cy)
+            if d is not None:
+                gaze.append(d)
         self.want_ids(False)
         with self.lock:
             poses = self.poses[i_pose:]
@@ -513,16 +519,9 @@ class Demo:
         captured = False
         end = time.monotonic() + 120
         while (self.scen_t or 0) < push["until_s"] - 1e-6 and time.monotonic() < end:
-            time.sleep(0.005)
-            with self.lock:
-                f = self.ids[1] if self.ids else -1
-            if f != last_f:
-                last_f = f
-                p = self.gt_pixel(name)
-                if p:
-                    d = math.hypot(p[0] - cx, p[1] - cy)
-                    if d > worst:
-                        worst, worst_t = d, self.scen_t
+            last_f, d = self.next_gt_offset(name, last_f, cx, cy)
+            if d is not None and d > worst:
+                worst, worst_t = d, self.scen_t
             if not captured and self.scen_t is not None and self.scen_t >= (hover[0] + hover[1]) / 2:
                 captured = True
                 self.hold(self.scen_t)  # hold the hand over the object for the capture
