@@ -15,6 +15,7 @@ float64 confidence   # its share of the pattern read-out, 0..1
 float64 x            # the object's centre in the image [px]
 float64 y
 float64 angle        # in-plane angle relative to the learned view [rad], counter-clockwise as displayed
+float64 scale        # the object's size relative to the learned view [ratio, 1 = as learned]
 int32 iterations     # loop iterations since the last reset
 float64[] activations  # pattern read-out weight of every memory entry (one per learned view)
 string[] labels        # the label of each of those entries

@@ -332,6 +332,7 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   const double boost = rotation_.peakOutput();
   shift_input_.create(grid.grid.rows, grid.grid.cols);
   std::copy(s_shift.data(), s_shift.data() + s_shift.size(), shift_input_.ptr<float>());
+  if (!shift_bias_.empty() && shift_bias_.size() == shift_input_.size()) shift_input_ += shift_bias_;
   rotation_input_.create(1, rot);
   std::copy(s_rot.data(), s_rot.data() + rot, rotation_input_.ptr<float>());
   pattern_input_.assign(s_pat.data(), s_pat.data() + n);

@@ -385,6 +385,7 @@ void RecognizerRos::publish(const std_msgs::Header& header, RecognitionState sta
   msg->x = e.position.x;
   msg->y = e.position.y;
   msg->angle = e.angle_deg * M_PI / 180.0;
+  msg->scale = e.scale;
   msg->iterations = estimate.iteration;
   msg->activations = estimate.activations;
   msg->labels.reserve(memory_.size());

@@ -41,6 +41,7 @@ struct Estimate {
   double confidence = 0;        ///< its share of the pattern read-out, 0..1
   cv::Point2d position;         ///< the object's centre in the input image [px]
   double angle_deg = 0;         ///< (-180, 180], ccw as displayed, relative to the canonical view
+  double scale = 1;             ///< the object's size relative to the learned view's [ratio]
   bool shift_peak = false, rotation_peak = false;
   std::vector<double> activations;  ///< pattern read-out weight of every memory entry
 };
@@ -57,6 +58,12 @@ public:
   /// label looks for any learned object. The fields return to rest. Throws neurodyn::Error when no
   /// view of `memory` has that label (nothing changes then).
   void setTarget(const std::string& label, const Memory& memory);
+  /// An additive bias on the fused shift input (grid rows x cols, the shift field's size), applied
+  /// after normalisation in every step from now on: negative where places are to be left alone
+  /// (inhibition of return), positive where attention is drawn. An empty matrix removes it. A bias of
+  /// another size than the input's grid is ignored.
+  void setShiftBias(const cv::Mat1f& bias) { shift_bias_ = bias.clone(); }
+  const cv::Mat1f& shiftBias() const { return shift_bias_; }
   /// The label looked for ("" for any).
   const std::string& target() const { return target_; }
   /// One iteration of the loop on this input. Throws neurodyn::Error for an empty memory or another
@@ -97,6 +104,7 @@ private:
   cv::Point2d mask_pos_;
   double mask_angle_ = 0;
   cv::Mat1f shift_input_, rotation_input_;
+  cv::Mat1f shift_bias_;
   std::vector<double> pattern_input_;
   // The input's grid and bank, kept while the same feature maps and mask come again (a still image,
   // or several iterations per video frame): recomputed only when the maps or the mask change.
