@@ -35,6 +35,7 @@ constexpr std::size_t kHeaderBytes = 8 + 4 + 8;
 constexpr std::uint32_t kMaxLabelBytes = 4096;
 constexpr std::uint32_t kMaxViews = 10000000;
 constexpr std::uint32_t kMaxExtents = 8;
+constexpr std::int32_t kMaxSymmetry = 360;
 
 static_assert(sizeof(float) == 4 && sizeof(double) == 8, "IEEE types expected");
 
@@ -205,6 +206,11 @@ const View& Memory::add(View v) {
   const int k = params_.histograms.shape_cells;
   if (v.shape.rows != k || v.shape.cols != k)
     throw Error("memory: view '" + v.label + "' has a shape template of another size");
+  if (v.symmetry < 0 || v.symmetry > kMaxSymmetry)
+    throw Error("memory: view '" + v.label + "' has a symmetry order outside 0.." + std::to_string(kMaxSymmetry));
+  if (std::isinf(v.height_m)) throw Error("memory: view '" + v.label + "' has an infinite height");
+  if (!v.extent.empty() && (v.extent.rows != k || v.extent.cols != k))
+    throw Error("memory: view '" + v.label + "' has an extent of another size than its shape template");
   views_.push_back(std::move(v));
   ++revision_;
   return views_.back();
@@ -249,6 +255,13 @@ void Memory::save(const std::string& path) const {
     for (const auto& h : v.hist) payload.bytes(h.data(), h.size() * sizeof(float));
     cv::Mat1f s = v.shape.isContinuous() ? v.shape : v.shape.clone();
     payload.bytes(s.ptr<float>(), s.total() * sizeof(float));
+    payload.put<std::int32_t>(v.symmetry);
+    payload.put<double>(v.height_m);
+    payload.put<std::uint32_t>(v.extent.empty() ? 0u : 1u);
+    if (!v.extent.empty()) {
+      cv::Mat1f e = v.extent.isContinuous() ? v.extent : v.extent.clone();
+      payload.bytes(e.ptr<float>(), e.total() * sizeof(float));
+    }
   }
   Writer file;
   file.bytes(kMagic, sizeof kMagic);
@@ -315,7 +328,7 @@ void Memory::loadBytes(const std::vector<char>& buf, const std::string& path) {
   std::memcpy(&stored, buf.data() + buf.size() - 4, 4);
   if (stored != crc(buf.data(), buf.size() - 4))
     throw Error(path + ": memory file checksum mismatch (the file is corrupt)");
-  if (version != kFileVersion)
+  if (version != kFileVersion && version != 1)
     throw Error(path + ": memory file version " + std::to_string(version) +
                 " is not supported (this build reads version " + std::to_string(kFileVersion) + ")");
 
@@ -351,6 +364,20 @@ void Memory::loadBytes(const std::vector<char>& buf, const std::string& path) {
     }
     v.shape.create(l.shape_cells, l.shape_cells);
     r.bytes(v.shape.ptr<float>(), v.shape.total() * sizeof(float), "a shape template");
+    if (version >= 2) {
+      v.symmetry = r.get<std::int32_t>("a view's symmetry");
+      if (v.symmetry < 0 || v.symmetry > kMaxSymmetry) throw Error(path + ": memory file has a bad symmetry order");
+      v.height_m = r.get<double>("a view's height");
+      if (std::isinf(v.height_m)) throw Error(path + ": memory file has an infinite height");
+      const std::uint32_t has_extent = r.get<std::uint32_t>("a view's extent");
+      if (has_extent > 1) throw Error(path + ": memory file has a bad extent flag");
+      if (has_extent) {
+        v.extent.create(l.shape_cells, l.shape_cells);
+        r.bytes(v.extent.ptr<float>(), v.extent.total() * sizeof(float), "an extent");
+        for (float x : v.extent)
+          if (!(x >= 0.0f && x <= 1.0f)) throw Error(path + ": memory file has an extent weight outside [0, 1]");
+      }
+    }
     views.push_back(std::move(v));
   }
   if (!r.atEnd()) throw Error(path + ": memory file has bytes after its last view (corrupt)");

@@ -4,6 +4,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,13 @@ struct View {
   double angle_deg = 0;   ///< the object's in-plane angle in the learning image [deg, ccw as displayed]
   std::array<std::vector<float>, kHistogramChannels> hist;  ///< equation (1) at the centre
   cv::Mat1f shape;        ///< shape_cells x shape_cells template, centred on the object
+  /// Turn symmetry of the object about its centre: order n makes angles equal modulo 360 / n
+  /// (1: none, 2: alike turned by half a circle); 0: alike at every angle (a ball, an upright can).
+  int symmetry = 1;
+  /// Height of the learned centre above the supporting plane [m]; NaN while unknown.
+  double height_m = std::numeric_limits<double>::quiet_NaN();
+  /// Which template cells lie on the object: shape_cells x shape_cells weights in [0, 1]. Empty: all.
+  cv::Mat1f extent;
 };
 
 /// The parameters whose change makes stored views incomparable; saved with the file and checked on load.
@@ -38,7 +46,8 @@ View extractView(const FeatureMaps& maps, const std::string& label, cv::Point2d 
 
 class Memory {
 public:
-  static constexpr std::uint32_t kFileVersion = 1;
+  /// Version 2 adds symmetry, height and extent per view; version 1 files are still read (defaults).
+  static constexpr std::uint32_t kFileVersion = 2;
 
   explicit Memory(const Params& params = Params());
 
