@@ -17,6 +17,8 @@ histograms:                  # receptive-field histograms, paper II-A, equation 
   rf_truncate: 3.0           # Gaussian cut at this many sigma
   grid_step: 4               # grid spacing [map px]; 64 x 64 map -> the paper's 16 x 16 grid
   shape_cells: 15            # shape template side [grid cells], odd
+  extent_threshold: 0.25     # the learned object's extent: template cells above this fraction of its
+  extent_margin_cells: 1     # maximum, their convex hull grown by this margin [grid cells]; 0: all cells
 
 match:                       # channel fusion and the feed-forward baseline
   rotation_steps: 32         # rotations tried per 360 deg
@@ -26,6 +28,8 @@ match:                       # channel fusion and the feed-forward baseline
   pose_refine_cells: 2       # winner's pose refined by pattern distance within this reach [grid cells]
   histogram_power: 0.5       # bins compared as h^power (0.5: Hellinger form, 1: raw)
   rotation_blur: 0.6         # memory templates turned by Gaussian resampling, every angle alike [cells]
+  scale_steps: 1             # sizes tried, log-spaced from 1/scale_range to scale_range (odd; 1: no size field)
+  scale_range: 1.7           # [ratio to the learned size]
 
 dynamics:                    # the recurrent loop, paper II-D to II-F; times in s, field sizes in cells
   dt: 0.04                   # time step for still images and fixed-rate simulation [s]
@@ -36,6 +40,9 @@ dynamics:                    # the recurrent loop, paper II-D to II-F; times in 
   shift_energy: 0.5          # shift input b'.h - energy * |h|^2, scaled by the match's selectivity
   rotation_energy: 0.3       # rotation input f.m(r) - energy * |m(r)|^2 (0.5: negative squared distance)
   one_object_turn_search: true  # one object known or looked for: shift input at the best turn per place
+  view_search: false         # several objects, none looked for: each view's own evidence at its best turn (off: the blend)
+  view_search_temperature: 2.0   # soft maximum over the views [units of the fused squared distance]
+  view_search_stride: 4      # the view search tries every 4th rotation cell (every 45 deg)
   forward_power: 8.0         # forward pathway weighted by (shift read-out)^power, L1-normalised
   evidence_fraction: 0.25    # inputs weaken below this fraction of a memory's feature mass (0: off)
   rotation_after_shift: true # rotation input gated by the shift field's peak detector (cascade)
@@ -52,6 +59,13 @@ dynamics:                    # the recurrent loop, paper II-D to II-F; times in 
     feed_sigma: 1.0          # smoothing of layer 1's output [cells]
     peak: {tau: 0.05, h: -1.0, gain: 1.0, beta: 4.0}   # eq. (9)
   rotation:                  # 1-D periodic two-layer field over 360 deg (match.rotation_steps cells)
+    layer1: {tau: 0.1, h: -3.0, beta: 4.0, c_exc: 2.0, sigma_exc: 1.0, c_inh: 1.0, sigma_inh: 3.0, c_glob: 0.0}
+    layer2: {tau: 0.2, h: -2.0, beta: 4.0, c_exc: 8.0, sigma_exc: 1.0, c_inh: 1.0, sigma_inh: 6.0, c_glob: 2.0}
+    input_gain: 4.0
+    feed_gain: 10.0
+    feed_sigma: 1.0
+    peak: {tau: 0.05, h: -1.0, gain: 1.0, beta: 4.0}
+  scale:                     # 1-D two-layer field over log size (match.scale_steps cells)
     layer1: {tau: 0.1, h: -3.0, beta: 4.0, c_exc: 2.0, sigma_exc: 1.0, c_inh: 1.0, sigma_inh: 3.0, c_glob: 0.0}
     layer2: {tau: 0.2, h: -2.0, beta: 4.0, c_exc: 8.0, sigma_exc: 1.0, c_inh: 1.0, sigma_inh: 6.0, c_glob: 2.0}
     input_gain: 4.0

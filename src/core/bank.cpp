@@ -43,11 +43,12 @@ void MemoryBank::update(const Memory& memory, const Params& params) {
   const int rot = params.match.rotation_steps;
   const int hb = channelBins(kHue, params.histograms), ob = channelBins(kY, params.histograms);
   const int cells = params.histograms.shape_cells;
-  const int extents = static_cast<int>(params.histograms.rf_sigmas.size());
+  const int rf_extents = static_cast<int>(params.histograms.rf_sigmas.size());
   const float power = static_cast<float>(params.match.histogram_power);
   hue.resize(hb, n);
   for (auto& o : orient) o.resize(ob, n * rot);
   templates.resize(cells * cells, n * rot);
+  extents.resize(cells * cells, n * rot);
   // Gaussian resampling weights per rotation, computed once for all views.
   std::vector<TemplateRotation> turns;
   if (params.match.rotation_blur > 0)
@@ -60,12 +61,18 @@ void MemoryBank::update(const Memory& memory, const Params& params) {
       const double angle = r * 360.0 / rot;
       const int col = l * rot + r;
       for (int c = 0; c < 3; ++c) {
-        const std::vector<float> h = rotateHistogramBlocks(v.hist[kY + c], angle, kOrientationRange, extents);
+        const std::vector<float> h = rotateHistogramBlocks(v.hist[kY + c], angle, kOrientationRange, rf_extents);
         for (int j = 0; j < ob; ++j) orient[c](j, col) = std::pow(h[j], power);
       }
       const cv::Mat1f t = (turns.empty() ? rotateTemplate(v.shape, angle) : turns[r].apply(v.shape)) /
                           params.match.shape_reference;
       for (int i = 0; i < cells * cells; ++i) templates(i, col) = t(i / cells, i % cells);
+      if (v.extent.empty()) {
+        extents.col(col).setOnes();
+      } else {
+        const cv::Mat1f e = turns.empty() ? rotateTemplate(v.extent, angle) : turns[r].apply(v.extent);
+        for (int i = 0; i < cells * cells; ++i) extents(i, col) = std::clamp(e(i / cells, i % cells), 0.0f, 1.0f);
+      }
     }
   }
   hue_norm2 = hue.colwise().squaredNorm();
@@ -79,6 +86,19 @@ void MemoryBank::update(const Memory& memory, const Params& params) {
     for (int c = 0; c < 3; ++c) mass += orient_norm2[c](l * rot);
   }
   mean_mass = n > 0 ? static_cast<float>(mass / n) : 0.0f;
+  const int sizes = params.match.scale_steps;
+  scales.assign(sizes, 1.0);
+  to_learned.assign(sizes, RowMatrix());
+  to_size.assign(sizes, RowMatrix());
+  const double log_range = std::log(params.match.scale_range);
+  for (int k = 0; k < sizes; ++k) {
+    scales[k] = sizes > 1 ? std::exp(-log_range + 2.0 * log_range * k / (sizes - 1)) : 1.0;
+    auto toEigen = [](const cv::Mat1f& a) {
+      return RowMatrix(Eigen::Map<const RowMatrix>(a.ptr<float>(), a.rows, a.cols));
+    };
+    to_learned[k] = toEigen(scaleMatrix(cells, 1.0 / scales[k]));
+    to_size[k] = toEigen(scaleMatrix(cells, scales[k]));
+  }
   views = n;
   rotations = rot;
   cells2 = cells * cells;
@@ -103,6 +123,7 @@ InputBank::InputBank(const GridFeatures& g, const Params& params) {
   const int cells = params.histograms.shape_cells;
   patches = shapePatches(g.shape, cells) / static_cast<float>(params.match.shape_reference);
   patch_norm2 = patches.rowwise().squaredNorm() / static_cast<float>(cells * cells);
+  patches_sq = patches.cwiseProduct(patches);
   positions = g.grid.size();
 }
 

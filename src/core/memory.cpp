@@ -173,6 +173,7 @@ View extractView(const FeatureMaps& maps, const std::string& label, cv::Point2d 
   for (int ch = 0; ch < kHistogramChannels; ++ch)
     v.hist[ch] = receptiveFieldHistograms(maps.channel(ch), ch, c, p);
   v.shape = shapeTemplate(maps.shape, c, p.grid_step, p.shape_cells);
+  if (p.extent_threshold > 0) v.extent = objectExtent(v.shape, p.extent_threshold, p.extent_margin_cells);
   return v;
 }
 

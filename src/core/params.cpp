@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <set>
@@ -90,6 +91,8 @@ void describe(Params& p, Visitor& v) {
   v.key("rf_truncate", h.rf_truncate);
   v.key("grid_step", h.grid_step);
   v.key("shape_cells", h.shape_cells);
+  v.key("extent_threshold", h.extent_threshold);
+  v.key("extent_margin_cells", h.extent_margin_cells);
   v.end();
   auto& m = p.match;
   v.begin("match");
@@ -100,6 +103,8 @@ void describe(Params& p, Visitor& v) {
   v.key("histogram_power", m.histogram_power);
   v.key("pose_refine_cells", m.pose_refine_cells);
   v.key("rotation_blur", m.rotation_blur);
+  v.key("scale_steps", m.scale_steps);
+  v.key("scale_range", m.scale_range);
   v.end();
   auto& d = p.dynamics;
   v.begin("dynamics");
@@ -111,6 +116,9 @@ void describe(Params& p, Visitor& v) {
   v.key("shift_energy", d.shift_energy);
   v.key("rotation_energy", d.rotation_energy);
   v.key("one_object_turn_search", d.one_object_turn_search);
+  v.key("view_search", d.view_search);
+  v.key("view_search_temperature", d.view_search_temperature);
+  v.key("view_search_stride", d.view_search_stride);
   v.key("forward_power", d.forward_power);
   v.key("rotation_after_shift", d.rotation_after_shift);
   v.key("evidence_fraction", d.evidence_fraction);
@@ -121,6 +129,7 @@ void describe(Params& p, Visitor& v) {
   v.key("backprojection_turn_deg", d.backprojection_turn_deg);
   describe(d.shift, v, "shift");
   describe(d.rotation, v, "rotation");
+  describe(d.scale, v, "scale");
   auto& n = d.pattern;
   v.begin("pattern");
   v.key("tau1", n.tau1);
@@ -258,12 +267,22 @@ void validate(const Params& p) {
   require(d.backprojection_margin >= 0 && d.backprojection_margin <= 64, "dynamics.backprojection_margin in 0..64 map px");
   require(d.backprojection_move_cells >= 0 && d.backprojection_move_cells <= 4, "dynamics.backprojection_move_cells in [0, 4]");
   require(d.evidence_fraction >= 0 && d.evidence_fraction <= 1, "dynamics.evidence_fraction in [0, 1]");
+  require(p.histograms.extent_threshold >= 0 && p.histograms.extent_threshold < 1,
+          "histograms.extent_threshold in [0, 1)");
+  require(p.histograms.extent_margin_cells >= 0 && p.histograms.extent_margin_cells <= p.histograms.shape_cells,
+          "histograms.extent_margin_cells in [0, shape_cells]");
+  require(d.view_search_temperature > 0 && std::isfinite(d.view_search_temperature),
+          "dynamics.view_search_temperature > 0");
+  require(p.match.scale_steps >= 1 && p.match.scale_steps <= 101 && p.match.scale_steps % 2 == 1,
+          "match.scale_steps must be odd, 1..101");
+  require(p.match.scale_range >= 1 && p.match.scale_range <= 4, "match.scale_range in 1..4");
+  require(d.view_search_stride >= 1 && d.view_search_stride <= 360, "dynamics.view_search_stride in 1..360");
   require(d.backprojection_turn_deg >= 0 && d.backprojection_turn_deg <= 45, "dynamics.backprojection_turn_deg in [0, 45]");
-  for (const auto* t : {&d.shift, &d.rotation})
+  for (const auto* t : {&d.shift, &d.rotation, &d.scale})
     for (const auto* f : {&t->layer1, &t->layer2})
       require(f->tau > 0 && f->beta > 0 && f->sigma_exc >= 0 && f->sigma_inh >= 0,
               "dynamics field tau, beta > 0 and sigmas >= 0");
-  require(d.shift.peak.tau > 0 && d.rotation.peak.tau > 0, "dynamics peak detector tau > 0");
+  require(d.shift.peak.tau > 0 && d.rotation.peak.tau > 0 && d.scale.peak.tau > 0, "dynamics peak detector tau > 0");
   require(d.pattern.tau1 > 0 && d.pattern.tau2 > 0 && d.pattern.beta > 0, "dynamics.pattern tau and beta > 0");
   require(m.histogram_power > 0 && m.histogram_power <= 2, "match.histogram_power in (0, 2]");
   require(m.rotation_blur >= 0 && m.rotation_blur <= 3, "match.rotation_blur in [0, 3] grid cells");

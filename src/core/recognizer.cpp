@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <opencv2/imgproc.hpp>
 
@@ -48,6 +49,7 @@ Recognizer::Recognizer(const Params& params)
     : params_(params),
       dyn_(params.dynamics),
       rotation_(cv::Size(params.match.rotation_steps, 1), params.dynamics.rotation, true),
+      scale_(cv::Size(params.match.scale_steps, 1), params.dynamics.scale, false),
       neurons_(params.dynamics.pattern) {
   validate(params_);
 }
@@ -55,6 +57,8 @@ Recognizer::Recognizer(const Params& params)
 void Recognizer::reset() {
   if (shift_) shift_->reset();
   rotation_.reset();
+  scale_.reset();
+  scale_est_ = 1.0;
   neurons_.reset();
   iteration_ = 0;
   last_winner_ = -1;
@@ -82,7 +86,7 @@ void Recognizer::setTarget(const std::string& label, const Memory& memory) {
 cv::Mat1b Recognizer::backprojectionMask(const View& view, cv::Size map_size) const {
   const Grid grid = Grid::over(map_size, params_.histograms.grid_step);
   const cv::Point2d centre = grid.centre(0, 0) + grid_pos_ * grid.step;
-  const cv::Mat1f t = rotateTemplate(view.shape, angle_);
+  const cv::Mat1f t = scaleTemplate(rotateTemplate(view.shape, angle_), scale_est_);
   double top;
   cv::minMaxLoc(t, nullptr, &top);
   const int half = t.rows / 2;
@@ -163,6 +167,18 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   }
   const auto wr = asVector(wr_mat);
   const auto ws = asVector(ws_mat);
+  // The size read-out superposes the sizes tried (the forward pathway brings the input to the
+  // learned size, the backward pathway brings the prediction to the input's size).
+  const cv::Mat1f wsc_mat = scale_.readout();
+  const auto wsc = asVector(wsc_mat);
+  const int sizes = static_cast<int>(m.scales.size());
+  auto bySize = [&](const std::vector<RowMatrix>& to, const Eigen::VectorXf& patch) -> Eigen::VectorXf {
+    if (sizes <= 1) return patch;
+    Eigen::VectorXf out = Eigen::VectorXf::Zero(patch.size());
+    for (int k = 0; k < sizes; ++k)
+      if (wsc(k) > 1e-4f) out.noalias() += wsc(k) * (to[k] * patch);
+    return out;
+  };
   Eigen::VectorXf w(n), omega(n * rot);
   for (int l = 0; l < n; ++l) {
     w(l) = allowed[l] ? static_cast<float>(wp[l]) : 0.0f;
@@ -190,28 +206,38 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   // the prediction turned by every rotation at every place (below). Once the rotation field holds a
   // peak, the prediction turned by the estimate is sharp and right, and tracking goes on with the
   // paper's blend; the rotation's peak detector hands over from one to the other.
-  const float turn_known = predict ? static_cast<float>(rotation_.peakOutput()) : 1.0f;
+  // Several objects and none looked for: each view's own evidence at every place, before any blend
+  // (view_search below); the same hand-over once the rotation field holds a peak.
+  const bool per_view = !predict && dyn_.view_search && n_allowed > 1;
+  const float turn_known = (predict || per_view) ? static_cast<float>(rotation_.peakOutput()) : 1.0f;
   Eigen::VectorXf s_shift = Eigen::VectorXf::Zero(in.hist[kHue].rows());
   if (turn_known < 0.999f) {
     // The search: at every place the prediction turned by every rotation (an L turned every way looks
     // like a disc), the best turn counting: max_r [b(r) . h - e (|h|^2 + |b(r)|^2)], the terms of
     // -e |h - b(r)|^2 with e = 1/2, plus the turn-invariant hue.
     const float e = static_cast<float>(dyn_.shift_energy);
-    Eigen::VectorXf s_turn = static_cast<float>(gs[kHue]) *
-              (in.hist[kHue] * (m.hue * w) - e * in.hist_norm2[kHue]);
-    // The correlations of the input with each of the target's views at every turn depend on the grid
-    // only: computed once per grid (a new frame or mask), weighted by the neurons every iteration.
+    Eigen::VectorXf s_turn = per_view ? Eigen::VectorXf::Zero(in.hist[kHue].rows())
+                                      : Eigen::VectorXf(static_cast<float>(gs[kHue]) *
+                                                        (in.hist[kHue] * (m.hue * w) - e * in.hist_norm2[kHue]));
+    // The correlations of the input with each view taking part at every searched turn depend on the
+    // grid only: computed once per grid (a new frame or mask), weighted by the neurons every
+    // iteration. The search tries every view_search_stride-th turn of the rotation field's cells
+    // (the turned templates are smooth, rotation_blur); the rotation field itself resolves them all.
     const int cells = static_cast<int>(s_turn.size());
+    const int stride = per_view ? std::max(1, std::min(rot, dyn_.view_search_stride)) : 1;
+    const int turns = (rot + stride - 1) / stride;
+    auto turned = [&](const RowMatrix& mat, int l) { return mat(Eigen::all, Eigen::seqN(l * rot, turns, stride)); };
+    auto turnedRow = [&](const Eigen::RowVectorXf& v, int l) { return v(Eigen::seqN(l * rot, turns, stride)); };
     if (target_cache_serial_ != grid_serial_ || target_cache_revision_ != memory_revision_ ||
-        target_cache_label_ != target_) {
+        target_cache_label_ != target_ || target_cache_stride_ != stride) {
       target_corr_.assign(n, Eigen::MatrixXf());
       target_input_energy_ = Eigen::VectorXf::Zero(cells);
       for (int l = 0; l < n; ++l) {
         if (!allowed[l]) continue;
-        Eigen::MatrixXf corr = Eigen::MatrixXf::Zero(cells, rot);
+        Eigen::MatrixXf corr = Eigen::MatrixXf::Zero(cells, turns);
         for (int c = 0; c < 3; ++c)
-          if (gs[kY + c] != 0) corr += static_cast<float>(gs[kY + c]) * (in.hist[kY + c] * m.orient[c].middleCols(l * rot, rot));
-        if (gs[kShape] != 0) corr += static_cast<float>(gs[kShape] / cells2) * (in.patches * m.templates.middleCols(l * rot, rot));
+          if (gs[kY + c] != 0) corr.noalias() += static_cast<float>(gs[kY + c]) * (in.hist[kY + c] * RowMatrix(turned(m.orient[c], l)));
+        if (gs[kShape] != 0) corr.noalias() += static_cast<float>(gs[kShape] / cells2) * (in.patches * RowMatrix(turned(m.templates, l)));
         target_corr_[l] = std::move(corr);
       }
       for (int c = 0; c < 3; ++c) target_input_energy_ += static_cast<float>(gs[kY + c]) * in.hist_norm2[kY + c];
@@ -219,30 +245,65 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
       target_cache_serial_ = grid_serial_;
       target_cache_revision_ = memory_revision_;
       target_cache_label_ = target_;
+      target_cache_stride_ = stride;
     }
-    Eigen::MatrixXf by_turn = Eigen::MatrixXf::Zero(cells, rot);
-    Eigen::RowVectorXf pred_energy = Eigen::RowVectorXf::Zero(rot);  // sum_c gain_c |b_c(r)|^2
-    auto predicted = [&](const auto& views, float gain) {
-      if (gain == 0) return;
-      Eigen::MatrixXf pred = Eigen::MatrixXf::Zero(views.rows(), rot);  // the target turned by every r
-      for (int l = 0; l < n; ++l)
-        if (w(l) != 0) pred += w(l) * views.middleCols(l * rot, rot);
-      pred_energy += gain * pred.colwise().squaredNorm();
+    // sum_c gain_c |b_c(r)|^2 of a prediction b (one row per searched turn).
+    auto energyOf = [&](auto&& orient_or_template_of) {
+      Eigen::RowVectorXf energy = Eigen::RowVectorXf::Zero(turns);
+      for (int c = 0; c < 3; ++c)
+        if (gs[kY + c] != 0) energy += static_cast<float>(gs[kY + c]) * orient_or_template_of(m.orient[c]);
+      if (gs[kShape] != 0) energy += static_cast<float>(gs[kShape] / cells2) * orient_or_template_of(m.templates);
+      return energy;
     };
-    for (int c = 0; c < 3; ++c) predicted(m.orient[c], static_cast<float>(gs[kY + c]));
-    predicted(m.templates, static_cast<float>(gs[kShape] / cells2));  // per cell, as everywhere
-    for (int l = 0; l < n; ++l)
-      if (w(l) != 0) by_turn += w(l) * target_corr_[l];
-    by_turn.rowwise() -= e * pred_energy;
-    by_turn.colwise() -= e * target_input_energy_;
-    s_turn += by_turn.rowwise().maxCoeff();
+    if (!per_view) {
+      // One object predicted: its views blended by the neurons' weights, then compared.
+      Eigen::MatrixXf by_turn = Eigen::MatrixXf::Zero(cells, turns);
+      for (int l = 0; l < n; ++l)
+        if (w(l) != 0) by_turn += w(l) * target_corr_[l];
+      const Eigen::RowVectorXf pred_energy = energyOf([&](const RowMatrix& mat) {
+        Eigen::MatrixXf pred = Eigen::MatrixXf::Zero(mat.rows(), turns);  // the target turned by every r
+        for (int l = 0; l < n; ++l)
+          if (w(l) != 0) pred += w(l) * turned(mat, l);
+        return Eigen::RowVectorXf(pred.colwise().squaredNorm());
+      });
+      by_turn.rowwise() -= e * pred_energy;
+      by_turn.colwise() -= e * target_input_energy_;
+      s_turn += by_turn.rowwise().maxCoeff();
+    } else {
+      // Each view's own match at its best turn, -e |h - m_l(r)|^2 (hue included), fused over the
+      // views by a soft maximum weighted by the neurons' read-out:
+      //   s(x) = T log sum_l w_l exp(d_l(x) / T).
+      // A textured background that matches the average of all memories but no single one scores
+      // low; as the neurons choose, the winner's own match takes over.
+      Eigen::MatrixXf d(cells, n);
+      for (int l = 0; l < n; ++l) {
+        if (!allowed[l] || w(l) <= 0) {
+          d.col(l).setConstant(-std::numeric_limits<float>::infinity());
+          continue;
+        }
+        const Eigen::RowVectorXf energy_l = energyOf([&](const RowMatrix& mat) {
+          const Eigen::RowVectorXf norms = mat.middleCols(l * rot, rot).colwise().squaredNorm();
+          return Eigen::RowVectorXf(norms(Eigen::seqN(0, turns, stride)));
+        });
+        d.col(l) = (target_corr_[l].rowwise() - e * energy_l).rowwise().maxCoeff() +
+                   static_cast<float>(gs[kHue]) * (in.hist[kHue] * m.hue.col(l)).array().matrix() -
+                   Eigen::VectorXf::Constant(cells, static_cast<float>(gs[kHue]) * e * m.hue_norm2(l));
+      }
+      d.colwise() -= e * (target_input_energy_ + static_cast<float>(gs[kHue]) * in.hist_norm2[kHue]);
+      const float T = static_cast<float>(dyn_.view_search_temperature);
+      const Eigen::VectorXf best = d.rowwise().maxCoeff();
+      Eigen::VectorXf acc = Eigen::VectorXf::Zero(cells);
+      for (int l = 0; l < n; ++l)
+        if (allowed[l] && w(l) > 0) acc.array() += w(l) * ((d.col(l) - best).array() / T).exp();
+      s_turn = best.array() + T * acc.array().max(1e-30f).log();
+    }
     s_shift = (1 - turn_known) * s_turn;
   }
   if (turn_known > 0.001f) {
     Eigen::VectorXf s_blend = static_cast<float>(gs[kHue]) * (in.hist[kHue] * (m.hue * w));
     for (int c = 0; c < 3; ++c)
       s_blend += static_cast<float>(gs[kY + c]) * (in.hist[kY + c] * (m.orient[c] * omega));
-    s_blend += static_cast<float>(gs[kShape] / cells2) * (in.patches * (m.templates * omega));
+    s_blend += static_cast<float>(gs[kShape] / cells2) * (in.patches * bySize(m.to_size, m.templates * omega));
     // The paper's blend. The energy term grows with the pattern match's selectivity: while every
     // memory still has a vote the blend matches nothing exactly and pure correlation finds where the
     // features are; as one memory wins, the estimate sharpens to where that memory sits exactly.
@@ -250,7 +311,8 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     if (dyn_.shift_energy != 0 && selectivity > 0) {
       Eigen::VectorXf energy = static_cast<float>(gs[kHue]) * in.hist_norm2[kHue];
       for (int c = 0; c < 3; ++c) energy += static_cast<float>(gs[kY + c]) * in.hist_norm2[kY + c];
-      energy += static_cast<float>(gs[kShape]) * in.patch_norm2;
+      if (gs[kShape] != 0)
+        energy += static_cast<float>(gs[kShape] / cells2) * (in.patches_sq * bySize(m.to_size, m.extents * omega));
       s_blend -= static_cast<float>(dyn_.shift_energy) * selectivity * energy;
     }
     s_shift += turn_known * s_blend;
@@ -268,7 +330,8 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   // Forward pathway (eq. 3), compared with the memories turned by every rotation (cascade, II-D).
   std::array<Eigen::VectorXf, kHistogramChannels> f;
   for (int c = 0; c < kHistogramChannels; ++c) f[c] = in.hist[c].transpose() * ws;
-  const Eigen::VectorXf fshape = in.patches.transpose() * ws;
+  const Eigen::VectorXf fshape_input = in.patches.transpose() * ws;  // at the input's size
+  const Eigen::VectorXf fshape = bySize(m.to_learned, fshape_input);  // at the learned size
   float forward_mass = 0;
   for (int c = 0; c < kHistogramChannels; ++c) forward_mass += f[c].squaredNorm();
   const float evidence = gate(forward_mass);
@@ -284,7 +347,9 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
       Eigen::RowVectorXf energy = Eigen::RowVectorXf::Zero(n * rot);
       for (int c = 0; c < 3; ++c)
         if (gr[kY + c] != 0) energy += static_cast<float>(gr[kY + c]) * m.orient_norm2[c];
-      if (gr[kShape] != 0) energy += static_cast<float>(gr[kShape] / cells2) * m.template_norm2;
+      if (gr[kShape] != 0)
+        energy += static_cast<float>(gr[kShape] / cells2) *
+                  (m.template_norm2 + fshape.cwiseProduct(fshape).transpose() * m.extents);
       g -= static_cast<float>(dyn_.rotation_energy) * energy;
     }
     for (int l = 0; l < n; ++l) s_rot += w(l) * g.segment(l * rot, rot).transpose();
@@ -294,6 +359,33 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   // as the shift field forms its peak.
   if (dyn_.rotation_after_shift) s_rot *= static_cast<float>(shift_->peakOutput());
   s_rot *= evidence;
+
+  // Size (the cascade: shift, then size, then rotation): the attended input brought to the learned
+  // size for every size tried, compared with the prediction b (the memories turned by the rotation
+  // read-out and weighted by the neurons) on the object's cells.
+  Eigen::VectorXf s_size = Eigen::VectorXf::Zero(std::max(sizes, 1));
+  if (sizes > 1) {
+    const Eigen::VectorXf b = m.templates * omega;
+    const Eigen::VectorXf b_extent = m.extents * omega;
+    // Always the larger of the two is brought down to the other's size (resampling down averages,
+    // up interpolates: comparing an interpolated, smoother pattern with the blended prediction would
+    // favour that size for its smoothness alone); compared by the cosine on the object's cells.
+    for (int k = 0; k < sizes; ++k) {
+      Eigen::VectorXf fk, bk;
+      if (m.scales[k] <= 1.0) {  // the object is smaller than learned: the prediction shrinks
+        bk = m.to_size[k] * b;
+        fk = fshape_input.cwiseProduct(m.to_size[k] * b_extent);
+      } else {                   // larger: the input shrinks to the learned size
+        bk = b;
+        fk = (m.to_learned[k] * fshape_input).cwiseProduct(b_extent);
+      }
+      const float fn = fk.norm(), bn = bk.norm();
+      s_size(k) = fn > 1e-12f && bn > 1e-12f ? fk.dot(bk) / (fn * bn) : 0.0f;
+    }
+    meanFreeNormalised(s_size);
+    if (dyn_.rotation_after_shift) s_size *= static_cast<float>(shift_->peakOutput());
+    s_size *= evidence;
+  }
 
   // Pattern match (eq. 4, 12): the forward vectors against each memory turned by the rotation estimate.
   // Views left out by the target get the lowest input and never win.
@@ -311,7 +403,8 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
         sim(l, kY + c) = -(f[kY + c] - mr).norm();
       }
       const Eigen::VectorXf tr = m.templates.middleCols(l * rot, rot) * wr;
-      sim(l, kShape) = -(fshape - tr).norm() / std::sqrt(cells2);  // per cell, as in the matcher
+      const Eigen::VectorXf er = m.extents.middleCols(l * rot, rot) * wr;  // on the object, turned
+      sim(l, kShape) = -(er.cwiseProduct(fshape - tr)).norm() / std::sqrt(cells2);  // per cell, as in the matcher
     }
     // Mean-free over the views that take part.
     std::vector<int> take;
@@ -333,11 +426,14 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   shift_input_.create(grid.grid.rows, grid.grid.cols);
   std::copy(s_shift.data(), s_shift.data() + s_shift.size(), shift_input_.ptr<float>());
   if (!shift_bias_.empty() && shift_bias_.size() == shift_input_.size()) shift_input_ += shift_bias_;
+  scale_input_.create(1, std::max(sizes, 1));
+  std::copy(s_size.data(), s_size.data() + s_size.size(), scale_input_.ptr<float>());
   rotation_input_.create(1, rot);
   std::copy(s_rot.data(), s_rot.data() + rot, rotation_input_.ptr<float>());
   pattern_input_.assign(s_pat.data(), s_pat.data() + n);
   shift_->step(shift_input_, dt);
   rotation_.step(rotation_input_, dt);
+  if (sizes > 1) scale_.step(scale_input_, dt);
   neurons_.step(pattern_input_, boost, dt);
   ++iteration_;
 
@@ -354,13 +450,19 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   e.confidence = e.activations[e.view];
   e.shift_peak = shift_->hasPeak();
   e.rotation_peak = rotation_.hasPeak();
+  const bool size_peak = sizes <= 1 || scale_.hasPeak();
+  if (sizes > 1) {
+    const double log_range = std::log(params_.match.scale_range);
+    scale_est_ = std::exp(-log_range + 2.0 * log_range * scale_.peakLocation().x / (sizes - 1));
+  }
+  e.scale = scale_est_;
   grid_pos_ = shift_->peakLocation();
   angle_ = rotation_.peakLocation().x * 360.0 / rot;
   const cv::Point2d map_pt = grid.grid.centre(0, 0) + grid_pos_ * grid.grid.step;
   e.position = maps.toImage(map_pt);
   e.angle_deg = wrapDegrees(angle_ + memory.views()[e.view].angle_deg);
 
-  if (e.shift_peak && e.rotation_peak && winner >= 0) {
+  if (e.shift_peak && e.rotation_peak && size_peak && winner >= 0) {
     // Stability is the winning object's: views of one object may hand the lead to one another.
     const bool same = last_winner_ >= 0 && memory.views()[last_winner_].label == memory.views()[winner].label;
     stable_ = same ? stable_ + 1 : 1;

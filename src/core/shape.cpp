@@ -41,6 +41,60 @@ cv::Mat1f shapeTemplate(const cv::Mat1f& shape_map, cv::Point2d centre, double s
   return t;
 }
 
+cv::Mat1f scaleMatrix(int cells, double factor) {
+  if (!(factor > 0) || !std::isfinite(factor)) throw Error("scaleMatrix: the factor must be a positive number");
+  const int n = cells * cells;
+  cv::Mat1f m(n, n, 0.0f);
+  const double c = (cells - 1) / 2.0;
+  // Shrinking averages: the source is sampled with a tent as wide as a destination cell covers.
+  const double reach = std::max(1.0, 1.0 / factor);
+  for (int r = 0; r < cells; ++r)
+    for (int q = 0; q < cells; ++q) {
+      const double sx = c + (q - c) / factor, sy = c + (r - c) / factor;
+      float* row = m.ptr<float>(q + r * cells);
+      double total = 0;
+      for (int yy = static_cast<int>(std::floor(sy - reach)); yy <= static_cast<int>(std::ceil(sy + reach)); ++yy)
+        for (int xx = static_cast<int>(std::floor(sx - reach)); xx <= static_cast<int>(std::ceil(sx + reach)); ++xx) {
+          const double w = std::max(0.0, 1.0 - std::abs(xx - sx) / reach) * std::max(0.0, 1.0 - std::abs(yy - sy) / reach);
+          if (w <= 0) continue;
+          total += w;
+          if (xx >= 0 && yy >= 0 && xx < cells && yy < cells) row[xx + yy * cells] += static_cast<float>(w);
+        }
+      if (total > 0)
+        for (int i = 0; i < n; ++i) row[i] = static_cast<float>(row[i] / total);
+    }
+  return m;
+}
+
+cv::Mat1f scaleTemplate(const cv::Mat1f& templ, double factor) {
+  if (templ.rows != templ.cols) throw Error("scaleTemplate: the template must be square");
+  const cv::Mat1f m = scaleMatrix(templ.rows, factor);
+  cv::Mat1f flat = templ.isContinuous() ? templ.reshape(1, templ.rows * templ.cols) : templ.clone().reshape(1, templ.rows * templ.cols);
+  cv::Mat1f out = m * flat;
+  return out.reshape(1, templ.rows).clone();
+}
+
+cv::Mat1f objectExtent(const cv::Mat1f& templ, double threshold, int margin_cells) {
+  cv::Mat1f all(templ.size(), 1.0f);
+  double top = 0;
+  if (!templ.empty()) cv::minMaxLoc(templ, nullptr, &top);
+  if (!(top > 0)) return all;
+  std::vector<cv::Point> cells;
+  for (int r = 0; r < templ.rows; ++r)
+    for (int c = 0; c < templ.cols; ++c)
+      if (templ(r, c) > threshold * top) cells.emplace_back(c, r);
+  if (cells.size() < 3) return all;
+  std::vector<cv::Point> hull;
+  cv::convexHull(cells, hull);
+  cv::Mat1b inside(templ.size(), uchar(0));
+  cv::fillConvexPoly(inside, hull, cv::Scalar(1));
+  if (margin_cells > 0)
+    cv::dilate(inside, inside, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * margin_cells + 1, 2 * margin_cells + 1)));
+  cv::Mat1f extent;
+  inside.convertTo(extent, CV_32F);
+  return extent;
+}
+
 TemplateRotation::TemplateRotation(cv::Size size, double angle_deg, double blur_cells) : size_(size) {
   if (!(blur_cells > 0)) throw Error("TemplateRotation: blur_cells must be > 0");
   // Each output cell takes the Gaussian-weighted mean of the input cells around the point warpAffine

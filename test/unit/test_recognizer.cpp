@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <iostream>
+
 #include "neurodyn/core/error.h"
 #include "neurodyn/core/feedforward.h"
 #include "neurodyn/core/recognizer.h"
@@ -188,3 +190,4 @@ TEST(Recognizer, OneObjectLearnedOffItsCentreComesBackAtTheLearnedPoint) {
   EXPECT_LT(cv::norm(e.position - learned), p.histograms.grid_step * p.features.downsample) << e.position;
   EXPECT_LT(std::abs(e.angle_deg), 5.0);
 }
+

@@ -108,3 +108,30 @@ TEST(RotateHistogram, EachExtentBlockTurnsOnItsOwn) {
   EXPECT_EQ(r, (std::vector<float>{0, 1, 0, 0, 1, 0, 0, 0}));
   EXPECT_THROW(rotateHistogramBlocks(h, 45, 180, 3), neurodyn::Error);
 }
+
+TEST(ObjectExtent, OutlinesTheCellsOnTheObjectAndGrowsByTheMargin) {
+  cv::Mat1f t(15, 15, 0.0f);
+  cv::rectangle(t, cv::Rect(5, 4, 5, 7), cv::Scalar(1.0), 1);  // an outline of edges, 5 x 7 cells
+  const cv::Mat1f e0 = objectExtent(t, 0.25, 0);
+  EXPECT_EQ(cv::countNonZero(e0), 35) << "the hull of the outline, its inside included";
+  EXPECT_EQ(e0(7, 7), 1.0f);
+  EXPECT_EQ(e0(0, 0), 0.0f);
+  const cv::Mat1f e1 = objectExtent(t, 0.25, 1);
+  EXPECT_EQ(cv::countNonZero(e1), 7 * 9);
+  // Nothing to outline: every cell counts.
+  EXPECT_EQ(cv::countNonZero(objectExtent(cv::Mat1f(15, 15, 0.0f), 0.25, 1)), 225);
+}
+
+TEST(ScaleTemplate, IdentityAtOneAndSizesScaleAboutTheCentre) {
+  cv::Mat1f t(15, 15, 0.0f);
+  cv::circle(t, {7, 7}, 3, cv::Scalar(1.0), -1);
+  EXPECT_LT(cv::norm(scaleTemplate(t, 1.0) - t, cv::NORM_INF), 1e-6);
+  const double area = cv::sum(t)[0];
+  EXPECT_NEAR(cv::sum(scaleTemplate(t, 1.5))[0] / area, 1.5 * 1.5, 0.35);
+  EXPECT_NEAR(cv::sum(scaleTemplate(t, 0.7))[0] / area, 0.7 * 0.7, 0.15);
+  // The centre stays where it was.
+  const cv::Moments mo = cv::moments(scaleTemplate(t, 1.5));
+  EXPECT_NEAR(mo.m10 / mo.m00, 7.0, 0.05);
+  EXPECT_NEAR(mo.m01 / mo.m00, 7.0, 0.05);
+  EXPECT_THROW(scaleMatrix(15, 0.0), Error);
+}

@@ -7,6 +7,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -24,9 +25,15 @@ struct MemoryBank {
   RowMatrix hue;                         ///< bins x views
   std::array<RowMatrix, 3> orient;       ///< bins x (views * rotations): Y, Cr, Cb, turned
   RowMatrix templates;                   ///< cells^2 x (views * rotations), turned, / shape_reference
+  RowMatrix extents;                     ///< cells^2 x (views * rotations): View::extent turned, in [0, 1]
   Eigen::RowVectorXf hue_norm2, template_norm2;  ///< squared column norms
   float mean_mass = 0;  ///< histogram mass of a view (hue and orientation), averaged over the views
   std::array<Eigen::RowVectorXf, 3> orient_norm2;
+  /// The sizes tried (match.scale_steps, log-spaced, the learned size in the middle) and, per size s,
+  /// the matrices on a template's cells that bring an input patch of an object s times its learned
+  /// size to the learned size (to_learned) and a learned template to size s (to_size).
+  std::vector<double> scales;
+  std::vector<RowMatrix> to_learned, to_size;
 
   /// Rebuilds when `memory` is another object or has changed; cheap otherwise.
   void update(const Memory& memory, const Params& params);
@@ -41,6 +48,7 @@ struct InputBank {
   std::array<RowMatrix, kHistogramChannels> hist;   ///< positions x bins, ^power
   std::array<Eigen::VectorXf, kHistogramChannels> hist_norm2;
   RowMatrix patches;                                ///< positions x cells^2, / shape_reference
+  RowMatrix patches_sq;                             ///< patches squared cell by cell
   float max_mass = 0;  ///< the largest histogram mass (hue and orientation) over the grid cells
   Eigen::VectorXf patch_norm2;                      ///< per cell: squared norm / cells^2
   int positions = 0;

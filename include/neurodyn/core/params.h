@@ -50,6 +50,12 @@ struct HistogramParams {
   int grid_step = 4;
   /// Side of the shape template [grid cells]; odd, so that its centre is a cell.
   int shape_cells = 15;
+  /// The learned object's extent (View::extent): template cells above this fraction of the template's
+  /// maximum, their convex hull grown by extent_margin_cells [grid cells]. Only cells on the object
+  /// count in the shape comparisons, so that what lies around an object neither helps nor hurts.
+  /// 0: no extent (every cell counts).
+  double extent_threshold = 0.25;
+  int extent_margin_cells = 1;
 };
 
 /// Channel fusion and the feed-forward matcher (the baseline). Channel order: hue, y, cr, cb, shape.
@@ -72,6 +78,10 @@ struct MatchParams {
   /// Memory templates are turned by Gaussian resampling of this sigma [grid cells], which smooths
   /// every angle alike (0: bilinear, sharp at right angles only, so that those are preferred).
   double rotation_blur = 0.6;
+  /// Sizes tried relative to the learned one: scale_steps steps evenly spaced in log size from
+  /// 1 / scale_range to scale_range (odd, so that the learned size is a step). 1: no size estimate.
+  int scale_steps = 1;
+  double scale_range = 1.7;
 };
 
 // --- Dynamics (paper II-E): fields, peak detectors, neurons, and the recurrent loop --------------
@@ -122,6 +132,7 @@ struct DynamicsParams {
   DynamicsParams() {
     shift.layer2.tau = 0.15;     // a quicker shift field keeps up with motion
     rotation.layer2.c_glob = 2.0;  // one angle only: the two of an edge's 180-degree ambiguity compete
+    scale.layer2.c_glob = 2.0;     // one size only
     // A narrower first shift layer: its supra-threshold region is the object's whole extent, and the
     // second layer settles on that region's middle rather than on the input's maximum.
     shift.layer1.c_exc = 1.0;
@@ -130,6 +141,8 @@ struct DynamicsParams {
   }
   TwoLayerFieldParams shift;
   TwoLayerFieldParams rotation;
+  /// 1-D field over log size (match.scale_steps cells), between shift and rotation in the cascade.
+  TwoLayerFieldParams scale;
   NeuronParams pattern;
   /// Fusion weights of the shift estimate, paper equation (6): hue, y, cr, cb, shape. With receptive
   /// fields as wide as the object, a histogram barely changes while the field slides over the object,
@@ -154,6 +167,17 @@ struct DynamicsParams {
   /// objects and no target the paper's blend is kept (the cost grows with the views: 2.7 ms per view
   /// per new 640 x 480 frame). false: the blend always (a target still searches every turn).
   bool one_object_turn_search = true;
+  /// With several objects known and none looked for, the shift input is each view's own match at its
+  /// best turn at every place (the same comparison as the turn search), fused over the views by a soft
+  /// maximum weighted by the pattern read-out, until the rotation field holds a peak: evidence per
+  /// memory before it is blended. false: the paper's blend from the first iteration.
+  bool view_search = false;
+  /// Temperature of that soft maximum, in the units of the shift input before normalisation (the
+  /// fused squared distances): small values take the best view alone, large ones average the views.
+  double view_search_temperature = 2.0;
+  /// The view search tries every view_search_stride-th cell of the rotation field (4 of 32: every
+  /// 45 degrees; the turned templates are smooth), its cost divided by as much.
+  int view_search_stride = 4;
   /// The forward pathway weighs the input by the shift read-out raised to this power (L1-normalised
   /// again): 1 is equation (3); larger values narrow the read-out's broad, saturated peak, whose width
   /// otherwise blurs the summed shape template and makes it match turned memories better.

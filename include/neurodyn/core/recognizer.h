@@ -72,11 +72,14 @@ public:
 
   const TwoLayerField* shiftField() const { return shift_.get(); }
   const TwoLayerField& rotationField() const { return rotation_; }
+  /// The size field over log size (match.scale_steps cells, 1 / scale_range .. scale_range).
+  const TwoLayerField& scaleField() const { return scale_; }
   const NeuronAssembly& neurons() const { return neurons_; }
   /// The fused, normalised inputs of the last step: shift (grid rows x cols), rotation (1 x steps),
   /// pattern match (one per memory entry).
   const cv::Mat1f& shiftInput() const { return shift_input_; }
   const cv::Mat1f& rotationInput() const { return rotation_input_; }
+  const cv::Mat1f& scaleInput() const { return scale_input_; }
   const std::vector<double>& patternInput() const { return pattern_input_; }
   /// The back-projection mask of the current decision, applied in the next step (map resolution;
   /// empty while undecided).
@@ -93,6 +96,8 @@ private:
   MemoryBank bank_;
   std::unique_ptr<TwoLayerField> shift_;  // sized by the input's grid, made on first use
   TwoLayerField rotation_;
+  TwoLayerField scale_;
+  double scale_est_ = 1.0;       // last size estimate [ratio to the learned size]
   NeuronAssembly neurons_;
   int iteration_ = 0;
   int last_winner_ = -1, stable_ = 0, decided_at_ = -1;
@@ -103,7 +108,7 @@ private:
   int mask_view_ = -1;           // the view, position [cells] and angle [deg] the mask was drawn for
   cv::Point2d mask_pos_;
   double mask_angle_ = 0;
-  cv::Mat1f shift_input_, rotation_input_;
+  cv::Mat1f shift_input_, rotation_input_, scale_input_;
   cv::Mat1f shift_bias_;
   std::vector<double> pattern_input_;
   // The input's grid and bank, kept while the same feature maps and mask come again (a still image,
@@ -127,6 +132,7 @@ private:
   std::vector<Eigen::MatrixXf> target_corr_;
   Eigen::VectorXf target_input_energy_;
   std::uint64_t target_cache_serial_ = 0, target_cache_revision_ = 0;
+  int target_cache_stride_ = 0;
   std::string target_cache_label_;
 };
 

@@ -41,6 +41,15 @@ private:
   std::vector<float> weights_;
 };
 
+/// The template of the same object `factor` times as large about its centre (bilinear; cells that
+/// come from outside the template are 0).
+cv::Mat1f scaleTemplate(const cv::Mat1f& templ, double factor);
+/// scaleTemplate as a matrix on the template's cells in row-major order (cells^2 x cells^2): out = M in.
+cv::Mat1f scaleMatrix(int cells, double factor);
+/// Which cells of a shape template lie on the object: the convex hull of the cells above
+/// `threshold` times the template's maximum, grown by `margin_cells` cells, as weights in {0, 1}.
+/// All ones when the template holds fewer than three such cells (nothing to outline).
+cv::Mat1f objectExtent(const cv::Mat1f& templ, double threshold, int margin_cells);
 /// Cosine similarity of two same-sized maps (0 where either is all zero).
 double cosineSimilarity(const cv::Mat1f& a, const cv::Mat1f& b);
 
