@@ -391,3 +391,15 @@ endif()
 # ===========================================================================
 # End of issue 8's block.
 # ===========================================================================
+
+# ===========================================================================
+# Evaluation protocols: turn symmetry of objects (angles compared modulo 360/n), used by the manifest
+# reader and evaluate. Kept in this one block so that merges touch few lines above.
+# ===========================================================================
+target_sources(neurodyn_core PRIVATE src/core/symmetry.cpp)
+if(CATKIN_ENABLE_TESTING)
+  target_sources(test_core PRIVATE test/unit/test_symmetry.cpp)
+endif()
+# ===========================================================================
+# End of the evaluation protocols' block.
+# ===========================================================================

@@ -1,5 +1,6 @@
 #include "neurodyn/core/manifest.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -9,6 +10,7 @@
 #include <sstream>
 
 #include "neurodyn/core/error.h"
+#include "neurodyn/core/symmetry.h"
 
 namespace neurodyn {
 
@@ -31,6 +33,22 @@ double number(const std::string& s, const std::string& where, const char* name) 
     throw Error(where + ": " + name + " '" + t + "' is not a finite number");
   return v;
 }
+
+// A whole number in 0..kMaxSymmetryOrder.
+int symmetryOrder(const std::string& t, const std::string& where) {
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(t.c_str(), &end, 10);
+  if (end != t.c_str() + t.size() || errno == ERANGE || v < 0 || v > kMaxSymmetryOrder)
+    throw Error(where + ": symmetry '" + t + "' is not a whole number in 0.." +
+                std::to_string(kMaxSymmetryOrder) + " (0: any angle, 1: none, n: alike every 360/n deg)");
+  return static_cast<int>(v);
+}
+
+const std::vector<std::string> kColumns = {"split", "image", "label", "x", "y", "angle", "scale", "symmetry"};
+constexpr std::size_t kRequiredColumns = 6;
+const char* kHeaderForm =
+    "'split,image,label,x,y,angle', optionally followed by ',scale' and then ',symmetry'";
 
 std::string folderOf(const std::string& file) {
   const auto slash = file.find_last_of('/');
@@ -85,6 +103,7 @@ Manifest parseManifest(const std::string& text, const std::string& file) {
   std::string line;
   int n = 0;
   bool header = false, seen_train = false;
+  std::map<std::string, std::pair<int, int>> symmetry_of;  // label -> (order, first line)
   while (std::getline(in, line)) {
     ++n;
     const std::string where = file + ":" + std::to_string(n);
@@ -97,13 +116,16 @@ Manifest parseManifest(const std::string& text, const std::string& file) {
     }
     for (auto& s : f) s = trim(s);
     if (!header) {
-      const std::vector<std::string> want = {"split", "image", "label", "x", "y", "angle"};
-      if (f != want) throw Error(where + ": the header must be 'split,image,label,x,y,angle'");
+      const bool ok = f.size() >= kRequiredColumns && f.size() <= kColumns.size() &&
+                      std::equal(f.begin(), f.end(), kColumns.begin());
+      if (!ok) throw Error(where + ": the header must be " + kHeaderForm);
+      m.columns = static_cast<int>(f.size());
       header = true;
       continue;
     }
-    if (f.size() != 6)
-      throw Error(where + ": expected 6 fields, found " + std::to_string(f.size()));
+    if (f.size() != static_cast<std::size_t>(m.columns))
+      throw Error(where + ": expected " + std::to_string(m.columns) + " fields, found " +
+                  std::to_string(f.size()) + (m.columns > 6 ? " (as many as the header's columns)" : ""));
     ManifestRow r;
     r.line = n;
     if (f[0] == "train")
@@ -120,12 +142,25 @@ Manifest parseManifest(const std::string& text, const std::string& file) {
     r.x = number(f[3], where, "x");
     r.y = number(f[4], where, "y");
     r.angle = number(f[5], where, "angle");
+    if (f.size() > 6 && !f[6].empty()) {
+      r.scale = number(f[6], where, "scale");
+      if (!(r.scale > 0)) throw Error(where + ": scale '" + f[6] + "' must be positive (a size ratio)");
+      if (r.split == Split::kTrain && r.scale != 1.0)
+        throw Error(where + ": a train row's scale must be 1 (test scales are relative to the learned "
+                            "view), found '" + f[6] + "'");
+    }
+    if (f.size() > 7 && !f[7].empty()) r.symmetry = symmetryOrder(f[7], where);
+    const auto sym = symmetry_of.emplace(r.label, std::make_pair(r.symmetry, n));
+    if (sym.first->second.first != r.symmetry)
+      throw Error(where + ": '" + r.label + "' has symmetry " + std::to_string(r.symmetry) +
+                  " here but " + std::to_string(sym.first->second.first) + " on line " +
+                  std::to_string(sym.first->second.second) + " (one value per object)");
     if (r.split == Split::kTrain) seen_train = true;
     if (r.split == Split::kTest && !seen_train)
       throw Error(where + ": a test row before any train row: nothing has been learned yet");
     m.rows.push_back(std::move(r));
   }
-  if (!header) throw Error(file + ": empty manifest (no header 'split,image,label,x,y,angle')");
+  if (!header) throw Error(file + ": empty manifest (no header " + kHeaderForm + ")");
   return m;
 }
 
