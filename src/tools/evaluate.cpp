@@ -3,10 +3,14 @@
 //   rosrun neurodyn evaluate --manifest FILE.csv [--mode feedforward|dynamic|find] [--config FILE]
 //   (find: the dynamic loop told which object to look for, the test's first answer: top-down; its
 //   "recognised" only says a decision formed, its pose right is the figure)
-//                            [--out results.csv] [--pos-tol PX] [--angle-tol DEG]
+//                            [--out results.csv] [--pos-tol PX] [--angle-tol DEG] [--scale-tol RATIO]
 //
-// Every train row is learned first, then every test image is recognised. The last line of stdout is
-// one JSON object with the figures; a progress bar goes to stderr; --out gets a row per test image.
+// Every train row is learned first (with its row's turn symmetry), then every test image is
+// recognised. The last line of stdout is one JSON object with the figures; a progress bar goes to
+// stderr; --out gets a row per test image. A pose is right when the position is within --pos-tol and
+// the angle within --angle-tol, the angle compared modulo 360/n for an object of symmetry order n
+// (any angle for order 0), and, on a row whose expected scale is not 1, the size within --scale-tol
+// (|estimated / expected - 1|).
 #include <unistd.h>
 
 #include <algorithm>
@@ -29,6 +33,7 @@
 #include "neurodyn/core/memory.h"
 #include "neurodyn/core/params.h"
 #include "neurodyn/core/recognizer.h"
+#include "neurodyn/core/symmetry.h"
 #include "neurodyn/core/visualize.h"
 
 namespace {
@@ -39,12 +44,12 @@ using Clock = std::chrono::steady_clock;
 struct Options {
   std::string manifest, mode = "dynamic", config, out, trace;
   int trace_count = 3;
-  double pos_tol = 10.0, angle_tol = 15.0;
+  double pos_tol = 10.0, angle_tol = 15.0, scale_tol = 0.10;
 };
 
 const char* kUsage =
     "usage: evaluate --manifest FILE.csv [--mode feedforward|dynamic|find] [--config FILE]\n"
-    "                [--out results.csv] [--pos-tol PX] [--angle-tol DEG]\n"
+    "                [--out results.csv] [--pos-tol PX] [--angle-tol DEG] [--scale-tol RATIO]\n"
     "                [--trace DIR [--trace-count N]]   (dynamic mode: a picture per iteration of the\n"
     "                first N test images, default 3, and an animated GIF where ImageMagick is installed)\n";
 
@@ -72,6 +77,7 @@ Options parseArgs(int argc, char** argv) {
     else if (a == "--out") o.out = v;
     else if (a == "--pos-tol") o.pos_tol = positiveNumber(a, v);
     else if (a == "--angle-tol") o.angle_tol = positiveNumber(a, v);
+    else if (a == "--scale-tol") o.scale_tol = positiveNumber(a, v);
     else if (a == "--trace") o.trace = v;
     else if (a == "--trace-count") o.trace_count = static_cast<int>(positiveNumber(a, v));
     else throw Error("unknown option " + a);
@@ -112,6 +118,17 @@ private:
   bool tty_;
   int last_ = -1;
 };
+
+// The feed-forward matcher's size estimate where its result carries one; without one it matches at
+// the learned size.
+template <typename T>
+auto scaleOf(const T& result, int) -> decltype(static_cast<double>(result.scale)) {
+  return result.scale;
+}
+template <typename T>
+double scaleOf(const T&, long) {
+  return 1.0;
+}
 
 std::string traceFolder(const std::string& root, std::size_t index, const std::string& image) {
   std::string base = image.substr(image.find_last_of('/') + 1);
@@ -176,16 +193,21 @@ int run(const Options& o) {
     out.open(o.out);
     if (!out) throw Error(o.out + ": cannot write results");
     out << "image,expected,predicted,x,y,angle,pos_err_px,angle_err_deg,recognized,pose_ok,"
-           "iterations,ms\n";
+           "iterations,ms,scale,expected_scale\n";
   }
 
   neurodyn::Memory memory(params);
+  // Each view is learned as the memory learns it, then given its row's turn symmetry.
+  neurodyn::Memory one_view(params);
   Progress learn_bar(train.size(), "learn");
   for (std::size_t i = 0; i < train.size(); ++i) {
     const auto& r = train[i];
     const cv::Mat img = readImage(r.path, r.line, o.manifest);
     try {
-      memory.learn(img, r.label, {r.x, r.y}, r.angle);
+      one_view.clear();
+      neurodyn::View view = one_view.learn(img, r.label, {r.x, r.y}, r.angle);
+      view.symmetry = r.symmetry;
+      memory.add(std::move(view));
     } catch (const Error& e) {
       throw Error(o.manifest + ":" + std::to_string(r.line) + ": " + e.what());
     }
@@ -198,7 +220,7 @@ int run(const Options& o) {
   const bool find = o.mode == "find";
   const bool dynamic = o.mode == "dynamic" || find;
   std::size_t recognized = 0, pose_ok = 0, undecided = 0;
-  std::vector<double> pos_errs, angle_errs, iterations;
+  std::vector<double> pos_errs, angle_errs, scale_errs, iterations;
   double total_ms = 0;
   long total_iterations = 0;
   Progress test_bar(tests.size(), "test");
@@ -208,6 +230,7 @@ int run(const Options& o) {
     const auto t0 = Clock::now();
     const neurodyn::FeatureMaps maps = neurodyn::computeFeatures(img, params.features);
     neurodyn::MatchResult m;
+    double scale = 1;
     int iters = 1;  // feed-forward: one pass
     bool decided = true;
     if (dynamic) {
@@ -235,8 +258,10 @@ int run(const Options& o) {
       m.label = e.label;
       m.position = e.position;
       m.angle_deg = e.angle_deg;
+      scale = e.scale;
     } else {
       m = matcher.match(maps, memory);
+      scale = scaleOf(m, 0);
     }
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     total_ms += ms;
@@ -253,13 +278,16 @@ int run(const Options& o) {
         break;
       }
     const double pos_err = std::hypot(m.position.x - row->x, m.position.y - row->y);
-    const double ang_err = std::abs(neurodyn::wrapDegrees(m.angle_deg - row->angle));
-    const bool ok_pose = ok_label && pos_err <= o.pos_tol && ang_err <= o.angle_tol;
+    const double ang_err = neurodyn::symmetricAngleError(m.angle_deg, row->angle, row->symmetry);
+    const double scale_err = std::abs(scale / row->scale - 1.0);
+    const bool ok_size = row->scale == 1.0 || scale_err <= o.scale_tol;
+    const bool ok_pose = ok_label && pos_err <= o.pos_tol && ang_err <= o.angle_tol && ok_size;
     recognized += ok_label;
     pose_ok += ok_pose;
     if (ok_label) {
       pos_errs.push_back(pos_err);
       angle_errs.push_back(ang_err);
+      scale_errs.push_back(scale_err);
     }
     total_iterations += iters;
     if (decided) iterations.push_back(iters);
@@ -270,7 +298,7 @@ int run(const Options& o) {
           << ',' << neurodyn::csvField(m.label) << ',' << num(m.position.x, 2) << ','
           << num(m.position.y, 2) << ',' << num(m.angle_deg, 2) << ',' << num(pos_err, 2) << ','
           << num(ang_err, 2) << ',' << ok_label << ',' << ok_pose << ',' << iters << ','
-          << num(ms, 2) << '\n';
+          << num(ms, 2) << ',' << num(scale, 3) << ',' << num(row->scale, 3) << '\n';
     }
     test_bar.update(i + 1);
   }
@@ -285,7 +313,8 @@ int run(const Options& o) {
             << ", \"undecided\": " << num(tests.empty() ? 0.0 : undecided / n)
             << ", \"median_iterations\": " << num(med_iter, 1)
             << ", \"ms_per_image\": " << num(ms_img, 2)
-            << ", \"ms_per_iteration\": " << num(total_iterations > 0 ? total_ms / total_iterations : 0.0, 3) << "}"
+            << ", \"ms_per_iteration\": " << num(total_iterations > 0 ? total_ms / total_iterations : 0.0, 3)
+            << ", \"median_scale_err\": " << num(median(scale_errs), 4) << "}"
             << std::endl;
   return 0;
 }

@@ -51,13 +51,51 @@ if /usr/bin/python3 - "$last" <<'PY'
 import json, sys
 d = json.loads(sys.argv[1])
 keys = ["tests", "recognized", "pose_ok", "median_pos_err_px", "median_angle_err_deg", "undecided",
-        "median_iterations", "ms_per_image", "ms_per_iteration"]
+        "median_iterations", "ms_per_image", "ms_per_iteration", "median_scale_err"]
 assert list(d.keys()) == keys, d.keys()
 assert d["tests"] == 2 and d["recognized"] == 1.0, d
 assert all(0 <= d[k] <= 1 for k in ["recognized", "pose_ok", "undecided"]), d
+assert d["median_scale_err"] < 0.05, d  # the test images are the learned ones, at their size
 PY
 then ok "good manifest ends on the JSON line"; else bad "good manifest JSON: $last"; fi
 [ "$(wc -l < "$tmp/r.csv")" -eq 3 ] && ok "one results row per test" || bad "results rows"
+[ "$(head -1 "$tmp/r.csv")" = "image,expected,predicted,x,y,angle,pos_err_px,angle_err_deg,recognized,pose_ok,iterations,ms,scale,expected_scale" ] \
+  && ok "results columns" || bad "results columns: $(head -1 "$tmp/r.csv")"
+
+# The scale and symmetry columns. Each colour rectangle looks the same turned by half a circle, so of
+# the expected angles 0 and 180 one is about half a circle from the estimate: with symmetry 2 both are
+# right, without symmetry (the 6-column manifest) at most one is. Blue, told symmetry 0 (any angle),
+# is right at any angle, but it is expected 1.5 times its learned size: its pose is right only when
+# the size tolerance admits the estimate (the test image is the learned one, at its learned size).
+H8='split,image,label,x,y,angle,scale,symmetry'
+printf '%s\n' "$H8" "train,red.ppm,red,32,32,0,1,2" "train,blue.ppm,blue,32,32,0,1,0" \
+  "test,red.ppm,red,32,32,0,1,2" > "$tmp/s0.csv"
+printf '%s\n' "$H8" "train,red.ppm,red,32,32,0,1,2" "train,blue.ppm,blue,32,32,0,1,0" \
+  "test,red.ppm,red,32,32,180,,2" "test,blue.ppm,blue,32,32,77,1.5,0" > "$tmp/s180.csv"
+printf '%s\n' "$H" "train,red.ppm,red,32,32,0" "test,red.ppm,red,32,32,0" > "$tmp/n0.csv"
+printf '%s\n' "$H" "train,red.ppm,red,32,32,0" "test,red.ppm,red,32,32,180" > "$tmp/n180.csv"
+for f in s0 s180 n0 n180; do
+  "$evaluate" --manifest "$tmp/$f.csv" --out "$tmp/$f.out" 2>/dev/null | tail -n 1 > "$tmp/$f.json"
+done
+"$evaluate" --manifest "$tmp/s180.csv" --scale-tol 0.5 2>/dev/null | tail -n 1 > "$tmp/s180_tol.json"
+if /usr/bin/python3 - "$tmp" <<'PY'
+import csv, json, pathlib, sys
+t = pathlib.Path(sys.argv[1])
+j = {f: json.loads((t / f"{f}.json").read_text()) for f in ["s0", "s180", "n0", "n180", "s180_tol"]}
+assert j["s0"]["pose_ok"] == 1.0, j["s0"]
+assert j["s180"]["recognized"] == 1.0 and j["s180"]["pose_ok"] == 0.5, j["s180"]  # blue: size wrong
+assert j["s180_tol"]["pose_ok"] == 1.0, j["s180_tol"]
+assert j["n0"]["pose_ok"] + j["n180"]["pose_ok"] <= 1.0, (j["n0"], j["n180"])
+assert j["n0"]["median_angle_err_deg"] + j["n180"]["median_angle_err_deg"] > 150, (j["n0"], j["n180"])
+# |1 / 1.5 - 1| for blue, about 0 for red: the median of the two.
+assert abs(j["s180"]["median_scale_err"] - 1 / 6) < 0.03, j["s180"]
+rows = {r["expected"]: r for r in csv.DictReader(open(t / "s180.out"))}
+assert float(rows["blue"]["angle_err_deg"]) == 0.0, rows["blue"]  # symmetry 0: any angle
+assert float(rows["blue"]["expected_scale"]) == 1.5 and rows["blue"]["pose_ok"] == "0", rows["blue"]
+assert abs(float(rows["blue"]["scale"]) - 1) < 0.05 and float(rows["red"]["expected_scale"]) == 1.0, rows
+assert float(rows["red"]["angle_err_deg"]) <= 90.0, rows["red"]
+PY
+then ok "scale and symmetry columns judged"; else bad "scale and symmetry: $(cat "$tmp"/*.json)"; fi
 # --mode find: told which object to look for, each test decides on it, at its place (a square has
 # four right angles, so the angle is not checked).
 last=$("$evaluate" --manifest "$tmp/m.csv" --mode find 2>/dev/null | tail -n 1)
@@ -87,6 +125,21 @@ train,red.ppm,red,32,32,0
 "
 expect_error "wrong header" "header" "image,label
 "
+expect_error "scale not positive" "scale '0' must be positive" "$H8
+train,red.ppm,red,32,32,0,1,1
+test,red.ppm,red,32,32,0,0,1
+"
+expect_error "train row scaled" "a train row's scale must be 1" "$H8
+train,red.ppm,red,32,32,0,2,1
+"
+expect_error "bad symmetry" "symmetry 'half' is not a whole number" "$H8
+train,red.ppm,red,32,32,0,1,half
+"
+expect_error "symmetry differs within a label" "has symmetry 4 here but 2 on line 2" "$H8
+train,red.ppm,red,32,32,0,1,2
+test,red.ppm,red,32,32,0,1,4
+"
+expect_error "bad scale tolerance" "--scale-tol" "$GOOD" --scale-tol x
 expect_error "no train rows" "no train rows" "$H
 "
 expect_error "centre outside the image" "outside" "$H
