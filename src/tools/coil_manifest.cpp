@@ -4,8 +4,8 @@
 //   coil_manifest --coil DIR --objects 31-100 --protocol P --out DIR [--seed N]
 //                 [--views-per-object K]
 //
-// Protocols (see usage()): clean2, clean4 (original files); placed, clutter, pairs (composed
-// scenes). All randomness comes from one std::mt19937 seeded with --seed and passed by reference,
+// Protocols (see usage()): clean2, clean4 (original files); placed, clutter, pairs, scaled
+// (composed scenes). All randomness comes from one std::mt19937 seeded with --seed and passed by reference,
 // so the same command writes the same files.
 #include <algorithm>
 #include <array>
@@ -77,6 +77,14 @@ constexpr int kPairMaxDy = 20;                    // [px] vertical offset of the
 // Pair angles are drawn on this grid [deg], so the angle written equals the angle applied.
 constexpr double kPairAngleStep = 0.1;
 
+// Scaled: the learned view at other sizes, moved and turned, on a black canvas large enough that the
+// largest, most turned object at its farthest place is not clipped (128 px * 1.4 turned 40 deg is at
+// most 252 px across, plus 24 px of move either way).
+const std::array<double, 4> kScales = {0.7, 0.85, 1.2, 1.4};  // of the learned view's size
+constexpr int kScaledSide = 320;
+constexpr double kScaledMaxMove = 24;    // [px] from the canvas centre, uniform in the disc
+constexpr double kScaledMaxAngle = 40;   // [deg] uniform, on the kPairAngleStep grid
+
 // -------------------------------------------------------------------------------------------------
 // Errors, options, rows
 // -------------------------------------------------------------------------------------------------
@@ -87,7 +95,7 @@ public:
   explicit UsageError(const std::string& what) : Error(what) {}
 };
 
-enum class Protocol { kClean2, kClean4, kPlaced, kClutter, kPairs };
+enum class Protocol { kClean2, kClean4, kPlaced, kClutter, kPairs, kScaled };
 
 struct Options {
   fs::path coil;
@@ -105,6 +113,7 @@ struct Row {
   std::string label;
   cv::Point2d centre;
   double angle = 0;
+  double scale = 1;  // size relative to the learned view
 };
 
 /// What a protocol produced, plus counts of the compromises it had to make.
@@ -114,6 +123,8 @@ struct Result {
   int distractor_far = 0;       // clutter: no overlap-free placement next to the target was found
   int pairs_shifted = 0;        // pairs: scene shifted left so the right object is not clipped
   int pairs_without_contact = 0;
+  int scaled_clipped = 0;       // scaled: the object ran over the canvas edge
+  bool with_scale = false;      // the manifest gets the scale column
 };
 
 const char* usage() {
@@ -128,11 +139,15 @@ const char* usage() {
          "                clutter  as placed, on textured backgrounds beside a procedural\n"
          "                         distractor\n"
          "                pairs    as placed's learning; test two touching objects on 384x256\n"
+         "                scaled   as placed's learning; test view 0 at 0.7, 0.85, 1.2 and 1.4\n"
+         "                         times its size, moved up to 24 px and turned up to 40 deg,\n"
+         "                         on 320x320 black (the manifest's scale column)\n"
          "  --out DIR     writes DIR/manifest.csv (and DIR/images/ for composed scenes)\n"
          "  --seed N      seed of the one random generator (default 1)\n"
          "  --views-per-object K  at most K test views per object: evenly spread for\n"
          "                clean2/4, the first K of views 0,5,355 for placed/clutter, the first K\n"
-         "                of the 2 arrangements for pairs; default all\n";
+         "                of the 2 arrangements for pairs, the first K of the 4 sizes for\n"
+         "                scaled; default all\n";
 }
 
 // -------------------------------------------------------------------------------------------------
@@ -264,18 +279,19 @@ CutOut cropToMask(const cv::Mat3b& img, const cv::Mat1b& mask) {
 
 CutOut cutOut(const cv::Mat3b& img) { return cropToMask(img, objectMask(img)); }
 
-/// Turns the cut-out about its centroid by angle_deg (ccw as displayed). The working patch is a
-/// square whose half-side is the centroid's distance to the farthest patch corner, so nothing is
-/// clipped.
-/// Image bilinear (the border replicated so edges do not darken), mask nearest.
-CutOut rotateCutOut(const CutOut& cut, double angle_deg) {
-  if (angle_deg == 0) return cut;
+/// Turns the cut-out about its centroid by angle_deg (ccw as displayed) and scales it about the same
+/// point by `scale`. The working patch is a square whose half-side is the centroid's distance to the
+/// farthest patch corner (times the scale when it enlarges), so nothing is clipped.
+/// Image bilinear (the border replicated so edges do not darken; smoothed first when it shrinks, so
+/// that fine texture does not alias), mask nearest.
+CutOut transformCutOut(const CutOut& cut, double angle_deg, double scale) {
+  if (angle_deg == 0 && scale == 1) return cut;
   double reach = 0;
   for (const cv::Point2d corner : {cv::Point2d(0, 0), cv::Point2d(cut.mask.cols, 0),
                                    cv::Point2d(0, cut.mask.rows),
                                    cv::Point2d(cut.mask.cols, cut.mask.rows)})
     reach = std::max(reach, cv::norm(corner - cut.centre));
-  const int half = static_cast<int>(std::ceil(reach)) + 2;
+  const int half = static_cast<int>(std::ceil(reach * std::max(1.0, scale))) + 2;
   const int side = 2 * half + 1;
   const int left = half - static_cast<int>(std::floor(cut.centre.x));
   const int top = half - static_cast<int>(std::floor(cut.centre.y));
@@ -283,16 +299,23 @@ CutOut rotateCutOut(const CutOut& cut, double angle_deg) {
   cv::Mat3b img;
   cv::Mat1b mask;
   cv::copyMakeBorder(cut.image, img, top, bottom, left, right, cv::BORDER_REPLICATE);
+  if (scale < 1) {
+    // The Gaussian that takes the sampling to the new pixel size: sigma^2 = (1/s^2 - 1) / 4 [px^2].
+    const double sigma = 0.5 * std::sqrt(1.0 / (scale * scale) - 1.0);
+    cv::GaussianBlur(img, img, cv::Size(0, 0), sigma, sigma, cv::BORDER_REPLICATE);
+  }
   cv::copyMakeBorder(cut.mask, mask, top, bottom, left, right, cv::BORDER_CONSTANT, 0);
   const cv::Point2f pivot(static_cast<float>(cut.centre.x + left),
                           static_cast<float>(cut.centre.y + top));
-  const cv::Mat turn = cv::getRotationMatrix2D(pivot, angle_deg, 1.0);
+  const cv::Mat turn = cv::getRotationMatrix2D(pivot, angle_deg, scale);
   cv::Mat3b img_r;
   cv::Mat1b mask_r;
   cv::warpAffine(img, img_r, turn, img.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
   cv::warpAffine(mask, mask_r, turn, mask.size(), cv::INTER_NEAREST, cv::BORDER_CONSTANT, 0);
   return cropToMask(img_r, mask_r);
 }
+
+CutOut rotateCutOut(const CutOut& cut, double angle_deg) { return transformCutOut(cut, angle_deg, 1.0); }
 
 /// The mask the cut-out would cover at top-left tl, canvas-sized.
 cv::Mat1b placedMask(cv::Size canvas, const CutOut& cut, cv::Point tl) {
@@ -728,6 +751,41 @@ Result pairsProtocol(const Options& opt, std::mt19937& rng) {
   return res;
 }
 
+/// scaled: the learned views centred as in placed; each test is view 0 again at one of kScales times
+/// its size, its centroid moved up to kScaledMaxMove px from the canvas centre and turned up to
+/// kScaledMaxAngle degrees, on black.
+Result scaledProtocol(const Options& opt, std::mt19937& rng) {
+  Result res;
+  res.train = placedTrainRows(opt);
+  res.with_scale = true;
+  const cv::Size canvas_size(kScaledSide, kScaledSide);
+  const int angle_steps = static_cast<int>(std::lround(kScaledMaxAngle / kPairAngleStep));
+  for (int obj : opt.objects) {
+    const CutOut cut = cutOut(loadView(opt.coil, obj, kLearnedView));
+    for (double scale : capFirst(kScales, opt.views_per_object)) {
+      const double angle = uniformInt(rng, -angle_steps, angle_steps) * kPairAngleStep;
+      const double r = kScaledMaxMove * std::sqrt(uniformReal(rng, 0, 1));
+      const double phi = uniformReal(rng, 0, 2 * CV_PI);
+      const cv::Point2d centre((kScaledSide - 1) / 2.0 + r * std::cos(phi),
+                               (kScaledSide - 1) / 2.0 + r * std::sin(phi));
+      const CutOut shaped = transformCutOut(cut, angle, scale);
+      const cv::Point tl = topLeftFor(shaped, centre);
+      if (!cv::Rect({0, 0}, canvas_size).contains(tl) ||
+          !cv::Rect({0, 0}, canvas_size).contains(tl + cv::Point(shaped.mask.cols - 1, shaped.mask.rows - 1)))
+        ++res.scaled_clipped;
+      cv::Mat3b canvas = cv::Mat3b::zeros(canvas_size);
+      const cv::Mat1b pasted = paste(canvas, shaped, tl);
+      const std::string image = "images/scaled_" + label(obj) + "_s" +
+                                std::to_string(std::lround(scale * 100)) + ".png";
+      writeImage(opt.out, image, canvas);
+      Row row{false, image, label(obj), centroid(pasted), angle};
+      row.scale = scale;
+      res.test.push_back(row);
+    }
+  }
+  return res;
+}
+
 // -------------------------------------------------------------------------------------------------
 // Command line and output
 // -------------------------------------------------------------------------------------------------
@@ -780,7 +838,8 @@ Protocol parseProtocol(const std::string& name) {
   if (name == "placed") return Protocol::kPlaced;
   if (name == "clutter") return Protocol::kClutter;
   if (name == "pairs") return Protocol::kPairs;
-  throw UsageError("unknown protocol '" + name + "' (clean2, clean4, placed, clutter, pairs)");
+  if (name == "scaled") return Protocol::kScaled;
+  throw UsageError("unknown protocol '" + name + "' (clean2, clean4, placed, clutter, pairs, scaled)");
 }
 
 /// Every view of every requested object must be in the folder; names the objects that are not.
@@ -854,12 +913,14 @@ std::string number(double v) {
 void writeManifest(const fs::path& file, const Result& res) {
   std::ofstream out(file);
   if (!out) throw Error("cannot write " + file.string());
-  out << "split,image,label,x,y,angle\n";
+  out << "split,image,label,x,y,angle" << (res.with_scale ? ",scale" : "") << "\n";
   for (const auto* rows : {&res.train, &res.test})
-    for (const Row& r : *rows)
+    for (const Row& r : *rows) {
       out << (r.train ? "train" : "test") << ',' << csvField(r.image) << ',' << csvField(r.label)
-          << ',' << number(r.centre.x) << ',' << number(r.centre.y) << ',' << number(r.angle)
-          << '\n';
+          << ',' << number(r.centre.x) << ',' << number(r.centre.y) << ',' << number(r.angle);
+      if (res.with_scale) out << ',' << number(r.scale);
+      out << '\n';
+    }
   out.close();
   if (!out) throw Error("cannot write " + file.string());
 }
@@ -881,12 +942,16 @@ int run(int argc, char** argv) {
     case Protocol::kPlaced: res = sceneProtocol(opt, rng, false); break;
     case Protocol::kClutter: res = sceneProtocol(opt, rng, true); break;
     case Protocol::kPairs: res = pairsProtocol(opt, rng); break;
+    case Protocol::kScaled: res = scaledProtocol(opt, rng); break;
   }
   const fs::path manifest = opt.out / "manifest.csv";
   writeManifest(manifest, res);
   if (res.distractor_far + res.distractor_overlaps > 0)
     std::cerr << "coil_manifest: note: distractor not next to the target in " << res.distractor_far
               << " tests, overlapping it (under the target) in " << res.distractor_overlaps << "\n";
+  if (res.scaled_clipped > 0)
+    std::cerr << "coil_manifest: note: " << res.scaled_clipped
+              << " scaled tests run over the canvas edge\n";
   if (res.pairs_shifted + res.pairs_without_contact > 0)
     std::cerr << "coil_manifest: note: " << res.pairs_shifted
               << " pair scenes shifted left to fit, " << res.pairs_without_contact

@@ -177,6 +177,35 @@ if [ -f "$coil/obj31__0.png" ]; then
       bad "coil_manifest $protocol"
     fi
   done
+  # scaled: the learned view at four other sizes, moved and turned; the manifest's scale column.
+  if "$coil_manifest" --coil "$coil" --objects 31-33 --protocol scaled --out "$tmp/scaled" >/dev/null; then
+    last=$("$evaluate" --manifest "$tmp/scaled/manifest.csv" --mode feedforward --out "$tmp/scaled/r.csv" 2>/dev/null | tail -n 1)
+    if /usr/bin/python3 - "$tmp/scaled" "$last" <<'PY'
+import csv, json, math, pathlib, struct, sys
+d = pathlib.Path(sys.argv[1])
+rows = list(csv.DictReader(open(d / "manifest.csv")))
+assert list(rows[0].keys()) == ["split", "image", "label", "x", "y", "angle", "scale"], rows[0].keys()
+train = [r for r in rows if r["split"] == "train"]
+test = [r for r in rows if r["split"] == "test"]
+assert len(train) == 3 and all(float(r["scale"]) == 1 and float(r["angle"]) == 0 for r in train)
+assert len(test) == 12, len(test)
+for obj in ["obj31", "obj32", "obj33"]:
+    assert sorted(float(r["scale"]) for r in test if r["label"] == obj) == [0.7, 0.85, 1.2, 1.4]
+for r in test:
+    png = (d / r["image"]).read_bytes()
+    w, h = struct.unpack(">II", png[16:24])
+    assert (w, h) == (320, 320), (r, w, h)
+    assert math.hypot(float(r["x"]) - 159.5, float(r["y"]) - 159.5) <= 24 + 1.5, r
+    assert abs(float(r["angle"])) <= 40, r
+j = json.loads(sys.argv[2])
+assert j["tests"] == 12 and j["recognized"] >= 0.7 and "median_scale_err" in j, j
+res = list(csv.DictReader(open(d / "r.csv")))
+assert sorted(float(r["expected_scale"]) for r in res) == sorted(float(r["scale"]) for r in test)
+PY
+    then ok "COIL scaled on objects 31-33: $last"; else bad "COIL scaled on objects 31-33: $last"; fi
+  else
+    bad "coil_manifest scaled"
+  fi
 else
   echo "skipped: COIL folder absent ($coil)"
 fi
