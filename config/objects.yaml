@@ -3,6 +3,9 @@
 # size [m]: box [x, y, z]; cylinder, bottle, mug, cone [diameter, height]; ball [diameter]
 # colour, colour2: RGB 0..255 (base and pattern); pattern: plain | label | stripes | checks | dots | text
 # text: printed on the surface (default: the name); rest: upright | side (lying, long axis along x)
+# symmetry: the shape's turn symmetry on the table (n: alike every 360/n deg, 0: any angle, 1: none);
+#   default from the shape: ball, upright can/bottle/cone 0; box 2 (4 with equal horizontal sides);
+#   lying can 2; lying bottle or cone, mug, mesh 1
 # The name "hand" is reserved for the distractor.
 objects:
   - {name: cereal_box,   shape: box,      size: [0.19, 0.06, 0.27], colour: [230, 190, 30],  colour2: [200, 30, 30],  pattern: label,   text: "CORN", rest: side}

@@ -12,6 +12,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "neurodyn/core/error.h"
+#include "neurodyn/core/symmetry.h"
 #include "neurodyn/sim/mesh.h"
 
 namespace neurodyn::sim {
@@ -82,6 +83,29 @@ const ObjectSpec& Catalogue::find(const std::string& name) const {
   throw Error("object '" + name + "' is not in the catalogue");
 }
 
+int shapeSymmetry(const ObjectSpec& s) {
+  constexpr double kSameSide = 1e-6;  // [m]
+  switch (s.shape) {
+    case Shape::kBall:
+      return 0;
+    case Shape::kBox: {
+      // Upright, the horizontal sides are x and y; lying (restTransform), own x and own z.
+      const double a = s.size[0], b = s.rest == Rest::kUpright ? s.size[1] : s.size[2];
+      return std::abs(a - b) < kSameSide ? 4 : 2;
+    }
+    case Shape::kCylinder:
+      return s.rest == Rest::kUpright ? 0 : 2;
+    case Shape::kBottle:
+    case Shape::kCone:
+      return s.rest == Rest::kUpright ? 0 : 1;
+    case Shape::kMug:
+    case Shape::kHand:
+    case Shape::kMesh:
+      return 1;
+  }
+  return 1;
+}
+
 ObjectSpec handSpec() {
   ObjectSpec h;
   h.name = "hand";
@@ -110,7 +134,7 @@ Catalogue parseCatalogue(const std::string& text, const std::string& origin, con
       for (const auto& kv : n) {
         const auto k = kv.first.as<std::string>();
         static const std::set<std::string> known{"name", "shape", "size", "colour", "colour2", "pattern",
-                                                 "text", "rest", "mesh", "scale"};
+                                                 "text", "rest", "mesh", "scale", "symmetry"};
         if (!known.count(k)) throw Error(where + ": unknown key '" + k + "'");
       }
       if (!n["name"] || !n["shape"]) throw Error(where + ": needs name and shape");
@@ -149,6 +173,14 @@ Catalogue parseCatalogue(const std::string& text, const std::string& origin, con
         if (r == "upright") s.rest = Rest::kUpright;
         else if (r == "side") s.rest = Rest::kSide;
         else throw Error(where + ": rest is upright or side, not '" + r + "'");
+      }
+      s.symmetry = shapeSymmetry(s);
+      if (n["symmetry"]) {
+        s.symmetry = n["symmetry"].as<int>();
+        if (s.symmetry < 0 || s.symmetry > neurodyn::kMaxSymmetryOrder)
+          throw Error(where + ": symmetry is a whole number in 0.." +
+                      std::to_string(neurodyn::kMaxSymmetryOrder) +
+                      " (0: any angle, 1: none, n: alike every 360/n deg)");
       }
       cat.objects.push_back(s);
     } catch (const YAML::Exception& e) {

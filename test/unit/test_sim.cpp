@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include <opencv2/imgcodecs.hpp>
@@ -259,4 +260,52 @@ TEST(SimCatalogue, MeshFilesLoadThroughAssimpWithTheirTexture) {
   EXPECT_GT(red, 300);
   EXPECT_GT(green, 300);
   EXPECT_THROW(parseCatalogue("objects:\n  - {name: x, shape: mesh, mesh: /no/such.obj}\n", "t"), neurodyn::Error);
+}
+
+// Each catalogue object's turn symmetry as judged from its model: what a half or quarter turn, or
+// any turn, leaves unchanged in the shape as it lies on the table.
+TEST(SimCatalogue, EveryObjectStatesItsTurnSymmetry) {
+  const Catalogue cat = loadCatalogue(kCatalogue);
+  const std::map<std::string, int> judged = {
+      {"cereal_box", 2},  {"tea_box", 2},     {"tissue_box", 2},   {"book_red", 2},
+      {"book_blue", 2},   {"chess_box", 4},   {"soap_bar", 2},     {"juice_carton", 2},
+      {"pizza_box", 4},   {"dice_block", 4},  {"cola_can", 2},     {"lemon_can", 2},
+      {"tuna_can", 0},    {"soup_can", 2},    {"coffee_tin", 2},   {"chips_tube", 2},
+      {"candle", 2},      {"water_bottle", 1}, {"wine_bottle", 1}, {"ketchup", 1},
+      {"shampoo", 1},     {"milk_bottle", 1}, {"red_mug", 1},      {"blue_mug", 1},
+      {"white_mug", 1},   {"tennis_ball", 0}, {"soccer_ball", 0},  {"orange", 0},
+      {"traffic_cone", 1}, {"party_hat", 1},  {"glue_stick", 2},   {"sponge", 2},
+      {"hand", 1}};
+  ASSERT_EQ(cat.objects.size(), judged.size());
+  for (const auto& o : cat.objects) {
+    ASSERT_TRUE(judged.count(o.name)) << o.name;
+    EXPECT_EQ(o.symmetry, judged.at(o.name)) << o.name;
+  }
+  // A half-turn symmetric box: its outline on the table turned by half a circle is the same.
+  const ObjectSpec& box = cat.find("cereal_box");
+  // The farthest any corner of one outline lies from the other's corners [m].
+  auto apart = [](const std::vector<cv::Point2f>& a, const std::vector<cv::Point2f>& b) {
+    double worst = 0;
+    for (const auto& p : a) {
+      double nearest = 1e9;
+      for (const auto& q : b) nearest = std::min(nearest, double(cv::norm(p - q)));
+      worst = std::max(worst, nearest);
+    }
+    return worst;
+  };
+  const auto f0 = footprint(box, 0.3), f180 = footprint(box, 0.3 + M_PI), f90 = footprint(box, 0.3 + M_PI / 2);
+  EXPECT_LT(apart(f0, f180), 1e-5);
+  EXPECT_GT(apart(f0, f90), 0.03);
+  const ObjectSpec& mug = cat.find("red_mug");
+  EXPECT_GT(apart(footprint(mug, 0.3), footprint(mug, 0.3 + M_PI)), 0.01);  // the handle
+  // The catalogue may state it; a bad value is refused.
+  const std::string ball = "objects:\n  - {name: a, shape: ball, size: [0.1]";
+  EXPECT_EQ(parseCatalogue(ball + "}\n", "t").objects[0].symmetry, 0);
+  EXPECT_EQ(parseCatalogue(ball + ", symmetry: 1}\n", "t").objects[0].symmetry, 1);
+  EXPECT_EQ(parseCatalogue("objects:\n  - {name: a, shape: box, size: [0.1, 0.1, 0.2]}\n", "t").objects[0].symmetry, 4);
+  EXPECT_EQ(parseCatalogue("objects:\n  - {name: a, shape: box, size: [0.1, 0.2, 0.1], rest: side}\n", "t")
+                .objects[0].symmetry, 4);
+  EXPECT_THROW(parseCatalogue(ball + ", symmetry: -1}\n", "t"), neurodyn::Error);
+  EXPECT_THROW(parseCatalogue(ball + ", symmetry: 400}\n", "t"), neurodyn::Error);
+  EXPECT_THROW(parseCatalogue(ball + ", symmetry: half}\n", "t"), neurodyn::Error);
 }

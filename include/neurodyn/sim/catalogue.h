@@ -35,6 +35,11 @@ struct ObjectSpec {
   Pattern pattern = Pattern::kPlain;
   std::string text;                  ///< printed on the surface (default: the name)
   Rest rest = Rest::kUpright;
+  /// Turn symmetry about the table's normal as the object rests (include/neurodyn/core/symmetry.h):
+  /// n: its shape looks the same turned by 360 / n degrees; 0: by any angle; 1: none. The catalogue's
+  /// `symmetry` key, else shapeSymmetry(). Printed patterns do not count: it is the shape's, which a
+  /// grasp and a pose on the table go by.
+  int symmetry = 1;
 };
 
 struct Catalogue {
@@ -49,6 +54,11 @@ Catalogue loadCatalogue(const std::string& path);
 /// `base_dir` resolves relative mesh paths.
 Catalogue parseCatalogue(const std::string& yaml_text, const std::string& origin,
                          const std::string& base_dir = "");
+
+/// The turn symmetry of the object's shape as it rests on the table: a ball, and an upright can,
+/// bottle or cone: 0 (any angle); a box: 4 where its two horizontal sides are equal, else 2; a lying
+/// can: 2 (its ends alike); a lying bottle or cone, a mug (its handle), the hand and a mesh: 1.
+int shapeSymmetry(const ObjectSpec& spec);
 
 /// The hand-like distractor: a skin-coloured palm with four fingers and a thumb, pointing along +x.
 ObjectSpec handSpec();
