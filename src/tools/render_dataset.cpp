@@ -1,7 +1,7 @@
 // render_dataset: renders a test set of the simulated workspace and writes a manifest in the evaluate
-// tool's format (split,image,label,x,y,angle; see include/neurodyn/core/manifest.h).
+// tool's format (split,image,label,x,y,angle,scale,symmetry; see include/neurodyn/core/manifest.h).
 //
-//   rosrun neurodyn render_dataset --protocol robot9|pairs --out DIR [--objects N] [--seed S]
+//   rosrun neurodyn render_dataset --protocol robot9|pairs|clutter9 --out DIR [--objects N] [--seed S]
 //                  [--pairs N] [--f PX] [--width W] [--height H] [--catalogue FILE] [--urdf FILE]
 //
 // The camera is the robot's head camera (URDF), turned by lookAt onto the table point kCentre.
@@ -10,14 +10,23 @@
 //   turns (kTestPlaces x kTestYawsDeg): 9 tests per object, 270 for 30 objects.
 // pairs (paper III-C): the same training views; each test shows two objects touching (the second
 //   placed by touchingDistance on the left or right of the first), both labels are right answers.
+// clutter9: robot9's places and turns of the target, with 4 to 6 other catalogue objects around it on
+//   the table (turned at random, their outlines kClutterGap apart or more, wholly in view). The target
+//   is the first answer (what --mode find looks for); every other learned object that is at least
+//   kMinVisibleShare visible is an alternative right answer. The target itself is as visible as that.
+// Every row carries its object's turn symmetry from the catalogue (scale is 1 throughout).
 // Ground truth in image pixels: (x, y) is the centroid of the object's visible mask, the angle is that
 // of its long axis (pose x) projected into the image, counter-clockwise from "up" as displayed.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <numeric>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -25,6 +34,7 @@
 
 #include "neurodyn/core/error.h"
 #include "neurodyn/core/manifest.h"
+#include "neurodyn/sim/mesh.h"
 #include "neurodyn/sim/renderer.h"
 #include "neurodyn/sim/robot.h"
 #include "neurodyn/sim/scenario.h"
@@ -43,6 +53,14 @@ constexpr double kPairMaxYawDeg = 20.0;     // each object of a pair turns by up
 constexpr double kPairJitter = 0.03;        // [m] the first object's place around kCentre
 constexpr double kAxisProbe = 0.05;         // [m] along the long axis, for its image angle
 constexpr int kMinVisiblePixels = 30;
+// clutter9.
+constexpr int kClutterMin = 4, kClutterMax = 6;   // other objects around the target
+constexpr double kClutterGap = 0.01;              // [m] at least this between any two outlines
+constexpr double kClutterMaxGap = 0.12;           // [m] at most this from the target's outline
+constexpr double kMinVisibleShare = 0.9;          // of an object's pixels when alone in the scene
+constexpr int kViewMargin = 2;                    // [px] every object wholly inside the image
+constexpr int kClutterSceneTries = 40;            // scene arrangements before taking the best
+constexpr int kClutterPlaceTries = 60;            // spots tried for one object
 
 struct Options {
   std::string protocol, out, catalogue, urdf;
@@ -55,6 +73,7 @@ struct Row {
   bool train;
   std::string image, label;
   double x, y, angle;
+  int symmetry;
 };
 
 double wrap(double deg) {
@@ -65,39 +84,70 @@ double wrap(double deg) {
 
 class Stage {
 public:
-  Stage(const Options& o) : robot_(Robot::fromFile(o.urdf)), renderer_(o.k) {
+  Stage(const Options& o) : robot_(Robot::fromFile(o.urdf)), renderer_(o.k), renderer_intrinsics_(o.k) {
     robot_.setBasePose(Scenario::defaultRobotBase());  // where the scenarios' robot stands
     if (robot_.lookAt(kCentre) > 1e-3) throw Error("the head cannot look at the table centre");
     cam_ = robot_.cameraPose();
   }
   // Renders `scene`, writes it; fills a row per object with its ground truth.
   std::vector<Row> shoot(const Scene& scene, const fs::path& dir, const std::string& name, bool train) {
-    const Frame f = renderer_.render(scene, cam_, kColour | kIds);
+    const Frame f = render(scene, kColour | kIds);
+    const std::string rel = write(f, dir, name);
+    std::vector<Row> rows;
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) rows.push_back(truth(scene, f, i, rel, train));
+    return rows;
+  }
+  Frame render(const Scene& scene, int outputs) { return renderer_.render(scene, cam_, outputs); }
+  std::string write(const Frame& f, const fs::path& dir, const std::string& name) {
     const std::string rel = "images/" + name + ".png";
     if (!cv::imwrite((dir / rel).string(), f.bgr)) throw Error("cannot write " + (dir / rel).string());
-    std::vector<Row> rows;
-    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
-      const Placement& p = scene.objects[i];
-      int n = 0;
-      const cv::Point2d c = maskCentroid(f.ids, int(i), &n);
-      if (n < kMinVisiblePixels) throw Error(name + ": " + p.name + " is not visible");
-      const Eigen::Vector3d o = p.workspace_T_object.translation();
-      const Eigen::Vector3d a = p.workspace_T_object * Eigen::Vector3d(kAxisProbe, 0, 0);
-      const cv::Point2d po = renderer_.project(cam_, o), pa = renderer_.project(cam_, a);
-      const double angle = wrap(std::atan2(-(pa.y - po.y), pa.x - po.x) * 180 / M_PI - 90.0);
-      rows.push_back({train, rel, p.spec.name, c.x, c.y, angle});
+    return rel;
+  }
+  // Object i's ground truth in frame f: its visible mask's centroid, its long axis's image angle.
+  Row truth(const Scene& scene, const Frame& f, std::size_t i, const std::string& rel, bool train) {
+    const Placement& p = scene.objects[i];
+    int n = 0;
+    const cv::Point2d c = maskCentroid(f.ids, int(i), &n);
+    if (n < kMinVisiblePixels) throw Error(rel + ": " + p.name + " is not visible");
+    const Eigen::Vector3d o = p.workspace_T_object.translation();
+    const Eigen::Vector3d a = p.workspace_T_object * Eigen::Vector3d(kAxisProbe, 0, 0);
+    const cv::Point2d po = renderer_.project(cam_, o), pa = renderer_.project(cam_, a);
+    const double angle = wrap(std::atan2(-(pa.y - po.y), pa.x - po.x) * 180 / M_PI - 90.0);
+    return {train, rel, p.spec.name, c.x, c.y, angle, p.spec.symmetry};
+  }
+  // Whether every vertex of the object's model at `pose` projects kViewMargin px inside the image.
+  bool inView(const ObjectSpec& spec, const Eigen::Isometry3d& pose) {
+    auto it = vertices_.find(spec.name);
+    if (it == vertices_.end()) {
+      std::vector<Eigen::Vector3d> v;
+      const Eigen::Isometry3d rest = restTransform(spec);
+      for (const Part& part : buildModel(spec))
+        for (std::size_t k = 0; k < part.mesh.vertices(); ++k)
+          v.push_back(rest * Eigen::Vector3d(part.mesh.pos[3 * k], part.mesh.pos[3 * k + 1], part.mesh.pos[3 * k + 2]));
+      it = vertices_.emplace(spec.name, std::move(v)).first;
     }
-    return rows;
+    const CameraIntrinsics& k = renderer_intrinsics_;
+    for (const auto& v : it->second) {
+      const Eigen::Vector3d p = cam_.inverse() * (pose * v);
+      if (p.z() <= 0) return false;
+      const cv::Point2d px = renderer_.project(cam_, pose * v);
+      if (px.x < kViewMargin || px.y < kViewMargin || px.x > k.width - 1 - kViewMargin ||
+          px.y > k.height - 1 - kViewMargin)
+        return false;
+    }
+    return true;
   }
 
 private:
   Robot robot_;
   Renderer renderer_;
+  CameraIntrinsics renderer_intrinsics_;
   Eigen::Isometry3d cam_;
+  std::map<std::string, std::vector<Eigen::Vector3d>> vertices_;  // model vertices in the pose frame
 };
 
 const char* kUsage =
-    "usage: render_dataset --protocol robot9|pairs --out DIR [--objects N] [--pairs N] [--seed S]\n"
+    "usage: render_dataset --protocol robot9|pairs|clutter9 --out DIR [--objects N] [--pairs N] [--seed S]\n"
     "                      [--f PX] [--width W] [--height H] [--catalogue FILE] [--urdf FILE]\n";
 
 Options parse(int argc, char** argv) {
@@ -128,7 +178,8 @@ Options parse(int argc, char** argv) {
   }
   o.k.cx = (o.k.width - 1) / 2.0;
   o.k.cy = (o.k.height - 1) / 2.0;
-  if (o.protocol != "robot9" && o.protocol != "pairs") throw Error("--protocol must be robot9 or pairs\n" + std::string(kUsage));
+  if (o.protocol != "robot9" && o.protocol != "pairs" && o.protocol != "clutter9")
+    throw Error("--protocol must be robot9, pairs or clutter9\n" + std::string(kUsage));
   if (o.out.empty()) throw Error("--out is required\n" + std::string(kUsage));
   if (o.objects < 2) throw Error("--objects must be at least 2");
   return o;
@@ -136,6 +187,99 @@ Options parse(int argc, char** argv) {
 
 Placement place(const ObjectSpec& s, double x, double y, double yaw_deg) {
   return {s.name, s, tablePose(x, y, yaw_deg * M_PI / 180)};
+}
+
+double yawOf(const Placement& p) {
+  const Eigen::Matrix3d r = p.workspace_T_object.linear();
+  return std::atan2(r(1, 0), r(0, 0));
+}
+
+// Whether b's outline keeps at least `gap` from a's on the table. Along the line between their pose
+// origins the outlines overlap up to touchingDistance (both are convex), so b's origin must lie
+// beyond that by `gap`.
+bool apart(const Placement& a, const Placement& b, double gap) {
+  const Eigen::Vector2d d = (b.workspace_T_object.translation() - a.workspace_T_object.translation()).head<2>();
+  const double dist = d.norm();
+  if (dist < 1e-9) return false;
+  return dist >= touchingDistance(a.spec, yawOf(a), b.spec, yawOf(b), d / dist) + gap;
+}
+
+struct ClutterScene {
+  Scene scene;
+  Frame frame;
+  std::vector<bool> answer;  // per object: a right answer of the test
+  int hidden = 0;            // learned objects around the target less than kMinVisibleShare visible
+};
+
+// clutter9: `target` at (x, y, yaw) among 4 to 6 other objects of `others` (the catalogue without the
+// target and the hand), each turned at random and put beside the target, its outline kClutterGap to
+// kClutterMaxGap from the target's and at least kClutterGap from every other, wholly in view. An
+// arrangement is kept when the target and every object around it are at least kMinVisibleShare as
+// visible as when alone (else the best of kClutterSceneTries arrangements, the target's visibility
+// first). `learned` says which names are right answers.
+ClutterScene clutterScene(Stage& stage, std::mt19937& rng, const ObjectSpec& target, double x, double y,
+                          double yaw_deg, const std::vector<ObjectSpec>& others,
+                          const std::set<std::string>& learned) {
+  std::uniform_int_distribution<int> count(kClutterMin, kClutterMax);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  ClutterScene best;
+  int best_score = -1;
+  for (int attempt = 0; attempt < kClutterSceneTries; ++attempt) {
+    const int want = count(rng);
+    std::vector<int> order(others.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::shuffle(order.begin(), order.end(), rng);
+    Scene sc;
+    sc.objects.push_back(place(target, x, y, yaw_deg));
+    for (int idx : order) {
+      if (int(sc.objects.size()) > want) break;
+      const ObjectSpec& o = others[idx];
+      for (int k = 0; k < kClutterPlaceTries; ++k) {
+        const double phi = 2 * M_PI * unit(rng);
+        const double yaw = std::round((360 * unit(rng) - 180) * 10) / 10;  // on a 0.1-degree grid
+        const double gap = kClutterGap + (kClutterMaxGap - kClutterGap) * unit(rng);
+        const Eigen::Vector2d dir(std::cos(phi), std::sin(phi));
+        const double d = touchingDistance(target, yaw_deg * M_PI / 180, o, yaw * M_PI / 180, dir) + gap;
+        const Placement c = place(o, x + d * dir.x(), y + d * dir.y(), yaw);
+        bool ok = stage.inView(o, c.workspace_T_object);
+        for (std::size_t j = 1; ok && j < sc.objects.size(); ++j) ok = apart(sc.objects[j], c, kClutterGap);
+        if (!ok) continue;
+        sc.objects.push_back(c);
+        break;
+      }
+    }
+    if (int(sc.objects.size()) < kClutterMin + 1) continue;  // no room for enough objects
+    Frame f = stage.render(sc, kColour | kIds);
+    std::vector<bool> visible(sc.objects.size());
+    for (std::size_t i = 0; i < sc.objects.size(); ++i) {
+      Scene alone;
+      alone.objects.push_back(sc.objects[i]);
+      int n_alone = 0, n = 0;
+      maskCentroid(stage.render(alone, kIds).ids, 0, &n_alone);
+      maskCentroid(f.ids, int(i), &n);
+      visible[i] = n >= kMinVisiblePixels && n >= kMinVisibleShare * n_alone;
+    }
+    int score = visible[0] ? 1 : 0, hidden = 0;
+    for (std::size_t i = 1; i < sc.objects.size(); ++i) {
+      score += visible[i] ? 1 : 0;
+      hidden += !visible[i] && learned.count(sc.objects[i].name);
+    }
+    const bool all = std::all_of(visible.begin(), visible.end(), [](bool v) { return v; });
+    if (visible[0] && score * 1000 - attempt > best_score) {  // the target visible first, then the most
+      best_score = score * 1000 - attempt;
+      best.scene = sc;
+      best.frame = f;
+      best.answer.assign(sc.objects.size(), false);
+      for (std::size_t i = 0; i < sc.objects.size(); ++i)
+        best.answer[i] = visible[i] && learned.count(sc.objects[i].name);
+      best.hidden = hidden;
+    }
+    if (all) break;
+  }
+  if (best_score < 0)
+    throw Error("clutter9: no arrangement of " + std::to_string(kClutterMin) + " or more objects around " +
+                target.name + " leaves it visible");
+  return best;
 }
 
 int run(const Options& o) {
@@ -155,7 +299,27 @@ int run(const Options& o) {
     for (auto& r : stage.shoot(sc, dir, "train_" + s.name, true)) train.push_back(r);
   }
   std::mt19937 rng(o.seed);
-  if (o.protocol == "robot9") {
+  int clutter_hidden = 0;
+  if (o.protocol == "clutter9") {
+    std::set<std::string> learned;
+    for (const auto& s : objects) learned.insert(s.name);
+    for (const auto& s : objects) {
+      std::vector<ObjectSpec> others;
+      for (const auto& c : cat.objects)
+        if (c.shape != Shape::kHand && c.name != s.name) others.push_back(c);
+      for (std::size_t p = 0; p < kTestPlaces.size(); ++p)
+        for (double yaw : kTestYawsDeg) {
+          const ClutterScene c = clutterScene(stage, rng, s, kCentre.x() + kTestPlaces[p].x(),
+                                              kCentre.y() + kTestPlaces[p].y(), yaw, others, learned);
+          char name[160];
+          std::snprintf(name, sizeof name, "clutter_%s_p%zu_%+04d", s.name.c_str(), p, int(yaw));
+          const std::string rel = stage.write(c.frame, dir, name);
+          for (std::size_t i = 0; i < c.scene.objects.size(); ++i)
+            if (c.answer[i]) test.push_back(stage.truth(c.scene, c.frame, i, rel, false));
+          clutter_hidden += c.hidden;
+        }
+    }
+  } else if (o.protocol == "robot9") {
     for (const auto& s : objects)
       for (std::size_t p = 0; p < kTestPlaces.size(); ++p)
         for (double yaw : kTestYawsDeg) {
@@ -187,11 +351,11 @@ int run(const Options& o) {
     }
   }
   std::ofstream m(dir / "manifest.csv");
-  m << "split,image,label,x,y,angle\n";
-  char buf[64];
+  m << "split,image,label,x,y,angle,scale,symmetry\n";
+  char buf[96];
   for (const auto* rows : {&train, &test})
     for (const Row& r : *rows) {
-      std::snprintf(buf, sizeof buf, "%.2f,%.2f,%.2f", r.x, r.y, r.angle + 0.0);
+      std::snprintf(buf, sizeof buf, "%.2f,%.2f,%.2f,1,%d", r.x, r.y, r.angle + 0.0, r.symmetry);
       m << (r.train ? "train" : "test") << ',' << neurodyn::csvField(r.image) << ','
         << neurodyn::csvField(r.label) << ',' << buf << '\n';
     }
@@ -199,6 +363,9 @@ int run(const Options& o) {
   if (!m) throw Error("cannot write " + (dir / "manifest.csv").string());
   std::cout << o.protocol << ": " << objects.size() << " objects, " << train.size() << " train rows, "
             << test.size() << " test rows, " << (dir / "manifest.csv").string() << "\n";
+  if (clutter_hidden > 0)
+    std::cerr << "render_dataset: note: " << clutter_hidden << " learned objects around targets are less than "
+              << int(100 * kMinVisibleShare) << " % visible (in the scene, not answers)\n";
   return 0;
 }
 
