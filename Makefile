@@ -151,3 +151,20 @@ soak: build
 
 clean:
 	rm -rf $(BUILD) $(DEVEL)
+
+# --- Evaluation protocols: size (COIL scaled) and the rendered cluttered table (clutter9) ----------
+# make eval-coil also measures scaled (dynamic, feed-forward, find); make eval-sim also renders
+# clutter9 into $(OUT)/sim/clutter9/ and evaluates it in the three modes.
+.PHONY: eval-coil-scaled eval-sim-clutter9
+eval-coil: eval-coil-scaled
+eval-coil-scaled: build
+	@bash scripts/eval_coil.sh $(DEVEL) $(COIL) $(OUT) scaled
+	@MODES=find bash scripts/eval_coil.sh $(DEVEL) $(COIL) $(OUT) scaled
+eval-sim: eval-sim-clutter9
+eval-sim-clutter9: build
+	@set -o pipefail; p=clutter9; \
+	  $(DEVEL)/lib/neurodyn/render_dataset --protocol $$p --out $(OUT)/sim/$$p || exit 1; \
+	  for m in dynamic feedforward find; do echo "$$p $$m:"; \
+	    $(DEVEL)/lib/neurodyn/evaluate --manifest $(OUT)/sim/$$p/manifest.csv --mode $$m \
+	      --out $(OUT)/sim/$$p/results_$$m.csv | tail -1 | tee $(OUT)/sim/$$p/summary_$$m.json || exit 1; done
+# --- End of the evaluation protocols ---------------------------------------------------------------

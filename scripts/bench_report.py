@@ -53,8 +53,8 @@ def pct(v):
 def evaluations(out):
     """[(set name, {mode: summary})] for the COIL protocols and the rendered sets."""
     rows = []
-    for root, names, suffix in ((out / "coil", ("clean2", "clean4", "placed", "clutter", "pairs"), ""),
-                                (out / "sim", ("robot9", "pairs"), " (sim)")):
+    for root, names, suffix in ((out / "coil", ("clean2", "clean4", "placed", "clutter", "pairs", "scaled"), ""),
+                                (out / "sim", ("robot9", "pairs", "clutter9"), " (sim)")):
         for name in names:
             found = {m: load_json(root / name / f"summary_{m}.json") for m in MODES}
             if name in ("robot9", "pairs") and suffix and found["dynamic"] is None:

@@ -31,16 +31,18 @@ done
 /usr/bin/python3 - "$out/coil" > "$table" <<'PY'
 import json, pathlib, sys
 root = pathlib.Path(sys.argv[1])
-print("| protocol | mode | tests | recognised | pose right | median pos err px | median angle err deg | undecided | median iterations | ms per image |")
-print("|---|---|---|---|---|---|---|---|---|---|")
-for proto in ["clean2", "clean4", "placed", "clutter", "pairs"]:
+print("| protocol | mode | tests | recognised | pose right | median pos err px | median angle err deg | median scale err | undecided | median iterations | ms per image |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
+for proto in ["clean2", "clean4", "placed", "clutter", "pairs", "scaled"]:
     for mode in ["dynamic", "feedforward", "find"]:
         f = root / proto / f"summary_{mode}.json"
         if not f.exists() or not f.read_text().strip():
             continue
         d = json.loads(f.read_text())
         print(f"| {proto} | {mode} | {d['tests']} | {100*d['recognized']:.1f} % | {100*d['pose_ok']:.1f} % | "
-              f"{d['median_pos_err_px']:.1f} | {d['median_angle_err_deg']:.1f} | {100*d['undecided']:.1f} % | "
+              f"{d['median_pos_err_px']:.1f} | {d['median_angle_err_deg']:.1f} | "
+              f"{'' if d.get('median_scale_err') is None else format(100 * d['median_scale_err'], '.1f') + ' %'} | "
+              f"{100*d['undecided']:.1f} % | "
               f"{d['median_iterations']:.0f} | {d['ms_per_image']:.1f} |")
 PY
 cat "$table"
