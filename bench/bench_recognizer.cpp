@@ -1,12 +1,16 @@
-// Benchmarks of the recogniser's core (Google Benchmark): make bench.
-//   features for a 640 x 480 frame; one loop iteration with 1, 30, 100 and 1000 learned views on that
-//   frame; one feed-forward match at 30 views as the baseline; learning one view.
+// Benchmarks of the recogniser's core (Google Benchmark): make bench-core (one core), make
+// bench-core-cores (the rows with a threads argument, on two cores).
+//   features for a 640 x 480 frame and the receptive-field histograms on its grid (recursive and
+//   exact), with 1 and 2 OpenCV threads; one loop iteration with 1, 30, 100 and 1000 learned views on
+//   that frame; one feed-forward match at 30 views as the baseline; learning one view.
+// Rows without a threads argument run with one OpenCV thread.
 // Figures, not assertions: the machines are shared; compare within one run.
 #include <benchmark/benchmark.h>
 
 #include <map>
 #include <random>
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "neurodyn/core/bank.h"
@@ -44,12 +48,39 @@ const Memory& cachedMemory(int n) {
   return it->second;
 }
 
+// OpenCV's thread count for one benchmark, one again afterwards.
+struct Threads {
+  explicit Threads(const benchmark::State& state) { cv::setNumThreads(static_cast<int>(state.range(0))); }
+  ~Threads() { cv::setNumThreads(1); }
+};
+
 void BM_Features640x480(benchmark::State& state) {
+  const Threads threads(state);
   const Params p;
   const cv::Mat img = frame({640, 480}, 1);
   for (auto _ : state) benchmark::DoNotOptimize(computeFeatures(img, p.features));
 }
-BENCHMARK(BM_Features640x480)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Features640x480)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// The receptive-field histograms and shape samples on the grid of a 640 x 480 frame's maps (what a
+// new frame costs the recogniser besides its features) ...
+void BM_GridHistograms640x480(benchmark::State& state) {
+  const Threads threads(state);
+  const Params p;
+  const FeatureMaps maps = computeFeatures(frame({640, 480}, 10), p.features);
+  for (auto _ : state) benchmark::DoNotOptimize(sampleGrid(maps, p.histograms));
+}
+BENCHMARK(BM_GridHistograms640x480)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// ... and equation (1) exactly, the reference the recursive histograms are held to.
+void BM_GridHistogramsExact640x480(benchmark::State& state) {
+  const Threads threads(state);
+  Params p;
+  p.histograms.recursive_grid = false;
+  const FeatureMaps maps = computeFeatures(frame({640, 480}, 10), p.features);
+  for (auto _ : state) benchmark::DoNotOptimize(sampleGrid(maps, p.histograms));
+}
+BENCHMARK(BM_GridHistogramsExact640x480)->ArgName("threads")->Arg(1)->Unit(benchmark::kMillisecond);
 
 // One iteration on a new frame each time (the grid histograms are part of the cost) ...
 void BM_IterationNewFrame(benchmark::State& state) {
@@ -130,4 +161,11 @@ BENCHMARK(BM_LearnOneView)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  cv::setNumThreads(1);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -15,6 +15,7 @@ histograms:                  # receptive-field histograms, paper II-A, equation 
   orientation_bins: 12       # over 180 deg
   rf_sigmas: [24.0]          # receptive-field Gaussian sigmas [map px]; one histogram per extent
   rf_truncate: 3.0           # Gaussian cut at this many sigma
+  recursive_grid: true       # grid histograms by a recursive Gaussian on grid-cell sums (false: eq. (1) exactly)
   grid_step: 4               # grid spacing [map px]; 64 x 64 map -> the paper's 16 x 16 grid
   shape_cells: 15            # shape template side [grid cells], odd
 

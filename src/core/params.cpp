@@ -88,6 +88,7 @@ void describe(Params& p, Visitor& v) {
   v.key("orientation_bins", h.orientation_bins);
   v.key("rf_sigmas", h.rf_sigmas);
   v.key("rf_truncate", h.rf_truncate);
+  v.key("recursive_grid", h.recursive_grid);
   v.key("grid_step", h.grid_step);
   v.key("shape_cells", h.shape_cells);
   v.end();

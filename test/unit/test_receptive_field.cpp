@@ -1,8 +1,13 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
+#include <opencv2/imgproc.hpp>
+
+#include "neurodyn/core/error.h"
 #include "neurodyn/core/receptive_field.h"
+#include "neurodyn/core/params.h"
 
 using namespace neurodyn;
 
@@ -75,4 +80,104 @@ TEST(ReceptiveField, GaussianWeightingFavoursTheCentre) {
   const auto h = receptiveFieldHistogram(map, 360, 16, {32, 32}, 6.0, 3.0);
   EXPECT_GT(h[0], h[1] * 5);
   EXPECT_GT(h[1], 0.0f);
+}
+
+namespace {
+
+// Largest difference between the recursive and the exact grid histograms, over every centre and bin.
+double worstRecursiveError(const std::vector<cv::Mat1f>& maps, const std::vector<double>& ranges,
+                           const std::vector<int>& bins, const Grid& grid, const std::vector<double>& sigmas,
+                           double truncate) {
+  std::vector<HistogramSource> src;
+  for (std::size_t c = 0; c < maps.size(); ++c) src.push_back({&maps[c], ranges[c], bins[c]});
+  const std::vector<cv::Mat1f> fast = recursiveGridHistograms(src, grid, sigmas, truncate);
+  double worst = 0;
+  for (std::size_t c = 0; c < maps.size(); ++c) {
+    EXPECT_EQ(fast[c].rows, grid.size());
+    EXPECT_EQ(fast[c].cols, bins[c] * static_cast<int>(sigmas.size()));
+    for (std::size_t e = 0; e < sigmas.size(); ++e) {
+      const cv::Mat1f exact = gridHistograms(maps[c], ranges[c], bins[c], grid, sigmas[e], truncate);
+      const cv::Mat1f part = fast[c].colRange(static_cast<int>(e) * bins[c], static_cast<int>(e + 1) * bins[c]);
+      worst = std::max(worst, cv::norm(exact, part, cv::NORM_INF));
+      double lowest = 0;
+      cv::minMaxLoc(part, &lowest);
+      EXPECT_GE(lowest, 0.0) << "a histogram bin below zero";
+    }
+  }
+  return worst;
+}
+
+}  // namespace
+
+// The recursive Gaussian on the grid's lattice against equation (1): on random maps, on maps with a
+// single edge line and a square blob (structure the bilinear sharing could misplace), with the grid
+// on and off the pixel lattice (map sides that leave an odd margin) and several extents at once.
+// Tolerance: 0.5 % of a whole field's mass (a field full of one bin holds 1); measured 0.06 to 0.15 %.
+TEST(RecursiveGridHistograms, WithinHalfAPercentOfEquationOne) {
+  struct Case { cv::Size size; int step; std::vector<double> sigmas; };
+  const Case cases[] = {{{320, 240}, 4, {24.0}},       {{64, 64}, 4, {10.0, 24.0}},
+                        {{101, 77}, 4, {8.0, 16.0}},   {{90, 61}, 3, {12.0}},
+                        {{160, 120}, 2, {5.0, 40.0}}};
+  unsigned seed = 7;
+  for (const auto& c : cases) {
+    const Grid grid = Grid::over(c.size, c.step);
+    const cv::Mat1f hue = randomMap(c.size, 360, seed++);
+    cv::Mat1f edges(c.size, kNoFeature);
+    cv::line(edges, {c.size.width / 3, 0}, {c.size.width / 2, c.size.height - 1}, cv::Scalar(40.0f), 2);
+    cv::rectangle(edges, {c.size.width / 2, c.size.height / 3}, {c.size.width - 5, c.size.height / 2},
+                  cv::Scalar(130.0f), cv::FILLED);
+    const double worst = worstRecursiveError({hue, edges}, {360, 180}, {32, 12}, grid, c.sigmas, 3.0);
+    EXPECT_LT(worst, 0.005) << "map " << c.size << " step " << c.step;
+  }
+}
+
+// A uniform map: every centre's field holds the truncated Gaussian's mass in one bin, up to the border,
+// where the part outside the map counts as no feature on both paths.
+TEST(RecursiveGridHistograms, UniformMapAndBorders) {
+  const cv::Mat1f map(96, 128, 100.0f);
+  const Grid grid = Grid::over(map.size(), 4);
+  const double worst = worstRecursiveError({map}, {360}, {16}, grid, {12.0}, 3.0);
+  EXPECT_LT(worst, 0.005);
+  const auto h = recursiveGridHistograms({{&map, 360, 16}}, grid, {12.0}, 3.0)[0];
+  const int centre = grid.cols / 2 + (grid.rows / 2) * grid.cols;
+  // Deriche's fit has a faint negative lobe beyond 3 sigma, so near (within 4 sigma of) the map's
+  // borders a field holds up to 0.3 % more than far inside.
+  EXPECT_NEAR(h(centre, 4), std::pow(std::erf(3.0 / std::sqrt(2.0)), 2), 4e-3);
+  EXPECT_NEAR(h(0, 4), 0.3, 0.03);  // a corner centre (1.5 px inside) sees about a quarter of its field
+}
+
+// Fields narrower than two grid steps fall back to equation (1) exactly.
+TEST(RecursiveGridHistograms, NarrowFieldsAreExact) {
+  const cv::Mat1f map = randomMap({60, 44}, 180, 3);
+  const Grid grid = Grid::over(map.size(), 4);
+  EXPECT_LT(worstRecursiveError({map}, {180}, {12}, grid, {3.0, 7.5}, 3.0), 1e-5);
+}
+
+TEST(RecursiveGridHistograms, RejectsBadInput) {
+  const cv::Mat1f a(20, 20, 1.0f), b(21, 20, 1.0f), empty;
+  const Grid grid = Grid::over(a.size(), 4);
+  EXPECT_THROW(recursiveGridHistograms({}, grid, {10.0}, 3.0), Error);
+  EXPECT_THROW(recursiveGridHistograms({{&a, 360, 8}}, grid, {}, 3.0), Error);
+  EXPECT_THROW(recursiveGridHistograms({{&a, 360, 8}, {&b, 360, 8}}, grid, {10.0}, 3.0), Error);
+  EXPECT_THROW(recursiveGridHistograms({{&empty, 360, 8}}, grid, {10.0}, 3.0), Error);
+}
+
+// sampleGrid's two modes on the feature maps of a real frame: every channel within the tolerance.
+TEST(RecursiveGridHistograms, SampleGridModesAgree) {
+  cv::Mat img(240, 320, CV_8UC3, cv::Scalar(60, 70, 80));
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> c(0, 255), x(0, 319), y(0, 239), r(5, 40);
+  for (int i = 0; i < 30; ++i) cv::circle(img, {x(rng), y(rng)}, r(rng), cv::Scalar(c(rng), c(rng), c(rng)), cv::FILLED);
+  Params p;
+  p.histograms.rf_sigmas = {6.0, 24.0};
+  const FeatureMaps maps = computeFeatures(img, p.features);
+  p.histograms.recursive_grid = true;
+  const GridFeatures fast = sampleGrid(maps, p.histograms);
+  p.histograms.recursive_grid = false;
+  const GridFeatures exact = sampleGrid(maps, p.histograms);
+  for (int ch = 0; ch < kHistogramChannels; ++ch) {
+    ASSERT_EQ(fast.hist[ch].size(), exact.hist[ch].size());
+    EXPECT_LT(cv::norm(fast.hist[ch], exact.hist[ch], cv::NORM_INF), 0.005) << channelName(ch);
+  }
+  EXPECT_EQ(cv::norm(fast.shape, exact.shape, cv::NORM_INF), 0.0);
 }

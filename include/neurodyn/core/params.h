@@ -46,6 +46,11 @@ struct HistogramParams {
   /// colours when it turns in depth, a narrow one keeps where on the object they are.
   std::vector<double> rf_sigmas{24.0};
   double rf_truncate = 3.0;   ///< the Gaussian is cut at this many sigma
+  /// How the grid's histograms are computed. true: each map pixel is shared between its four nearest
+  /// grid centres, and a recursive Gaussian runs over those sums per feature bin (the cost does not
+  /// depend on the field's size; within 0.5 % of equation (1), see receptive_field.h). false:
+  /// equation (1) exactly. Fields narrower than two grid steps are always computed exactly.
+  bool recursive_grid = true;
   /// Distance between grid centres [map px]; 4 on a 64 x 64 map gives the paper's 16 x 16 grid.
   int grid_step = 4;
   /// Side of the shape template [grid cells]; odd, so that its centre is a cell.

@@ -34,12 +34,30 @@ struct Grid {
 std::vector<float> receptiveFieldHistogram(const cv::Mat1f& map, double range, int bins,
                                            cv::Point2d centre, double sigma, double truncate);
 
-/// Equation (1) at every grid centre at once: a (grid.size() x bins) matrix, row = col + row * cols.
+/// Equation (1) at every grid centre at once, exactly: a (grid.size() x bins) matrix, row = col + row * cols.
 /// Separable: every pixel adds its row of horizontal Gaussian weights to its bin, then one matrix
 /// product applies the vertical weights. Cost O(pixels * support + bins * rows * grid), no loop over
 /// centre and pixel.
 cv::Mat1f gridHistograms(const cv::Mat1f& map, double range, int bins, const Grid& grid,
                          double sigma, double truncate);
+
+/// One histogram channel of recursiveGridHistograms: its feature map, value range and bins.
+struct HistogramSource {
+  const cv::Mat1f* map = nullptr;
+  double range = 360;
+  int bins = 1;
+};
+
+/// Equation (1) on the grid for several channels and extents at once, at a cost independent of the
+/// fields' size: every map pixel is shared between its four nearest grid centres (bilinear weights),
+/// and over these sums a separable recursive Gaussian (Deriche's fourth-order filter, causal plus
+/// anti-causal, so that outside the map counts as no feature without padding) runs per feature bin. The sharing widens the field by a tent of one step, taken off the filter's variance; the sum
+/// is scaled by the mass the truncated Gaussian of equation (1) keeps. Within 0.5 % of a field's mass
+/// of gridHistograms (measured 0.06 to 0.15 %, test_receptive_field.cpp). An extent narrower than
+/// two grid steps is computed by gridHistograms. Returns per channel a grid.size() x (bins * extents)
+/// matrix, extents side by side. Runs over cv::parallel_for_ (cv::setNumThreads sets the cores).
+std::vector<cv::Mat1f> recursiveGridHistograms(const std::vector<HistogramSource>& channels, const Grid& grid,
+                                               const std::vector<double>& sigmas, double truncate);
 
 /// What the matchers read of one image: the grid, its four histogram channels, the shape map.
 struct GridFeatures {
@@ -48,6 +66,7 @@ struct GridFeatures {
   cv::Mat1f shape;                                 ///< grid.rows x grid.cols, sampled shape map
   cv::Size map_size;
 };
+/// The grid's histograms by recursiveGridHistograms, or by gridHistograms with recursive_grid false.
 GridFeatures sampleGrid(const FeatureMaps& maps, const HistogramParams& params);
 
 /// Feature bins of histogram channel c (one extent).
