@@ -2,7 +2,10 @@
 
 #include <atomic>
 #include <cmath>
+#include <mutex>
+#include <vector>
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "neurodyn/core/error.h"
@@ -32,7 +35,118 @@ void derivativeKernels(double sigma, cv::Mat1f& g, cv::Mat1f& d) {
   }
 }
 
+// OpenCV's standard allocation (cv::fastMalloc, one UMatData per block), except that a freed block is
+// kept and handed to the next request of the same size.
+class RecyclingAllocator : public cv::MatAllocator {
+  static constexpr size_t kAutoStep = 0x7fffffff;  // CV_AUTOSTEP of OpenCV's C API
+
+public:
+  cv::UMatData* allocate(int dims, const int* sizes, int type, void* data0, size_t* step, cv::AccessFlag,
+                         cv::UMatUsageFlags) const override {
+    size_t total = CV_ELEM_SIZE(type);
+    for (int i = dims - 1; i >= 0; i--) {
+      if (step) {
+        if (data0 && step[i] != kAutoStep) {
+          CV_Assert(total <= step[i]);
+          total = step[i];
+        } else {
+          step[i] = total;
+        }
+      }
+      total *= sizes[i];
+    }
+    uchar* data = static_cast<uchar*>(data0);
+    if (!data) data = take(total);
+    if (!data) data = static_cast<uchar*>(cv::fastMalloc(total));
+    cv::UMatData* u = new cv::UMatData(this);
+    u->data = u->origdata = data;
+    u->size = total;
+    if (data0) u->flags |= cv::UMatData::USER_ALLOCATED;
+    return u;
+  }
+  bool allocate(cv::UMatData* u, cv::AccessFlag, cv::UMatUsageFlags) const override { return u != nullptr; }
+  void deallocate(cv::UMatData* u) const override {
+    if (!u) return;
+    CV_Assert(u->urefcount == 0 && u->refcount == 0);
+    if (!(u->flags & cv::UMatData::USER_ALLOCATED)) give(u->origdata, u->size);
+    u->origdata = nullptr;
+    delete u;
+  }
+
+private:
+  static constexpr size_t kKeepBytes = 64u << 20;  // at most this much is kept unused
+  struct Block {
+    uchar* data;
+    size_t size;
+  };
+  uchar* take(size_t size) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (size_t i = free_.size(); i-- > 0;)
+      if (free_[i].size == size) {
+        uchar* d = free_[i].data;
+        free_.erase(free_.begin() + static_cast<std::ptrdiff_t>(i));
+        kept_ -= size;
+        return d;
+      }
+    return nullptr;
+  }
+  void give(uchar* data, size_t size) const {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (kept_ + size <= kKeepBytes) {
+        free_.push_back({data, size});
+        kept_ += size;
+        return;
+      }
+    }
+    cv::fastFree(data);
+  }
+  mutable std::mutex mutex_;
+  mutable std::vector<Block> free_;
+  mutable size_t kept_ = 0;
+};
+
+// The edge orientation [0, 180) of a gradient angle [0, 360) degrees, or kNoFeature where the
+// magnitude is below threshold (a loop the compiler can vectorise).
+void orientationRow(const float* __restrict mag, const float* __restrict ang, float thr, int n,
+                    float* __restrict out) {
+  for (int x = 0; x < n; ++x) {
+    // The edge runs perpendicular to the gradient; an edge has no sign, so fold onto [0, 180).
+    const float a = ang[x] + 90.0f;
+    const float folded = a >= 360.0f ? a - 360.0f : (a >= 180.0f ? a - 180.0f : a);
+    out[x] = (mag[x] < thr || mag[x] == 0.0f) ? kNoFeature : folded;
+  }
+}
+
+// Hue [0, 360) where saturation and value suffice, else kNoFeature.
+void hueRow(const float* __restrict h, const float* __restrict s, const float* __restrict v, float min_s,
+            float min_v, int n, float* __restrict out) {
+  for (int x = 0; x < n; ++x) {
+    const float hue = h[x] >= 360.0f ? h[x] - 360.0f : h[x];
+    out[x] = (s[x] >= min_s && v[x] >= min_v) ? hue : kNoFeature;
+  }
+}
+
+// One channel's edge magnitude and orientation maps (steerableBasis, its magnitude() and
+// orientation(), in fewer passes): the vertical derivative's sign is folded into its kernel.
+void edgeMaps(const cv::Mat1f& channel, const cv::Mat1f& g, const cv::Mat1f& d, const cv::Mat1f& minus_d,
+              double threshold, cv::Mat1f& magnitude, cv::Mat1f& orientation) {
+  cv::Mat1f dx, dy, angle;
+  dx.allocator = dy.allocator = angle.allocator = mapAllocator();
+  cv::sepFilter2D(channel, dx, CV_32F, d, g, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
+  cv::sepFilter2D(channel, dy, CV_32F, g, minus_d, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
+  cv::cartToPolar(dx, dy, magnitude, angle, true);
+  orientation.create(channel.size());
+  const float thr = static_cast<float>(threshold);
+  for (int y = 0; y < channel.rows; ++y) orientationRow(magnitude[y], angle[y], thr, channel.cols, orientation[y]);
+}
+
 }  // namespace
+
+cv::MatAllocator* mapAllocator() {
+  static RecyclingAllocator* const allocator = new RecyclingAllocator;  // outlives every map
+  return allocator;
+}
 
 SteerableBasis steerableBasis(const cv::Mat1f& channel, double sigma) {
   cv::Mat1f g, d;
@@ -117,48 +231,64 @@ FeatureMaps computeFeatures(const cv::Mat& image, const FeatureParams& params) {
   maps.scale_y = image.rows / static_cast<double>(mh);
   maps.colour = image.channels() == 3;
 
+  // Every map and temporary comes from mapAllocator(): a stream of frames reuses the blocks of the
+  // frames before instead of faulting in fresh pages for each.
+  cv::MatAllocator* const pool = mapAllocator();
+  auto pooled = [pool](std::initializer_list<cv::Mat*> mats) {
+    for (cv::Mat* m : mats) m->allocator = pool;
+  };
+  pooled({&maps.hue, &maps.shape});
+  for (int c = 0; c < 3; ++c) pooled({&maps.orientation[c], &maps.magnitude[c]});
   cv::Mat small, smallf;
+  pooled({&small, &smallf});
   if (mw == image.cols && mh == image.rows)
     small = image;
   else
     cv::resize(image, small, cv::Size(mw, mh), 0, 0, cv::INTER_AREA);
   small.convertTo(smallf, CV_32F, 1.0 / 255.0);
 
+  cv::Mat1f g, d;
+  derivativeKernels(params.filter_sigma, g, d);
+  const cv::Mat1f minus_d = -d;  // image rows grow downwards; the display convention counts upwards
   const cv::Size size(mw, mh);
   if (maps.colour) {
-    // Hue: OpenCV's float HSV gives H in [0, 360) degrees, S and V in [0, 1].
-    cv::Mat hsv;
-    cv::cvtColor(smallf, hsv, cv::COLOR_BGR2HSV);
-    maps.hue.create(size);
-    for (int y = 0; y < mh; ++y) {
-      const cv::Vec3f* px = hsv.ptr<cv::Vec3f>(y);
-      float* out = maps.hue[y];
-      for (int x = 0; x < mw; ++x) {
-        const bool has_hue =
-            px[x][1] >= params.hue_min_saturation && px[x][2] >= params.hue_min_value;
-        float h = px[x][0];
-        if (h >= 360.0f) h -= 360.0f;
-        out[x] = has_hue ? h : kNoFeature;
-      }
-    }
     cv::Mat ycrcb;
+    std::array<cv::Mat, 3> planes;
+    pooled({&ycrcb, &planes[0], &planes[1], &planes[2]});
     cv::cvtColor(smallf, ycrcb, cv::COLOR_BGR2YCrCb);
-    std::array<cv::Mat1f, 3> planes;
     cv::split(ycrcb, planes.data());
-    for (int c = 0; c < 3; ++c) {
-      const SteerableBasis b = steerableBasis(planes[c], params.filter_sigma);
-      const double thr = c == 0 ? params.edge_threshold_y : params.edge_threshold_c;
-      maps.orientation[c] = b.orientation(thr);
-      maps.magnitude[c] = b.magnitude();
-    }
+    // Hue and the three channels' edges are independent: one task each (cv::setNumThreads decides
+    // how many run at once).
+    cv::parallel_for_(cv::Range(0, 4), [&](const cv::Range& r) {
+      for (int task = r.start; task < r.end; ++task) {
+        if (task == 0) {
+          // Hue: OpenCV's float HSV gives H in [0, 360) degrees, S and V in [0, 1].
+          cv::Mat hsv;
+          std::array<cv::Mat1f, 3> hsv_planes;
+          pooled({&hsv, &hsv_planes[0], &hsv_planes[1], &hsv_planes[2]});
+          cv::cvtColor(smallf, hsv, cv::COLOR_BGR2HSV);
+          cv::split(hsv, hsv_planes.data());
+          maps.hue.create(size);
+          const float min_s = static_cast<float>(params.hue_min_saturation);
+          const float min_v = static_cast<float>(params.hue_min_value);
+          for (int y = 0; y < mh; ++y)
+            hueRow(hsv_planes[0][y], hsv_planes[1][y], hsv_planes[2][y], min_s, min_v, mw, maps.hue[y]);
+        } else {
+          const int c = task - 1;
+          edgeMaps(cv::Mat1f(planes[c]), g, d, minus_d, c == 0 ? params.edge_threshold_y : params.edge_threshold_c,
+                   maps.magnitude[c], maps.orientation[c]);
+        }
+      }
+    });
   } else {
-    maps.hue = cv::Mat1f(size, kNoFeature);
-    const SteerableBasis b = steerableBasis(cv::Mat1f(smallf), params.filter_sigma);
-    maps.orientation[0] = b.orientation(params.edge_threshold_y);
-    maps.magnitude[0] = b.magnitude();
+    maps.hue.create(size);
+    maps.hue.setTo(kNoFeature);
+    edgeMaps(cv::Mat1f(smallf), g, d, minus_d, params.edge_threshold_y, maps.magnitude[0], maps.orientation[0]);
     for (int c = 1; c < 3; ++c) {
-      maps.orientation[c] = cv::Mat1f(size, kNoFeature);
-      maps.magnitude[c] = cv::Mat1f::zeros(size);
+      maps.orientation[c].create(size);
+      maps.orientation[c].setTo(kNoFeature);
+      maps.magnitude[c].create(size);
+      maps.magnitude[c].setTo(0.0f);
     }
   }
   // Shape: max-pooling of the black/white edge magnitude (a max filter at map resolution; the

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "neurodyn/core/error.h"
@@ -114,4 +115,55 @@ TEST(Features, BadImagesAreRefused) {
   EXPECT_THROW(computeFeatures(cv::Mat(64, 64, CV_8UC4, cv::Scalar::all(0)), p), Error);
   EXPECT_THROW(computeFeatures(cv::Mat(64, 64, CV_32FC3, cv::Scalar::all(0)), p), Error);
   EXPECT_THROW(computeFeatures(cv::Mat(10, 10, CV_8UC3, cv::Scalar::all(0)), p), Error);
+}
+
+// computeFeatures' fused passes give exactly the maps of their definition, step by step: OpenCV's
+// float HSV and YCrCb of the downsampled image, steerableBasis, its orientation() and magnitude()
+// per channel, and the max-pooled Y magnitude; with one OpenCV thread and with two.
+TEST(Features, FusedPassesEqualTheirDefinition) {
+  cv::Mat img(240, 320, CV_8UC3, cv::Scalar(60, 70, 80));
+  cv::randu(img, 0, 255);
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 2.0);
+  cv::circle(img, {100, 120}, 40, cv::Scalar(30, 200, 40), cv::FILLED);
+  const FeatureParams p;
+  cv::Mat small, f, hsv, ycrcb;
+  cv::resize(img, small, cv::Size(160, 120), 0, 0, cv::INTER_AREA);
+  small.convertTo(f, CV_32F, 1.0 / 255.0);
+  cv::cvtColor(f, hsv, cv::COLOR_BGR2HSV);
+  cv::cvtColor(f, ycrcb, cv::COLOR_BGR2YCrCb);
+  std::vector<cv::Mat1f> hsv_planes, planes;
+  cv::split(hsv, hsv_planes);
+  cv::split(ycrcb, planes);
+  const int threads = cv::getNumThreads();
+  for (int n : {1, 2}) {
+    cv::setNumThreads(n);
+    const FeatureMaps maps = computeFeatures(img, p);
+    for (int c = 0; c < 3; ++c) {
+      const SteerableBasis b = steerableBasis(planes[c], p.filter_sigma);
+      const double thr = c == 0 ? p.edge_threshold_y : p.edge_threshold_c;
+      EXPECT_EQ(cv::norm(maps.orientation[c], b.orientation(thr), cv::NORM_INF), 0.0) << c;
+      EXPECT_EQ(cv::norm(maps.magnitude[c], b.magnitude(), cv::NORM_INF), 0.0) << c;
+    }
+    for (int y = 0; y < 120; ++y)
+      for (int x = 0; x < 160; ++x) {
+        const bool has = hsv_planes[1](y, x) >= p.hue_min_saturation && hsv_planes[2](y, x) >= p.hue_min_value;
+        const float h = hsv_planes[0](y, x) >= 360.0f ? hsv_planes[0](y, x) - 360.0f : hsv_planes[0](y, x);
+        ASSERT_EQ(maps.hue(y, x), has ? h : kNoFeature) << x << ", " << y;
+      }
+    cv::Mat1f shape;
+    cv::dilate(maps.magnitude[0], shape, cv::getStructuringElement(cv::MORPH_RECT, {p.shape_pool, p.shape_pool}),
+               cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+    EXPECT_EQ(cv::norm(maps.shape, shape, cv::NORM_INF), 0.0);
+  }
+  cv::setNumThreads(threads);
+}
+
+// The maps of one frame stay valid while later frames reuse the recycled blocks of dropped ones.
+TEST(Features, MapsOutliveLaterFrames) {
+  const FeatureParams p;
+  cv::Mat a(96, 128, CV_8UC3, cv::Scalar(20, 40, 200)), b(96, 128, CV_8UC3, cv::Scalar(200, 40, 20));
+  const FeatureMaps first = computeFeatures(a, p);
+  const cv::Mat1f hue = first.hue.clone();
+  for (int i = 0; i < 5; ++i) (void)computeFeatures(b, p);
+  EXPECT_EQ(cv::norm(first.hue, hue, cv::NORM_INF), 0.0);
 }

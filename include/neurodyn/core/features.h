@@ -55,8 +55,17 @@ struct FeatureMaps {
   static double range(int c) { return c == kHue ? kHueRange : kOrientationRange; }
 };
 
-/// Computes every feature map of an 8-bit BGR (CV_8UC3) or mono (CV_8UC1) image.
+/// Computes every feature map of an 8-bit BGR (CV_8UC3) or mono (CV_8UC1) image: hue, and the
+/// steerable basis of Y, Cr and Cb with its magnitude and orientation (the same values as
+/// steerableBasis(), magnitude() and orientation() per channel, in fewer passes), and the shape map.
+/// Hue and the three channels run as parallel tasks over cv::parallel_for_ (cv::setNumThreads).
 /// Throws neurodyn::Error for an empty image, another type, or an image too small for the maps.
 FeatureMaps computeFeatures(const cv::Mat& image, const FeatureParams& params);
+
+/// The allocator of the maps computeFeatures and sampleGrid make (set a cv::Mat's `allocator` before
+/// create()): OpenCV's own allocation, except that a freed block (up to 64 MB of them) is handed to
+/// the next map of the same size, so that a stream of frames does not fault in fresh pages for every
+/// map. Thread-safe; lives as long as the process.
+cv::MatAllocator* mapAllocator();
 
 }  // namespace neurodyn
