@@ -151,3 +151,15 @@ soak: build
 
 clean:
 	rm -rf $(BUILD) $(DEVEL)
+
+# --- Speed: the core's rows on two cores, the node on two cores -------------------------------------
+.PHONY: bench-core-cores bench-node-cores
+# The rows with a threads argument (features, grid histograms) with both cores allowed.
+bench-core-cores: build
+	@mkdir -p $(OUT)
+	taskset -c 0,1 $(DEVEL)/lib/neurodyn/bench_recognizer --benchmark_filter=threads \
+	  --benchmark_out=$(OUT)/bench_cores.json --benchmark_out_format=json
+# The nodelet's latency with its manager on cores 0 and 1 and two OpenCV threads.
+bench-node-cores: build
+	$(MAKE) bench-node BENCH_ARGS="cpus:=0,1 threads:=2 $(BENCH_ARGS)"
+# --- End of speed -----------------------------------------------------------------------------------

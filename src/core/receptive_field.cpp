@@ -275,7 +275,10 @@ std::vector<cv::Mat1f> recursiveGridHistograms(const std::vector<HistogramSource
   const cv::Size size = channels[0].map->size();
 
   std::vector<cv::Mat1f> out(nch);
-  for (int c = 0; c < nch; ++c) out[c].create(grid.size(), channels[c].bins * nsig);
+  for (int c = 0; c < nch; ++c) {
+    out[c].allocator = mapAllocator();  // a new frame's histograms reuse a dropped frame's blocks
+    out[c].create(grid.size(), channels[c].bins * nsig);
+  }
   // Extents narrower than two steps: a field that spans few lattice cells is not a smooth function on
   // the lattice, so equation (1) is evaluated exactly.
   std::vector<int> recursive;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 #include <image_geometry/pinhole_camera_model.h>
 #include <ros/package.h>
@@ -68,6 +69,17 @@ RecognizerRos::RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
               iterations_per_frame_);
     iterations_per_frame_ = 1;
   }
+  // OpenCV's worker threads for the whole process (cv::setNumThreads): 1, the default, keeps the
+  // recogniser on one core; 2 or more runs the feature maps' channels and the grid histograms' bins
+  // in parallel; 0 leaves OpenCV's own choice (every core) in place.
+  int threads = 1;
+  pnh_.param("threads", threads, 1);
+  if (threads < 0) {
+    ROS_ERROR("neurodyn recogniser: threads must be 0 (OpenCV's default) or more, got %d; using 1", threads);
+    threads = 1;
+  }
+  if (threads > 0) cv::setNumThreads(threads);
+  ROS_INFO("neurodyn recogniser: %d OpenCV thread(s)", cv::getNumThreads());
   pnh_.param("lost_after_frames", lost_after_frames_, 10);
   lost_after_frames_ = std::max(0, lost_after_frames_);
   tracker_.setLostAfterFrames(lost_after_frames_);
