@@ -391,3 +391,28 @@ endif()
 # ===========================================================================
 # End of issue 8's block.
 # ===========================================================================
+
+# ===========================================================================
+# Several computers and an overloaded one (doc/reliability.md). Kept in this one block so that merges
+# touch few lines above.
+# ===========================================================================
+if(CATKIN_ENABLE_TESTING)
+  # The recogniser on a core shared with busy processes, fed faster than it answers (~80 s).
+  add_test(NAME cli_overload
+    COMMAND ${CATKIN_DEVEL_PREFIX}/env.sh bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/test_overload.sh
+            $<TARGET_FILE:render_scene> ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/overload_probe.py)
+  # Two network namespaces joined by a veth pair, the link down for 3 s (~60 s; root, else skipped).
+  add_test(NAME cli_two_machines
+    COMMAND ${CATKIN_DEVEL_PREFIX}/env.sh bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/test_two_machines.sh
+            ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/two_machines_probe.py)
+  set_tests_properties(cli_overload cli_two_machines PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77)
+  add_dependencies(tests render_scene neurodyn_nodelets neurodyn_sim_nodelets neurodyn_servo_nodelets)
+  # Under the sanitizers (make test-sanitize) the nodelet managers are not instrumented and the
+  # controllers' real-time bounds cannot hold: both tests say so and are skipped there.
+  if(NEURODYN_SANITIZE)
+    set_tests_properties(cli_overload cli_two_machines PROPERTIES ENVIRONMENT "NEURODYN_SANITIZED=1")
+  endif()
+endif()
+# ===========================================================================
+# End of the several computers block.
+# ===========================================================================

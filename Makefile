@@ -144,9 +144,11 @@ WINDOW ?= 60
 SOAK_ARGS ?=
 soak: build
 	@mkdir -p $(OUT)
+	@rm -f $(OUT)/soak.json  # soak.py --check below judges this run's summary only
 	source $(DEVEL)/setup.bash && port=$$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("", 0)); print(s.getsockname()[1])') && \
 	  ROS_MASTER_URI=http://localhost:$$port roslaunch -p $$port test/soak/soak.launch \
 	    duration:=$(DURATION) window:=$(WINDOW) out:=$(abspath $(OUT))/soak.json soak_args:="$(SOAK_ARGS)"
+	/usr/bin/python3 scripts/soak.py --check $(abspath $(OUT))/soak.json  # roslaunch exits 0 whatever soak.py found
 # --- End of issue 8 --------------------------------------------------------------------------------
 
 clean:

@@ -3,7 +3,11 @@
      Its private names are /recognizer/... (recognition, debug/*, markers, learn, forget, list, save,
      load, reset). Teach an object shown alone in the middle of the picture:
        rosservice call /recognizer/learn "{label: cup}"
-     manager:=NAME start_manager:=false loads it into a manager that already runs (the camera's). -->
+     manager:=NAME start_manager:=false loads it into a manager that already runs (the camera's).
+     bond:=false (the default) loads it without nodelet's bond (the loader's no-bond option): on a
+     starved computer the bond's heartbeat (Debian's bondcpp: 1 s period, 4 s timeout, not settable per
+     bond) times out and the manager unloads a recogniser that works; without it a clean stop of the
+     launch still unloads it (the loader asks the manager to). doc/reliability.md says why. -->
 <launch>
   <arg name="image" default="image" />
   <arg name="camera_info" default="camera_info" />
@@ -18,10 +22,11 @@
   <arg name="table_z" default="0.0" />
   <arg name="manager" default="recognizer_manager" />
   <arg name="start_manager" default="true" />
+  <arg name="bond" default="false" />
 
   <node if="$(arg start_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager"
         output="screen" />
-  <node pkg="nodelet" type="nodelet" name="recognizer" args="load neurodyn/Recognizer $(arg manager)"
+  <node pkg="nodelet" type="nodelet" name="recognizer" args="$(eval 'load neurodyn/Recognizer ' + manager + ('' if bond else ' --no-bond'))"
         output="screen">
     <remap from="image" to="$(arg image)" />
     <remap from="camera_info" to="$(arg camera_info)" />

@@ -6,7 +6,9 @@
      file (calibration:=FILE, default config/calibration.yaml), base_link -> the robot's links
      (robot_state_publisher); from the simulation's own truth: workspace -> gt/<name> for each object
      and workspace -> gt/base_link (where the robot truly stands: the scenario's `robot:`, which the
-     camera renders from; a calibration file that is off moves tf's base_link, not the picture). -->
+     camera renders from; a calibration file that is off moves tf's base_link, not the picture).
+     robot:=false leaves out robot.launch (robot_description, robot_state_publisher, the calibration),
+     for a camera computer whose robot's tf comes from the robot's computer (one master for both). -->
 <launch>
   <arg name="scenario" default="default" />
   <arg name="catalogue" default="$(find neurodyn)/config/objects.yaml" />
@@ -16,8 +18,9 @@
   <arg name="manager" default="sim_manager" />
   <arg name="start_manager" default="true" />
   <arg name="calibration" default="$(find neurodyn)/config/calibration.yaml" />
+  <arg name="robot" default="true" />
 
-  <include file="$(find neurodyn)/launch/robot.launch">
+  <include if="$(arg robot)" file="$(find neurodyn)/launch/robot.launch">
     <arg name="calibration" value="$(arg calibration)" />
   </include>
 

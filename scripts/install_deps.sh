@@ -29,6 +29,9 @@ PACKAGES=(
   python3-rospy python3-rospkg python3-yaml python3-numpy python3-pil python3-tf2-ros python3-rosbag
   python3-visualization-msgs python3-sensor-msgs python3-geometry-msgs python3-std-srvs
   rviz xvfb xauth x11-apps imagemagick
+  # several computers and an overloaded one (test/cli/test_two_machines.sh: ip netns, ip link, tc
+  # netem; test/cli/test_overload.sh: taskset)
+  iproute2 util-linux
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -100,7 +100,8 @@ RecognizerRos::RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   load_srv_ = pnh_.advertiseService("load", &RecognizerRos::load, this);
   reset_srv_ = pnh_.advertiseService("reset", &RecognizerRos::reset, this);
   find_srv_ = pnh_.advertiseService("find", &RecognizerRos::find, this);
-  image_sub_ = it_.subscribe("image", 2, &RecognizerRos::imageCallback, this);
+  // A queue of one: a new image replaces the one waiting, so the next frame processed is the newest.
+  image_sub_ = it_.subscribe("image", 1, &RecognizerRos::imageCallback, this);
   info_sub_ = nh_.subscribe("camera_info", 1, &RecognizerRos::cameraInfoCallback, this);
   if (image_timeout_ > 0)
     timeout_timer_ = nh_.createWallTimer(ros::WallDuration(image_timeout_ / 4), &RecognizerRos::timeoutCallback, this);
@@ -193,7 +194,18 @@ void RecognizerRos::cameraInfoCallback(const sensor_msgs::CameraInfoConstPtr& ms
   camera_info_ = msg;
 }
 
+void RecognizerRos::countReceived(std::uint32_t seq) {
+  ++totals_.received;
+  if (totals_.have_seq && seq > totals_.last_seq) totals_.skipped += seq - totals_.last_seq - 1;
+  totals_.last_seq = seq;
+  totals_.have_seq = seq > 0;  // 0: not numbered (a publisher in this process), or the first
+}
+
 void RecognizerRos::imageCallback(const sensor_msgs::ImageConstPtr& msg) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    countReceived(msg->header.seq);
+  }
   try {
     processImage(msg);
   } catch (const Error& e) {
@@ -252,6 +264,7 @@ void RecognizerRos::processImage(const sensor_msgs::ImageConstPtr& msg) {
   last_estimate_ = estimate;
   const RecognitionState state = tracker_.update(estimate);
   publish(msg->header, state, estimate);
+  ++totals_.answered;
   publishDebug(msg->header, last_image_, estimate);
 }
 
@@ -369,6 +382,10 @@ void RecognizerRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status
   status.add("state", stateName(tracker_.state()));
   status.add("label", tracker_.state() == RecognitionState::kLost ? tracker_.lastDecision().label
                                                                  : last_estimate_.label);
+  status.add("images received since start", totals_.received);
+  status.add("images skipped since start", totals_.skipped);
+  status.add("images answered since start", totals_.answered);
+  status.add("last image seq", totals_.last_seq);
   figures_ = Figures();
   figures_.since = ros::WallTime::now();
 }

@@ -15,7 +15,11 @@
 //        debug/fields, debug/backprojection, debug/overlay (sensor_msgs/Image, drawn only when subscribed)
 // Services: learn, forget, list, save, load, reset, find (neurodyn/Find: look for one named object,
 // top-down; "" for any; forgetting or loading a memory without it goes back to any). Diagnostics (/diagnostics, once a second): input
-// rate, time per frame and per iteration, views and objects learned, state, frames dropped.
+// rate, time per frame and per iteration, views and objects learned, state, frames dropped, and
+// counters since the start: images received, images skipped (gaps in the publisher's header.seq:
+// pushed out of the input queue of one by a newer image, or lost on the way), images answered.
+// The input queue holds one image: a recogniser slower than its camera answers the newest image and
+// drops the older ones, so its latency stays within about two of its own frame times.
 // dynamic_reconfigure (cfg/Recognizer.cfg): iterations per frame, feature thresholds, channel weights,
 // resting levels and time constants; it starts from the values loaded, and a change of a core
 // parameter rebuilds the core's recogniser (fields to rest, learned views kept).
@@ -150,6 +154,14 @@ private:
     double frame_ms = 0, iteration_ms = 0;  // summed
     ros::WallTime since;
   } figures_;
+  // Counters since the start (diagnostics), for a watcher that must tell a stalled input from a
+  // stalled recogniser. header.seq is numbered by roscpp per publication (not within one process).
+  struct Totals {
+    std::uint64_t received = 0, skipped = 0, answered = 0;
+    std::uint32_t last_seq = 0;
+    bool have_seq = false;
+  } totals_;
+  void countReceived(std::uint32_t seq);  // call with mutex_ held
 };
 
 }  // namespace neurodyn

@@ -1,0 +1,7 @@
+<!-- The robot's computer of test/cli/test_two_machines.sh (its own network namespace, ROS_IP its
+     address there, the master on it): the robot's tf (robot_description, robot_state_publisher, the
+     calibration) and the two controllers, as launch/robot.launch and launch/servo.launch give them. -->
+<launch>
+  <include file="$(find neurodyn)/launch/robot.launch" />
+  <include file="$(find neurodyn)/launch/servo.launch" />
+</launch>

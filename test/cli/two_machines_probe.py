@@ -1,0 +1,319 @@
+#!/usr/bin/python3
+"""The probe of test_two_machines.sh, run on the robot's computer (network namespace A, beside the
+master and the controllers); the camera and the recogniser are on the other side of the link (B).
+
+  two_machines_probe.py --ns-a NS --if-a IF --ns-b NS --if-b IF [--delay-ms 50] [--outage 3]
+
+1. Teaches the box and the mug at their ground-truth pixels (the camera's object_ids, across the
+   link), finds the box (/recognizer/find) and waits for the head to centre it: RECOGNIZED within
+   --settle-px of the image centre for --settle-frames answers in a row.
+2. The link goes down (both ends of the veth pair) for --outage s and comes back. Both controllers
+   must command zero within 0.5 s of their input going stale (its newest stamp plus the controller's
+   max_age) and go on commanding only zero until the link is back; then, with nothing restarted,
+   fresh recognitions reach this side again, the box is RECOGNIZED again, the gaze controller tracks
+   again and the head holds it centred, and the grasp approach leaves its stale state.
+3. The same for the mug (find, centre, outage, recovery), with --delay-ms across a link that delays
+   each way by that much (tc netem on both ends; the script passes it when the kernel has netem).
+Prints "[ figures ]" lines and "two machines: N failures"; exit status 0 only without failures."""
+import argparse
+import math
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import rospy
+from diagnostic_msgs.msg import DiagnosticArray
+from sensor_msgs.msg import CameraInfo, Image
+from std_msgs.msg import Float64MultiArray, String
+
+from neurodyn.msg import Recognition
+from neurodyn.srv import Find, Learn, LearnRequest
+
+failures = []
+T0 = time.time()
+
+
+def check(ok, what):
+    print(('ok: ' if ok else 'FAILED: ') + what, flush=True)
+    if not ok:
+        failures.append(what)
+    return ok
+
+
+def log(msg):
+    print('[%6.1f s] %s' % (time.time() - T0, msg), flush=True)
+
+
+def pct(values, q):
+    if not values:
+        return float('nan')
+    v = sorted(values)
+    return v[min(len(v) - 1, int(q / 100.0 * len(v)))]
+
+
+class Probe:
+    def __init__(self, args):
+        self.args = args
+        self.lock = threading.Lock()
+        self.recs = []    # (arrival wall time, Recognition)
+        self.head = []    # (arrival, [rad/s])
+        self.arm = []
+        self.gaze_state = []   # (arrival, text)
+        self.grasp_state = []
+        self.info = None
+        self.n_info = 0
+        self.ids = None
+        self.diag = {}
+        rospy.init_node('two_machines_probe', disable_signals=True)
+        rospy.Subscriber('/recognizer/recognition', Recognition, self.on_rec, queue_size=1000)
+        rospy.Subscriber('/head/joint_velocity', Float64MultiArray,
+                         lambda m: self.add(self.head, list(m.data)), queue_size=1000)
+        rospy.Subscriber('/arm/joint_velocity', Float64MultiArray,
+                         lambda m: self.add(self.arm, list(m.data)), queue_size=1000)
+        rospy.Subscriber('/gaze_controller/state', String, lambda m: self.add(self.gaze_state, m.data),
+                         queue_size=1000)
+        rospy.Subscriber('/grasp_approach/state', String, lambda m: self.add(self.grasp_state, m.data),
+                         queue_size=1000)
+        rospy.Subscriber('/camera/camera_info', CameraInfo, self.on_info, queue_size=10)
+        rospy.Subscriber('/diagnostics', DiagnosticArray, self.on_diag, queue_size=100)
+
+    def add(self, where, value):
+        with self.lock:
+            where.append((time.time(), value))
+
+    def on_rec(self, m):
+        self.add(self.recs, m)
+
+    def on_info(self, m):
+        with self.lock:
+            self.info = m
+            self.n_info += 1
+
+    def on_ids(self, m):
+        with self.lock:
+            self.ids = np.frombuffer(m.data, dtype='<u2').reshape(m.height, m.width)
+
+    def on_diag(self, m):
+        for st in m.status:
+            if st.name.endswith('recognizer'):
+                with self.lock:
+                    self.diag = {kv.key: kv.value for kv in st.values}
+
+    def wait(self, pred, seconds):
+        end = time.time() + seconds
+        while time.time() < end:
+            if pred():
+                return True
+            time.sleep(0.01)
+        return pred()
+
+    def centre(self):
+        return (self.info.width - 1) / 2.0, (self.info.height - 1) / 2.0
+
+    def ground_truth_pixels(self):
+        """The box's and the mug's visible pixels' centroids in one id image (scenario order: 1, 2)."""
+        with self.lock:
+            self.ids = None
+        sub = rospy.Subscriber('/camera/object_ids', Image, self.on_ids, queue_size=1, buff_size=2 ** 22)
+        ok = self.wait(lambda: self.ids is not None, 30)
+        sub.unregister()
+        if not ok:
+            return None
+        out = {}
+        for name, idx in (('box', 1), ('mug', 2)):
+            ys, xs = np.nonzero(self.ids == idx)
+            out[name] = (float(xs.mean()), float(ys.mean())) if len(xs) > 20 else None
+        return out
+
+    def settle(self, label, seconds):
+        """Waits for --settle-frames RECOGNIZED answers of label in a row within --settle-px of the
+        centre, counting from now. Returns (seconds taken, the last error [px]) or None."""
+        cx, cy = self.centre()
+        with self.lock:
+            i = len(self.recs)
+        t0, run, err = time.time(), 0, None
+        end = t0 + seconds
+        while time.time() < end:
+            with self.lock:
+                new = self.recs[i:]
+                i = len(self.recs)
+            for _, m in new:
+                ok = m.state == Recognition.RECOGNIZED and m.label == label
+                err = math.hypot(m.x - cx, m.y - cy) if ok else None
+                run = run + 1 if ok and err < self.args.settle_px else 0
+                if run >= self.args.settle_frames:
+                    return time.time() - t0, err
+            time.sleep(0.01)
+        return None
+
+    def latency(self, since, until):
+        """Recognition arrival here minus the image's stamp [ms], answers arrived in [since, until)."""
+        with self.lock:
+            return [(t - m.header.stamp.to_sec()) * 1000.0 for t, m in self.recs if since <= t < until]
+
+    def rate(self, since, until):
+        with self.lock:
+            return sum(1 for t, _ in self.recs if since <= t < until) / max(1e-9, until - since)
+
+    def ip(self, *cmd):
+        r = subprocess.run(list(cmd), capture_output=True, text=True)
+        if r.returncode != 0:
+            log('%s: %s' % (' '.join(cmd), r.stderr.strip()))
+        return r.returncode == 0
+
+    def link(self, up):
+        state = 'up' if up else 'down'
+        a = self.ip('ip', '-n', self.args.ns_a, 'link', 'set', 'dev', self.args.if_a, state)
+        b = self.ip('ip', '-n', self.args.ns_b, 'link', 'set', 'dev', self.args.if_b, state)
+        return a and b
+
+    def outage(self, label, phase):
+        """The link down for --outage s, then up; the controllers' zeros and the recovery."""
+        a = self.args
+        max_age_gaze = rospy.get_param('/gaze_controller/max_age', 0.5)
+        max_age_grasp = rospy.get_param('/grasp_approach/max_age', 1.0)
+        diag_before = dict(self.diag)
+        t_down = time.time()
+        check(self.link(False), '%s: the link is down (ip link set down on both ends)' % phase)
+        time.sleep(a.outage)
+        t_up = time.time()
+        check(self.link(True), '%s: the link is up again after %.1f s' % (phase, t_up - t_down))
+        with self.lock:
+            recs = list(self.recs)
+            head = list(self.head)
+            arm = list(self.arm)
+            grasp_state = list(self.grasp_state)
+        # The gaze controller's input: recognitions; its newest stamp that arrived before the link came back.
+        before = [m for t, m in recs if t < t_up]
+        s_last = max(m.header.stamp.to_sec() for m in before)
+        stale_at = s_last + max_age_gaze
+        first_zero = None
+        for t, v in head:
+            if t < t_down or t >= t_up:
+                continue
+            if all(x == 0.0 for x in v):
+                if first_zero is None:
+                    first_zero = t
+            else:
+                first_zero = None  # a non-zero command after it: not yet held
+        print('[ figures ] %s: last recognition stamped %.2f s after the link went down; the head commanded zero '
+              '%.2f s after that stamp, %.2f s after its input went stale (max_age %.2f s)'
+              % (phase, s_last - t_down, (first_zero or float('nan')) - s_last,
+                 (first_zero or float('nan')) - stale_at, max_age_gaze), flush=True)
+        check(first_zero is not None and first_zero <= stale_at + 0.5,
+              '%s: the gaze controller commands zero within 0.5 s of stale input and holds it to the end of the '
+              'outage' % phase)
+        # The grasp approach's input: object_pose, which comes with the RECOGNIZED recognitions.
+        p_last = max((m.header.stamp.to_sec() for m in before if m.state == Recognition.RECOGNIZED), default=s_last)
+        stale_grasp = max(p_last + max_age_grasp, t_down)
+        arm_after = [v for t, v in arm if stale_grasp + 0.5 <= t < t_up]
+        said_stale = [t for t, s in grasp_state if t_down <= t < t_up and 'stale' in s]
+        print('[ figures ] %s: grasp approach: %d arm commands from 0.5 s after its input went stale to the end '
+              'of the outage, all zero: %s; said "stale" %.2f s after its input went stale'
+              % (phase, len(arm_after), all(all(x == 0.0 for x in v) for v in arm_after),
+                 (said_stale[0] - (p_last + max_age_grasp)) if said_stale else float('nan')), flush=True)
+        check(len(arm_after) > 0 and all(all(x == 0.0 for x in v) for v in arm_after),
+              '%s: the grasp approach commands zero within 0.5 s of stale input' % phase)
+        check(bool(said_stale) and said_stale[0] <= p_last + max_age_grasp + 0.5,
+              '%s: the grasp approach reports its stale pose within 0.5 s' % phase)
+        # Recovery, nothing restarted.
+        fresh = lambda: any(t >= t_up and m.header.stamp.to_sec() >= t_up for t, m in self.recs)
+        ok = self.wait(fresh, 30)
+        t_fresh = time.time()
+        check(ok, '%s: fresh recognitions reach this side again (%.1f s after the link came back)'
+              % (phase, t_fresh - t_up))
+        recog = lambda: any(t >= t_up and m.state == Recognition.RECOGNIZED and m.label == label
+                            for t, m in self.recs)
+        check(self.wait(recog, 30), '%s: %s RECOGNIZED again (%.1f s after the link came back)'
+              % (phase, label, time.time() - t_up))
+        tracking = lambda: any(t >= t_up and s == 'tracking' for t, s in self.gaze_state)
+        check(self.wait(tracking, 30), '%s: the gaze controller tracks again (%.1f s after the link came back)'
+              % (phase, time.time() - t_up))
+        not_stale = lambda: any(t >= t_up and 'stale' not in s for t, s in self.grasp_state)
+        check(self.wait(not_stale, 30), '%s: the grasp approach leaves its stale state (%.1f s after the link came '
+              'back)' % (phase, time.time() - t_up))
+        settled = self.settle(label, 30)
+        check(settled is not None, '%s: the head holds the %s centred after the outage%s'
+              % (phase, label, ' (within %.0f px, %d answers in a row, %.1f s)' % (a.settle_px, a.settle_frames,
+                                                                                 settled[0]) if settled else ''))
+        time.sleep(1.5)  # a diagnostics report after the recovery
+        n0 = int(diag_before.get('images received since start', '0'))
+        n1 = int(self.diag.get('images received since start', '0'))
+        check(n1 > n0 > 0, '%s: the recogniser\'s counters went on (not reloaded): %d images received before the '
+              'outage, %d after' % (phase, n0, n1))
+
+    def run(self):
+        a = self.args
+        log('waiting for the camera across the link')
+        if not check(self.wait(lambda: self.info is not None, 90), 'camera_info from the camera\'s computer'):
+            return
+        for s in ('/recognizer/learn', '/recognizer/find'):
+            try:
+                rospy.wait_for_service(s, 60)
+            except rospy.ROSException:
+                check(False, 'service %s' % s)
+                return
+        learn = rospy.ServiceProxy('/recognizer/learn', Learn)
+        find = rospy.ServiceProxy('/recognizer/find', Find)
+        if not check(self.wait(lambda: len(self.recs) > 5, 60), 'recognitions from the camera\'s computer'):
+            return
+        px = self.ground_truth_pixels()
+        if not check(px is not None and None not in px.values(), 'ground-truth pixels of the box and the mug: %s'
+                     % px):
+            return
+        for label in ('box', 'mug'):
+            req = LearnRequest(label=label, use_point=True)
+            req.point.x, req.point.y = px[label]
+            res = learn(req)
+            check(res.success, 'learned %s at (%.1f, %.1f) px: %s' % (label, px[label][0], px[label][1], res.message))
+        cx, cy = self.centre()
+        print('[ figures ] two machines: box learned %.1f px from the image centre, mug %.1f px'
+              % (math.hypot(px['box'][0] - cx, px['box'][1] - cy), math.hypot(px['mug'][0] - cx, px['mug'][1] - cy)),
+              flush=True)
+
+        second = 'delayed link (%d ms each way)' % a.delay_ms if a.delay_ms else 'second find (no netem: no delay)'
+        for phase, label, delay in (('direct link', 'box', 0), (second, 'mug', a.delay_ms)):
+            if delay:
+                ok = all(self.ip('tc', '-n', ns, 'qdisc', 'replace', 'dev', dev, 'root', 'netem', 'delay',
+                                 '%dms' % delay) for ns, dev in ((a.ns_a, a.if_a), (a.ns_b, a.if_b)))
+                if not check(ok, 'tc netem: %d ms of delay each way' % delay):
+                    break
+            res = find(label=label)
+            check(res.success, '%s: find %s: %s' % (phase, label, res.message))
+            t_find = time.time()
+            settled = self.settle(label, 60)
+            if not check(settled is not None, '%s: the head centres the %s across the link' % (phase, label)):
+                return
+            t_set = time.time()
+            lat = self.latency(t_find, t_set)
+            print('[ figures ] %s: the head centred the %s within %.0f px (%d answers in a row) %.1f s after find, '
+                  'last error %.1f px; %.1f answers/s here; recognition latency here (arrival minus image stamp) '
+                  'p50 %.1f, p90 %.1f, max %.1f ms'
+                  % (phase, label, a.settle_px, a.settle_frames, settled[0], settled[1], self.rate(t_find, t_set),
+                     pct(lat, 50), pct(lat, 90), max(lat)), flush=True)
+            self.outage(label, phase)
+        if a.delay_ms:
+            for ns, dev in ((a.ns_a, a.if_a), (a.ns_b, a.if_b)):
+                subprocess.run(['tc', '-n', ns, 'qdisc', 'del', 'dev', dev, 'root'], capture_output=True)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument('--ns-a', required=True)
+    ap.add_argument('--if-a', required=True)
+    ap.add_argument('--ns-b', required=True)
+    ap.add_argument('--if-b', required=True)
+    ap.add_argument('--delay-ms', type=int, default=0)
+    ap.add_argument('--outage', type=float, default=3.0)
+    ap.add_argument('--settle-px', type=float, default=8.0)
+    ap.add_argument('--settle-frames', type=int, default=10)
+    args = ap.parse_args(rospy.myargv()[1:])
+    Probe(args).run()
+    print('two machines: %d failures' % len(failures), flush=True)
+    return 1 if failures else 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
