@@ -406,6 +406,8 @@ if(CATKIN_ENABLE_TESTING)
     COMMAND ${CATKIN_DEVEL_PREFIX}/env.sh bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/test_two_machines.sh
             ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/two_machines_probe.py)
   set_tests_properties(cli_overload cli_two_machines PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77)
+  # The memory file regression builds its input as fuzz_memory does (header and CRC32 round a payload).
+  target_link_libraries(test_fuzz_regressions ZLIB::ZLIB)
   add_dependencies(tests render_scene neurodyn_nodelets neurodyn_sim_nodelets neurodyn_servo_nodelets)
   # Under the sanitizers (make test-sanitize) the nodelet managers are not instrumented and the
   # controllers' real-time bounds cannot hold: both tests say so and are skipped there.

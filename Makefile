@@ -148,7 +148,7 @@ soak: build
 	source $(DEVEL)/setup.bash && port=$$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("", 0)); print(s.getsockname()[1])') && \
 	  ROS_MASTER_URI=http://localhost:$$port roslaunch -p $$port test/soak/soak.launch \
 	    duration:=$(DURATION) window:=$(WINDOW) out:=$(abspath $(OUT))/soak.json soak_args:="$(SOAK_ARGS)"
-	/usr/bin/python3 scripts/soak.py --check $(abspath $(OUT))/soak.json  # roslaunch exits 0 whatever soak.py found
+	source $(DEVEL)/setup.bash && /usr/bin/python3 scripts/soak.py --check $(abspath $(OUT))/soak.json  # roslaunch exits 0 whatever soak.py found
 # --- End of issue 8 --------------------------------------------------------------------------------
 
 clean:

@@ -71,6 +71,7 @@ public:
     pos_ += n;
   }
   bool atEnd() const { return pos_ == end_; }
+  std::size_t remaining() const { return end_ - pos_; }
 
 private:
   void need(std::size_t n, const char* what) {
@@ -348,7 +349,10 @@ void Memory::loadBytes(const std::vector<char>& buf, const std::string& path) {
   const std::uint32_t count = r.get<std::uint32_t>("the view count");
   if (count > kMaxViews) throw Error(path + ": memory file announces too many views");
   std::vector<View> views;
-  views.reserve(count);
+  // Each view takes at least its label's length, one byte of label, its centre and angle: a count the
+  // payload cannot hold must not reserve room for it (8 million announced views asked for 3 GB).
+  constexpr std::size_t kMinViewBytes = 4 + 1 + 3 * sizeof(double);
+  views.reserve(std::min<std::size_t>(count, r.remaining() / kMinViewBytes));
   for (std::uint32_t i = 0; i < count; ++i) {
     View v;
     const std::uint32_t n = r.get<std::uint32_t>("a label");

@@ -8,9 +8,10 @@ processes) a rendered 640 x 480 picture faster than it can answer, and checks ho
 2. Feeds at 2.5 times the rate the recogniser answers under this load (its own time per frame from
    its diagnostics; at least 30 Hz) for --measure s, and measures latency (answer arrival minus the
    frame's stamp), the share of frames answered, the RECOGNIZED answers, and the recogniser's counters.
-3. Bursts: with the feed stopped and the recogniser idle, one frame A and straight after it 9 more
-   (B1..B9). A queue of one answers A (or B1, when A was replaced before the recogniser took it) and
-   then B9 only; a deeper queue answers B8 (and older) too.
+3. Bursts: with the feed stopped and the recogniser idle, one full-size frame A and straight after it
+   9 small ones (B1..B9, 64 x 48, so that all of them have arrived while it works on A). A queue of
+   one answers A (or B1, when A was replaced before the recogniser took it) and then B9 only; a
+   deeper queue answers B8 (and older) too.
 Checks: answers never go back to an older frame; in every burst B9 is answered, with at most one other
 frame; p99 latency within 3 times the recogniser's own slowest 1 s mean time per frame (the
 target, 3 times its mean, is printed); latency does not grow over the run; RECOGNIZED answers keep
@@ -53,6 +54,12 @@ class Probe:
         self.msg = Image(height=rgb.shape[0], width=rgb.shape[1], encoding='bgr8', step=rgb.shape[1] * 3,
                          data=np.ascontiguousarray(rgb[:, :, ::-1]).tobytes())
         self.msg.header.frame_id = 'camera_optical_frame'
+        # The bursts' frames are small, so that all of them arrive while it works on a full-size frame:
+        # on the starved core a 640 x 480 frame needs about 0.1 s to come through roscpp's socket.
+        small = np.asarray(PilImage.fromarray(rgb).resize((64, 48), PilImage.BILINEAR))
+        self.small = Image(height=48, width=64, encoding='bgr8', step=64 * 3,
+                           data=np.ascontiguousarray(small[:, :, ::-1]).tobytes())
+        self.small.header.frame_id = self.msg.header.frame_id
         self.lock = threading.Lock()
         self.sent = []      # (stamp ns, wall time published)
         self.answers = []   # (stamp ns, wall time arrived, state, label)
@@ -74,13 +81,14 @@ class Probe:
                 with self.lock:
                     self.diag.append((time.time(), {kv.key: kv.value for kv in st.values}))
 
-    def send(self):
+    def send(self, small=False):
+        m = self.small if small else self.msg
         now = time.time()
-        self.msg.header.stamp = rospy.Time.from_sec(now)
-        self.pub.publish(self.msg)
+        m.header.stamp = rospy.Time.from_sec(now)
+        self.pub.publish(m)
         with self.lock:
-            self.sent.append((self.msg.header.stamp.to_nsec(), now))
-        return self.msg.header.stamp.to_nsec()
+            self.sent.append((m.header.stamp.to_nsec(), now))
+        return m.header.stamp.to_nsec()
 
     def feed(self, rate, seconds):
         period, t = 1.0 / rate, time.time()
@@ -185,7 +193,7 @@ def main():
             n0 = len(p.answers)
         burst = [p.send()]
         for _ in range(9):
-            burst.append(p.send())
+            burst.append(p.send(small=True))
         deadline = time.time() + 10.0
         while time.time() < deadline:
             with p.lock:

@@ -244,6 +244,22 @@ class Probe:
         check(n1 > n0 > 0, '%s: the recogniser\'s counters went on (not reloaded): %d images received before the '
               'outage, %d after' % (phase, n0, n1))
 
+    def explain(self, label, since):
+        """What the answers, the controllers and the arm did since `since` (after a failed wait)."""
+        cx, cy = self.centre()
+        with self.lock:
+            recs = [m for t, m in self.recs if t >= since]
+            gaze = [s for t, s in self.gaze_state if t >= since]
+            grasp = [s for t, s in self.grasp_state if t >= since]
+        names = {Recognition.SEARCHING: 'S', Recognition.DECIDING: 'D', Recognition.RECOGNIZED: 'R',
+                 Recognition.LOST: 'L'}
+        print('  %d answers since; states %s' % (len(recs), ''.join(names.get(m.state, '?') for m in recs[-80:])))
+        errs = ['%.0f' % math.hypot(m.x - cx, m.y - cy) for m in recs[-30:]
+                if m.state == Recognition.RECOGNIZED and m.label == label]
+        print('  the last RECOGNIZED %s answers\' distances from the centre [px]: %s' % (label, ' '.join(errs)))
+        print('  gaze controller states: %s' % sorted(set(gaze)))
+        print('  grasp approach states: %s' % grasp[-8:], flush=True)
+
     def run(self):
         a = self.args
         log('waiting for the camera across the link')
@@ -285,6 +301,7 @@ class Probe:
             t_find = time.time()
             settled = self.settle(label, 60)
             if not check(settled is not None, '%s: the head centres the %s across the link' % (phase, label)):
+                self.explain(label, t_find)
                 return
             t_set = time.time()
             lat = self.latency(t_find, t_set)

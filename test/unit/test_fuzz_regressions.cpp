@@ -2,11 +2,19 @@
 // message conversion that was factored out of the node to be fuzzed.
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+#include <zlib.h>
+
 #include <cstdint>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "neurodyn/core/error.h"
+#include "neurodyn/core/memory.h"
 #include "neurodyn/core/params.h"
 #include "neurodyn/ros/image_input.h"
 #include "neurodyn/sim/catalogue.h"
@@ -76,6 +84,73 @@ TEST(ScenarioParser, RefusesNonFinitePointsInEveryForm) {
 TEST(ParamsParser, KeysThatAreNotScalarsAreAnError) {
   for (const char* bad : {"{{}}", "{[1, 2]: 3}", "features: {{a: 1}: 2}", "? [x]\n: 1\n"})
     EXPECT_THROW(parseParams(bad, "bad.yaml"), Error) << bad;
+}
+
+// What fuzz_memory does with an input that is not a whole memory file: the payload in a correct
+// header (magic bytes, this build's version, its length) and CRC32, so that it reaches the parser.
+std::vector<char> wrapMemoryPayload(const std::vector<char>& payload) {
+  std::vector<char> f = {'N', 'D', 'Y', 'N', 'M', 'E', 'M', '\0'};
+  const std::uint32_t version = Memory::kFileVersion;
+  const std::uint64_t n = payload.size();
+  f.insert(f.end(), reinterpret_cast<const char*>(&version), reinterpret_cast<const char*>(&version) + 4);
+  f.insert(f.end(), reinterpret_cast<const char*>(&n), reinterpret_cast<const char*>(&n) + 8);
+  f.insert(f.end(), payload.begin(), payload.end());
+  const std::uint32_t c = static_cast<std::uint32_t>(
+      crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(f.data()), static_cast<uInt>(f.size())));
+  f.insert(f.end(), reinterpret_cast<const char*>(&c), reinterpret_cast<const char*>(&c) + 4);
+  return f;
+}
+
+std::vector<char> readInput(const std::string& name) {
+  std::ifstream in(std::string(NEURODYN_SOURCE_DIR) + "/test/fuzz/" + name, std::ios::binary);
+  return std::vector<char>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// This process's address space now [bytes] (VmSize), 0 if unknown.
+std::size_t addressSpace() {
+  std::ifstream in("/proc/self/status");
+  std::string key;
+  std::size_t kb = 0;
+  while (in >> key)
+    if (key == "VmSize:" && in >> kb) return kb * 1024;
+  return 0;
+}
+
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true;  // its shadow memory needs more address space than any limit here
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+
+// In a death test's child: loads `file` with the address space limited to 256 MB more than now;
+// exits 0 when the loader refuses it with an Error, 2 on std::bad_alloc, 1 when it loads.
+[[noreturn]] void loadWithLittleMemory(const std::vector<char>& file) {
+  const rlim_t limit = addressSpace() + (256u << 20);
+  const rlimit lim{limit, limit};
+  setrlimit(RLIMIT_AS, &lim);
+  try {
+    Memory m{Params()};
+    m.loadBytes(file, "regression_view_count");
+  } catch (const Error&) {
+    std::_Exit(0);
+  } catch (...) {
+    std::_Exit(2);  // std::bad_alloc: it tried to reserve the announced views
+  }
+  std::_Exit(1);
+}
+
+// 59 bytes announcing 8.4 million views (under the limit of 10 million): the loader reserved room for
+// all of them, 3 GB, before reading the first (libFuzzer: out-of-memory). It must refuse the file
+// with an Error, and do so in a process that may not grow by more than 256 MB.
+TEST(MemoryParser, AViewCountThePayloadCannotHoldIsRefusedInLittleMemory) {
+  const std::vector<char> file = wrapMemoryPayload(readInput("memory/regression_view_count"));
+  ASSERT_GT(file.size(), 59u);
+  Memory memory{Params()};
+  EXPECT_THROW(memory.loadBytes(file, "regression_view_count"), Error);
+  EXPECT_TRUE(memory.empty());
+  if (kAddressSanitizer || addressSpace() == 0) GTEST_SKIP() << "no address-space limit under AddressSanitizer";
+  ::testing::FLAGS_gtest_death_test_style = "threadsafe";
+  EXPECT_EXIT(loadWithLittleMemory(file), ::testing::ExitedWithCode(0), "");
 }
 
 }  // namespace
