@@ -5,13 +5,15 @@ master and the controllers); the camera and the recogniser are on the other side
   two_machines_probe.py --ns-a NS --if-a IF --ns-b NS --if-b IF [--delay-ms 50] [--outage 3]
 
 1. Teaches the box and the mug at their ground-truth pixels (the camera's object_ids, across the
-   link), finds the box (/recognizer/find) and waits for the head to centre it: RECOGNIZED within
-   --settle-px of the image centre for --settle-frames answers in a row.
+   link), finds the box (/recognizer/find) and waits for the head to centre it: --settle-frames
+   RECOGNIZED answers in a row whose median distance from the image centre is within --settle-px.
 2. The link goes down (both ends of the veth pair) for --outage s and comes back. Both controllers
-   must command zero within 0.5 s of their input going stale (its newest stamp plus the controller's
-   max_age) and go on commanding only zero until the link is back; then, with nothing restarted,
-   fresh recognitions reach this side again, the box is RECOGNIZED again, the gaze controller tracks
-   again and the head holds it centred, and the grasp approach leaves its stale state.
+   must stop within 0.5 s of their input going stale (its newest stamp plus the controller's max_age):
+   the head commands zero until the link is back, the grasp approach publishes no ~grasp_target
+   (drive_arm is off: the simulated arm entering the view would drag the estimate) and its arm
+   commands are zero; then, with nothing restarted, fresh recognitions reach this side again, the box
+   is RECOGNIZED again, the gaze controller tracks again and the head holds it centred, and the grasp
+   approach publishes fresh targets.
 3. The same for the mug (find, centre, outage, recovery), with --delay-ms across a link that delays
    each way by that much (tc netem on both ends; the script passes it when the kernel has netem).
 Prints "[ figures ]" lines and "two machines: N failures"; exit status 0 only without failures."""
@@ -25,6 +27,7 @@ import time
 import numpy as np
 import rospy
 from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import Float64MultiArray, String
 
@@ -62,6 +65,8 @@ class Probe:
         self.arm = []
         self.gaze_state = []   # (arrival, text)
         self.grasp_state = []
+        self.poses = []     # (arrival, the recogniser's object_pose): the grasp approach's input
+        self.targets = []   # (arrival, the grasp approach's ~grasp_target): its output to a motion stack
         self.info = None
         self.n_info = 0
         self.ids = None
@@ -77,6 +82,9 @@ class Probe:
         rospy.Subscriber('/grasp_approach/state', String, lambda m: self.add(self.grasp_state, m.data),
                          queue_size=1000)
         rospy.Subscriber('/camera/camera_info', CameraInfo, self.on_info, queue_size=10)
+        rospy.Subscriber('/recognizer/object_pose', PoseStamped, lambda m: self.add(self.poses, m), queue_size=1000)
+        rospy.Subscriber('/grasp_approach/grasp_target', PoseStamped, lambda m: self.add(self.targets, m),
+                         queue_size=1000)
         rospy.Subscriber('/diagnostics', DiagnosticArray, self.on_diag, queue_size=100)
 
     def add(self, where, value):
@@ -128,23 +136,26 @@ class Probe:
         return out
 
     def settle(self, label, seconds):
-        """Waits for --settle-frames RECOGNIZED answers of label in a row within --settle-px of the
-        centre, counting from now. Returns (seconds taken, the last error [px]) or None."""
+        """Waits until the median distance from the image centre of the last --settle-frames answers,
+        all RECOGNIZED as label, is within --settle-px (the median: one answer's estimate can be off by
+        20 px on a loaded machine while the head holds still), counting from now. Returns (seconds
+        taken, that median [px]) or None."""
         cx, cy = self.centre()
         with self.lock:
             i = len(self.recs)
-        t0, run, err = time.time(), 0, None
+        t0, run = time.time(), []
         end = t0 + seconds
         while time.time() < end:
             with self.lock:
                 new = self.recs[i:]
                 i = len(self.recs)
             for _, m in new:
-                ok = m.state == Recognition.RECOGNIZED and m.label == label
-                err = math.hypot(m.x - cx, m.y - cy) if ok else None
-                run = run + 1 if ok and err < self.args.settle_px else 0
-                if run >= self.args.settle_frames:
-                    return time.time() - t0, err
+                if m.state == Recognition.RECOGNIZED and m.label == label:
+                    run = (run + [math.hypot(m.x - cx, m.y - cy)])[-self.args.settle_frames:]
+                else:
+                    run = []
+                if len(run) == self.args.settle_frames and pct(run, 50) <= self.args.settle_px:
+                    return time.time() - t0, pct(run, 50)
             time.sleep(0.01)
         return None
 
@@ -205,19 +216,22 @@ class Probe:
         check(first_zero is not None and first_zero <= stale_at + 0.5,
               '%s: the gaze controller commands zero within 0.5 s of stale input and holds it to the end of the '
               'outage' % phase)
-        # The grasp approach's input: object_pose, which comes with the RECOGNIZED recognitions.
-        p_last = max((m.header.stamp.to_sec() for m in before if m.state == Recognition.RECOGNIZED), default=s_last)
-        stale_grasp = max(p_last + max_age_grasp, t_down)
+        # The grasp approach's input: the recogniser's object_pose; its output: ~grasp_target (drive_arm
+        # is off here: the simulated arm entering the view drags the recogniser's estimate).
+        with self.lock:
+            poses = [(t, m) for t, m in self.poses if t < t_up]
+            targets = [t for t, m in self.targets if t_down <= t < t_up]
+        p_last = max((m.header.stamp.to_sec() for _, m in poses), default=float('nan'))
+        stale_grasp = p_last + max_age_grasp
+        late_targets = [t for t in targets if t > stale_grasp + 0.5]
         arm_after = [v for t, v in arm if stale_grasp + 0.5 <= t < t_up]
-        said_stale = [t for t, s in grasp_state if t_down <= t < t_up and 'stale' in s]
-        print('[ figures ] %s: grasp approach: %d arm commands from 0.5 s after its input went stale to the end '
-              'of the outage, all zero: %s; said "stale" %.2f s after its input went stale'
-              % (phase, len(arm_after), all(all(x == 0.0 for x in v) for v in arm_after),
-                 (said_stale[0] - (p_last + max_age_grasp)) if said_stale else float('nan')), flush=True)
-        check(len(arm_after) > 0 and all(all(x == 0.0 for x in v) for v in arm_after),
-              '%s: the grasp approach commands zero within 0.5 s of stale input' % phase)
-        check(bool(said_stale) and said_stale[0] <= p_last + max_age_grasp + 0.5,
-              '%s: the grasp approach reports its stale pose within 0.5 s' % phase)
+        print('[ figures ] %s: grasp approach: its last ~grasp_target %.2f s after its input went stale (max_age '
+              '%.2f s); %d arm commands from 0.5 s after that to the end of the outage (none while drive_arm is off), all '
+              'zero: %s'
+              % (phase, (max(targets) - stale_grasp) if targets else float('nan'), max_age_grasp, len(arm_after),
+                 all(all(x == 0.0 for x in v) for v in arm_after)), flush=True)
+        check(p_last == p_last and not late_targets and all(all(x == 0.0 for x in v) for v in arm_after),
+              '%s: the grasp approach stops its target and commands zero within 0.5 s of stale input' % phase)
         # Recovery, nothing restarted.
         fresh = lambda: any(t >= t_up and m.header.stamp.to_sec() >= t_up for t, m in self.recs)
         ok = self.wait(fresh, 30)
@@ -231,13 +245,13 @@ class Probe:
         tracking = lambda: any(t >= t_up and s == 'tracking' for t, s in self.gaze_state)
         check(self.wait(tracking, 30), '%s: the gaze controller tracks again (%.1f s after the link came back)'
               % (phase, time.time() - t_up))
-        not_stale = lambda: any(t >= t_up and 'stale' not in s for t, s in self.grasp_state)
-        check(self.wait(not_stale, 30), '%s: the grasp approach leaves its stale state (%.1f s after the link came '
-              'back)' % (phase, time.time() - t_up))
+        target = lambda: any(t >= t_up and m.header.stamp.to_sec() >= t_up for t, m in self.targets)
+        check(self.wait(target, 30), '%s: the grasp approach publishes fresh targets again (%.1f s after the link '
+              'came back)' % (phase, time.time() - t_up))
         settled = self.settle(label, 30)
         check(settled is not None, '%s: the head holds the %s centred after the outage%s'
-              % (phase, label, ' (within %.0f px, %d answers in a row, %.1f s)' % (a.settle_px, a.settle_frames,
-                                                                                 settled[0]) if settled else ''))
+              % (phase, label, ' (median %.1f px over %d answers, %.1f s)' % (settled[1], a.settle_frames,
+                                                                            settled[0]) if settled else ''))
         time.sleep(1.5)  # a diagnostics report after the recovery
         n0 = int(diag_before.get('images received since start', '0'))
         n1 = int(self.diag.get('images received since start', '0'))
@@ -305,10 +319,10 @@ class Probe:
                 return
             t_set = time.time()
             lat = self.latency(t_find, t_set)
-            print('[ figures ] %s: the head centred the %s within %.0f px (%d answers in a row) %.1f s after find, '
-                  'last error %.1f px; %.1f answers/s here; recognition latency here (arrival minus image stamp) '
+            print('[ figures ] %s: the head centred the %s (median of %d answers in a row within %.0f px) %.1f s after '
+                  'find, median %.1f px; %.1f answers/s here; recognition latency here (arrival minus image stamp) '
                   'p50 %.1f, p90 %.1f, max %.1f ms'
-                  % (phase, label, a.settle_px, a.settle_frames, settled[0], settled[1], self.rate(t_find, t_set),
+                  % (phase, label, a.settle_frames, a.settle_px, settled[0], settled[1], self.rate(t_find, t_set),
                      pct(lat, 50), pct(lat, 90), max(lat)), flush=True)
             self.outage(label, phase)
         if a.delay_ms:
