@@ -14,8 +14,8 @@ master and the controllers); the camera and the recogniser are on the other side
    commands are zero; then, with nothing restarted, fresh recognitions reach this side again, the box
    is RECOGNIZED again, the gaze controller tracks again and the head holds it centred, and the grasp
    approach publishes fresh targets.
-3. The same for the mug (find, centre, outage, recovery), with --delay-ms across a link that delays
-   each way by that much (tc netem on both ends; the script passes it when the kernel has netem).
+3. With --delay-ms (tc netem on both ends; the script passes it when the kernel has netem): the same
+   for the mug (find, centre, outage, recovery) across a link that delays each way by that much.
 Prints "[ figures ]" lines and "two machines: N failures"; exit status 0 only without failures."""
 import argparse
 import math
@@ -25,10 +25,12 @@ import threading
 import time
 
 import numpy as np
+import rosgraph
 import rospy
+import xmlrpc.client
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
-from sensor_msgs.msg import CameraInfo, Image
+from sensor_msgs.msg import CameraInfo, Image, JointState
 from std_msgs.msg import Float64MultiArray, String
 
 from neurodyn.msg import Recognition
@@ -65,6 +67,7 @@ class Probe:
         self.arm = []
         self.gaze_state = []   # (arrival, text)
         self.grasp_state = []
+        self.joints = []    # (arrival, {joint: position}) from the camera's computer
         self.poses = []     # (arrival, the recogniser's object_pose): the grasp approach's input
         self.targets = []   # (arrival, the grasp approach's ~grasp_target): its output to a motion stack
         self.info = None
@@ -82,6 +85,8 @@ class Probe:
         rospy.Subscriber('/grasp_approach/state', String, lambda m: self.add(self.grasp_state, m.data),
                          queue_size=1000)
         rospy.Subscriber('/camera/camera_info', CameraInfo, self.on_info, queue_size=10)
+        rospy.Subscriber('/joint_states', JointState, lambda m: self.add(self.joints, dict(zip(m.name, m.position))),
+                         queue_size=100)
         rospy.Subscriber('/recognizer/object_pose', PoseStamped, lambda m: self.add(self.poses, m), queue_size=1000)
         rospy.Subscriber('/grasp_approach/grasp_target', PoseStamped, lambda m: self.add(self.targets, m),
                          queue_size=1000)
@@ -273,6 +278,24 @@ class Probe:
         print('  the last RECOGNIZED %s answers\' distances from the centre [px]: %s' % (label, ' '.join(errs)))
         print('  gaze controller states: %s' % sorted(set(gaze)))
         print('  grasp approach states: %s' % grasp[-8:], flush=True)
+        with self.lock:
+            head = [v for t, v in self.head if t >= since]
+        with self.lock:
+            pans = [(t, j.get('head_pan_joint')) for t, j in self.joints if t >= since]
+        print('  head pan since [rad]: %s' % ' '.join('%.3f' % p for _, p in pans[::max(1, len(pans) // 20)]))
+        print('  head commands since: %d, non-zero %d, the last %s' % (
+            len(head), sum(1 for v in head if any(x != 0.0 for x in v)), head[-1] if head else None))
+        for node in ('/sim_manager', '/servo_manager'):  # the connections of the camera and the controllers
+            try:
+                uri = rosgraph.Master('/two_machines_probe').lookupNode(node)
+                _, _, bus = xmlrpc.client.ServerProxy(uri).getBusInfo('/two_machines_probe')
+                print('  %s: %s' % (node, [(b[1], b[2], b[4], b[5]) for b in bus if 'joint' in b[4]]), flush=True)
+                for _ in range(2):  # bytes through each connection, 1 s apart
+                    r = xmlrpc.client.ServerProxy(uri).getBusStats('/two_machines_probe')
+                    print('  %s stats: %s' % (node, str(r)[:600]), flush=True)
+                    time.sleep(1.0)
+            except Exception as e:
+                print('  %s: %s' % (node, e), flush=True)
 
     def run(self):
         a = self.args
@@ -303,8 +326,10 @@ class Probe:
               % (math.hypot(px['box'][0] - cx, px['box'][1] - cy), math.hypot(px['mug'][0] - cx, px['mug'][1] - cy)),
               flush=True)
 
-        second = 'delayed link (%d ms each way)' % a.delay_ms if a.delay_ms else 'second find (no netem: no delay)'
-        for phase, label, delay in (('direct link', 'box', 0), (second, 'mug', a.delay_ms)):
+        rounds = [('direct link', 'box', 0)]
+        if a.delay_ms:
+            rounds.append(('delayed link (%d ms each way)' % a.delay_ms, 'mug', a.delay_ms))
+        for phase, label, delay in rounds:
             if delay:
                 ok = all(self.ip('tc', '-n', ns, 'qdisc', 'replace', 'dev', dev, 'root', 'netem', 'delay',
                                  '%dms' % delay) for ns, dev in ((a.ns_a, a.if_a), (a.ns_b, a.if_b)))
