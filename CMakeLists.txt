@@ -391,3 +391,19 @@ endif()
 # ===========================================================================
 # End of issue 8's block.
 # ===========================================================================
+
+# ===========================================================================
+# The grasp approach's reach: joint limits, equivalent grasps and their inverse kinematics, the
+# table, the second look (servo, ROS-free), and its rostest over many object poses.
+# ===========================================================================
+target_sources(neurodyn_servo PRIVATE src/servo/grasp_planner.cpp src/servo/approach.cpp)
+# The joints' limits and the links' geometry come from the URDF text (liburdf parses; no roscore).
+target_include_directories(neurodyn_servo PRIVATE ${urdf_INCLUDE_DIRS})
+target_link_libraries(neurodyn_servo PUBLIC ${urdf_LIBRARIES})
+if(CATKIN_ENABLE_TESTING)
+  add_rostest_gtest(test_servo_grasp_reach test/ros/servo_grasp_reach.test test/ros/test_servo_grasp_reach.cpp)
+  target_include_directories(test_servo_grasp_reach PRIVATE ${catkin_INCLUDE_DIRS}
+    ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+  target_link_libraries(test_servo_grasp_reach ${catkin_LIBRARIES} ${OpenCV_LIBS} neurodyn_servo)
+  add_dependencies(test_servo_grasp_reach ${PROJECT_NAME}_generate_messages_cpp)
+endif()

@@ -8,12 +8,14 @@
   <arg name="object_pose" default="/recognizer/object_pose" />
   <arg name="require_recognition" default="true" />
   <arg name="gaze_max_velocity" default="[1.0, 1.0]" />
+  <arg name="symmetry" default="1" />
   <include file="$(find neurodyn)/launch/servo.launch">
     <arg name="gaze" value="$(arg gaze)" />
     <arg name="grasp" value="$(arg grasp)" />
     <arg name="manager" value="$(arg manager)" />
     <arg name="object_pose" value="$(arg object_pose)" />
     <arg name="require_recognition" value="$(arg require_recognition)" />
+    <arg name="symmetry" value="$(arg symmetry)" />
   </include>
   <rosparam param="gaze_controller/max_velocity" subst_value="true">$(arg gaze_max_velocity)</rosparam>
 </launch>

@@ -13,6 +13,8 @@
   <arg name="grasp" default="true" />
   <arg name="drive_arm" default="true" />
   <arg name="require_recognition" default="true" />
+  <!-- the object's turn symmetry order for the grasp (1: none, 2: half a turn, 0: any angle) -->
+  <arg name="symmetry" default="1" />
   <arg name="manager" default="servo_manager" />
   <arg name="start_manager" default="true" />
 
@@ -29,6 +31,7 @@
         args="load neurodyn/GraspApproach $(arg manager)" output="screen">
     <param name="drive_arm" value="$(arg drive_arm)" />
     <param name="require_recognition" value="$(arg require_recognition)" />
+    <param name="symmetry" value="$(arg symmetry)" />
     <remap from="recognition" to="$(arg recognition)" />
     <remap from="object_pose" to="$(arg object_pose)" />
   </node>

@@ -1,31 +1,35 @@
-// The nodelet neurodyn/GraspApproach: from the recognised object's pose on the table, a pre-grasp pose
-// (servo/grasp_law.h: an offset above it along the table's normal, the gripper pointing down, its yaw
-// along the object's), published as ~grasp_target for a real arm's motion stack; with ~drive_arm (the
-// simulation) it also drives the arm there by position-based servoing (ViSP vpFeatureTranslation +
-// vpFeatureThetaU, EYEINHAND_L_cVe_eJe, the arm's Jacobian from the URDF through KDL).
+// The nodelet neurodyn/GraspApproach: from the recognised object's pose on the table, the reachable
+// grasp (servo/approach.h, servo/grasp_planner.h: among the object's equivalent grasps, the one KDL's
+// joint-limited inverse kinematics reaches closest to the present joints, every link above the table),
+// published as ~grasp_target for a real arm's motion stack; with ~drive_arm (the simulation) it also
+// drives the arm there: to a look pose out of the camera's line of sight, a pause for the second look
+// (a pose that moved beyond ~moved_tolerance since the first is refused), then the final descent, each
+// leg ViSP position-based servoing with the joint-limit avoidance in the null space.
 //
 // In:  object_pose (geometry_msgs/PoseStamped, the recogniser's ~object_pose), recognition (when
-//      ~require_recognition), joint_states, tf (workspace_frame vs the arm's base link).
-// Out: ~grasp_target (geometry_msgs/PoseStamped in workspace_frame), arm/joint_velocity
-//      (std_msgs/Float64MultiArray, the arm chain's joints, rad/s), ~state (std_msgs/String:
-//      "idle: why", "approaching", "reached", "aborted: why").
-// Every exit from approaching (reached, aborted, recognition lost, a stale pose, an exception) commands
-// zero; in idle, reached and aborted every cycle commands zero too. A new target farther than
-// 2 x the thresholds from the reached one starts a new approach. With ~latch_target the target is
-// taken from the object pose when an approach starts and held, through aborts for lost recognition
-// and once reached, until no object pose has come for latch_release_after [s] (5: the object is gone,
-// and the next pose starts afresh; shorter gaps, while the arm hides the object, keep it): once the arm enters the camera's view it hides and drags the recogniser's
-// estimate, which the arm would otherwise follow, and recognition flickers (each flicker would take a
-// new, dragged target; test/ros/servo_grasp_recognized.test). The pose must still keep coming and
-// recognition hold: a stale pose or LOST aborts as without it.
+//      ~require_recognition; its label picks ~symmetry_by_label), joint_states, tf (workspace_frame vs
+//      the arm's base link and the camera frame).
+// Out: ~grasp_target (geometry_msgs/PoseStamped in workspace_frame: the chosen pre-grasp),
+//      arm/joint_velocity (std_msgs/Float64MultiArray, the arm chain's joints, rad/s), ~state
+//      (std_msgs/String: "idle: why", "unreachable: why", "approaching", "approaching: second look",
+//      "approaching: final descent", "reached", "aborted: why").
+// Every exit from approaching commands zero, and so does every cycle in any other state. A target no
+// equivalent grasp reaches is refused at its first cycle and the arm does not move. With ~latch_target
+// the first look is held through aborts for lost recognition and stale poses and once reached, until
+// no object pose has come for latch_release_after [s] (the object is gone; the next pose starts
+// afresh); without it, a pose farther than the moved tolerance from the first look, once the approach
+// has ended (reached, refused, aborted other than by timeout), plans anew.
 //
-// Parameters (private): rate [Hz] (30), max_age [s] (1.0: the object pose's), workspace_frame
-// (workspace), arm_base_link (base_link), gripper_link (gripper_frame), offset [m] (0.15),
-// yaw_offset [rad] (0), symmetric_gripper (true), stop_translation [m] (0.002), stop_rotation_deg
-// (0.5), timeout [s] (30: approaching longer aborts), max_velocity [rad/s] (URDF limits),
-// gain_at_zero, gain_at_infinity, slope_at_zero (1.5, 0.6, 10), require_recognition (true),
-// drive_arm (true), latch_target (false), latch_release_after [s] (5.0), robot_description.
+// Parameters (private), units in config/servo.yaml: rate, max_age, workspace_frame, arm_base_link,
+// gripper_link, camera_frame, offset, yaw_offset, symmetric_gripper, symmetry, symmetry_by_label,
+// max_tilt_deg, tilt_steps, table_z, table_margin, second_look, look_height, look_aside, look_settle,
+// look_window, look_wait_max, moved_tolerance, moved_tolerance_deg, stop_translation,
+// stop_rotation_deg, timeout, max_velocity, gain_at_zero, gain_at_infinity, slope_at_zero,
+// joint_limit_rho, joint_limit_rho1, joint_limit_lambda, goal_gain, require_recognition, drive_arm,
+// latch_target, latch_release_after, robot_description.
+#include <chrono>
 #include <cmath>
+#include <map>
 #include <mutex>
 #include <optional>
 
@@ -39,42 +43,44 @@
 #include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
-#include <urdf/model.h>
 
 #include "neurodyn/Recognition.h"
 #include "neurodyn/core/error.h"
+#include "neurodyn/servo/approach.h"
 #include "neurodyn/servo/gating.h"
-#include "neurodyn/servo/grasp_law.h"
 #include "neurodyn/servo/kinematics.h"
 
 namespace neurodyn {
 
 class GraspApproach : public nodelet::Nodelet {
 private:
-  enum class Mode { Idle, Approaching, Reached, Aborted };
   void onInit() override;
   void onPose(const geometry_msgs::PoseStamped::ConstPtr& m);
   void onRecognition(const Recognition::ConstPtr& m);
   void onJoints(const sensor_msgs::JointState::ConstPtr& m);
   void tick(const ros::TimerEvent&);
-  void stop(Mode mode, const std::string& why);  // zero command and a state; call with mutex_ held
+  void publishState(const std::string& s);
   void sendZero();
+  void command(const std::vector<double>& v);
+  bool startApproach(const Eigen::Isometry3d& w_M_b);
 
   std::mutex mutex_;
   std::unique_ptr<servo::ChainKinematics> arm_;
-  std::unique_ptr<servo::GraspLaw> law_;
+  std::unique_ptr<servo::Approach> approach_;
+  servo::ApproachParams params_;
   std::unique_ptr<tf2_ros::Buffer> tf_;
   std::unique_ptr<tf2_ros::TransformListener> listener_;
-  servo::PreGraspParams pre_;
-  std::string workspace_frame_, base_link_;
-  double max_age_ = 1.0, latch_release_after_ = 5.0, stop_t_ = 0.002, stop_r_ = 0.5 * M_PI / 180, timeout_ = 30;
-  bool require_recognition_ = true, drive_arm_ = true, latch_ = false, latched_ = false;
-  std::vector<double> limits_, q_;
+  std::string workspace_frame_, base_link_, camera_frame_;
+  double max_age_ = 1.0, latch_release_after_ = 5.0;
+  bool require_recognition_ = true, drive_arm_ = true, latch_ = false;
+  int default_symmetry_ = 1;
+  std::map<std::string, int> symmetry_by_label_;
+  std::string label_;
+  std::vector<double> q_;
   std::vector<bool> have_q_;
-  std::optional<Eigen::Isometry3d> object_w_, target_w_, reached_target_;
-  ros::Time pose_stamp_, approach_start_;
-  bool recognized_ = false, have_recognition_ = false;
-  Mode mode_ = Mode::Idle;
+  std::optional<Eigen::Isometry3d> object_w_;
+  ros::Time pose_stamp_;
+  bool recognized_ = false, have_recognition_ = false, held_ = false;
   std::string last_state_;
   ros::Publisher cmd_pub_, state_pub_, target_pub_;
   ros::Subscriber pose_sub_, rec_sub_, joints_sub_;
@@ -91,38 +97,53 @@ void GraspApproach::onInit() {
   }
   workspace_frame_ = pnh.param<std::string>("workspace_frame", "workspace");
   base_link_ = pnh.param<std::string>("arm_base_link", "base_link");
+  camera_frame_ = pnh.param<std::string>("camera_frame", "camera_optical_frame");
   try {
     arm_ = std::make_unique<servo::ChainKinematics>(urdf_xml, base_link_,
                                                     pnh.param<std::string>("gripper_link", "gripper_frame"));
+    servo::ApproachParams& p = params_;
+    const double deg = M_PI / 180;
+    p.max_velocity = pnh.param("max_velocity", arm_->maxVelocity());
+    for (double& v : p.max_velocity)
+      if (!(v > 0)) v = 1.0;
+    p.grasp.offset_m = pnh.param("offset", p.grasp.offset_m);
+    p.grasp.yaw_offset_rad = pnh.param("yaw_offset", p.grasp.yaw_offset_rad);
+    p.grasp.two_finger = pnh.param("symmetric_gripper", p.grasp.two_finger);
+    default_symmetry_ = pnh.param("symmetry", 1);
+    pnh.getParam("symmetry_by_label", symmetry_by_label_);
+    p.grasp.max_tilt_rad = pnh.param("max_tilt_deg", 30.0) * deg;
+    p.grasp.tilt_steps = pnh.param("tilt_steps", p.grasp.tilt_steps);
+    p.grasp.table_z_m = pnh.param("table_z", p.grasp.table_z_m);
+    p.grasp.table_margin_m = pnh.param("table_margin", p.grasp.table_margin_m);
+    p.second_look = pnh.param("second_look", p.second_look);
+    p.look.height_m = pnh.param("look_height", p.look.height_m);
+    p.look.aside_m = pnh.param("look_aside", p.look.aside_m);
+    p.look_settle_s = pnh.param("look_settle", p.look_settle_s);
+    p.look_window_s = pnh.param("look_window", p.look_window_s);
+    p.look_wait_max_s = pnh.param("look_wait_max", p.look_wait_max_s);
+    p.moved_tolerance_m = pnh.param("moved_tolerance", p.moved_tolerance_m);
+    p.moved_tolerance_rad = pnh.param("moved_tolerance_deg", 15.0) * deg;
+    p.stop_translation_m = pnh.param("stop_translation", p.stop_translation_m);
+    p.stop_rotation_rad = pnh.param("stop_rotation_deg", 0.5) * deg;
+    p.timeout_s = pnh.param("timeout", p.timeout_s);
+    const double rate = std::max(pnh.param("rate", 30.0), 1.0);
+    p.horizon_s = 1.0 / rate;
+    servo::AdaptiveGainParams g{3.0, 1.0, 20.0};
+    g.gain_at_zero = pnh.param("gain_at_zero", g.gain_at_zero);
+    g.gain_at_infinity = pnh.param("gain_at_infinity", g.gain_at_infinity);
+    g.slope_at_zero = pnh.param("slope_at_zero", g.slope_at_zero);
+    servo::JointLimitAvoidanceParams jl;
+    jl.rho = pnh.param("joint_limit_rho", jl.rho);
+    jl.rho1 = pnh.param("joint_limit_rho1", jl.rho1);
+    jl.lambda_tune = pnh.param("joint_limit_lambda", jl.lambda_tune);
+    jl.goal_gain = pnh.param("goal_gain", jl.goal_gain);
+    approach_ = std::make_unique<servo::Approach>(*arm_, p, g, jl);
+    timer_ = nh.createTimer(ros::Duration(1.0 / rate), &GraspApproach::tick, this);
   } catch (const std::exception& e) {
     NODELET_FATAL("GraspApproach: %s", e.what());
     return;
   }
-  // Default velocity limits: the URDF's.
-  urdf::Model model;
-  limits_.assign(arm_->joints().size(), 1.0);
-  if (model.initString(urdf_xml))
-    for (std::size_t i = 0; i < arm_->joints().size(); ++i) {
-      auto j = model.getJoint(arm_->joints()[i]);
-      if (j && j->limits && j->limits->velocity > 0) limits_[i] = j->limits->velocity;
-    }
-  limits_ = pnh.param("max_velocity", limits_);
-  if (limits_.size() != arm_->joints().size()) {
-    NODELET_ERROR("GraspApproach: max_velocity needs %zu values; using 0.5 rad/s", arm_->joints().size());
-    limits_.assign(arm_->joints().size(), 0.5);
-  }
-  servo::AdaptiveGainParams g{1.5, 0.6, 10.0};
-  g.gain_at_zero = pnh.param("gain_at_zero", g.gain_at_zero);
-  g.gain_at_infinity = pnh.param("gain_at_infinity", g.gain_at_infinity);
-  g.slope_at_zero = pnh.param("slope_at_zero", g.slope_at_zero);
-  law_ = std::make_unique<servo::GraspLaw>(g);
-  pre_.offset_m = pnh.param("offset", pre_.offset_m);
-  pre_.yaw_offset_rad = pnh.param("yaw_offset", pre_.yaw_offset_rad);
-  pre_.symmetric_gripper = pnh.param("symmetric_gripper", pre_.symmetric_gripper);
   max_age_ = pnh.param("max_age", max_age_);
-  stop_t_ = pnh.param("stop_translation", stop_t_);
-  stop_r_ = pnh.param("stop_rotation_deg", 0.5) * M_PI / 180;
-  timeout_ = pnh.param("timeout", timeout_);
   require_recognition_ = pnh.param("require_recognition", true);
   drive_arm_ = pnh.param("drive_arm", true);
   latch_ = pnh.param("latch_target", false);
@@ -137,21 +158,26 @@ void GraspApproach::onInit() {
   pose_sub_ = nh.subscribe("object_pose", 10, &GraspApproach::onPose, this);
   if (require_recognition_) rec_sub_ = nh.subscribe("recognition", 10, &GraspApproach::onRecognition, this);
   joints_sub_ = nh.subscribe("joint_states", 10, &GraspApproach::onJoints, this);
-  timer_ = nh.createTimer(ros::Duration(1.0 / std::max(pnh.param("rate", 30.0), 1.0)), &GraspApproach::tick, this);
 }
 
 void GraspApproach::onJoints(const sensor_msgs::JointState::ConstPtr& m) {
   std::lock_guard<std::mutex> lock(mutex_);
   for (std::size_t i = 0; i < m->name.size() && i < m->position.size(); ++i)
     for (std::size_t k = 0; k < arm_->joints().size(); ++k)
-      if (m->name[i] == arm_->joints()[k]) q_[k] = m->position[i], have_q_[k] = true;
+      if (m->name[i] == arm_->joints()[k] && std::isfinite(m->position[i])) q_[k] = m->position[i], have_q_[k] = true;
 }
 
 void GraspApproach::onRecognition(const Recognition::ConstPtr& m) {
   std::lock_guard<std::mutex> lock(mutex_);
   have_recognition_ = true;
   recognized_ = m->state == Recognition::RECOGNIZED;
-  if (!recognized_ && mode_ == Mode::Approaching) stop(Mode::Aborted, "recognition lost");  // at once
+  if (recognized_) label_ = m->label;
+  if (!recognized_ && approach_ && approach_->approaching() && !held_) {  // at once, not at the next cycle
+    approach_->pause();
+    held_ = true;
+    sendZero();
+    publishState("aborted: recognition lost");
+  }
 }
 
 void GraspApproach::onPose(const geometry_msgs::PoseStamped::ConstPtr& m) {
@@ -163,88 +189,130 @@ void GraspApproach::onPose(const geometry_msgs::PoseStamped::ConstPtr& m) {
         tf2::transformToEigen(tf_->lookupTransform(workspace_frame_, m->header.frame_id, t));
     Eigen::Isometry3d f_M_o;
     tf2::fromMsg(m->pose, f_M_o);
-    object_w_ = w_M_f * f_M_o;
+    const Eigen::Isometry3d w_M_o = w_M_f * f_M_o;
+    if (!w_M_o.matrix().allFinite()) throw Error("the pose is not finite");
+    object_w_ = w_M_o;
     pose_stamp_ = m->header.stamp;
+    if (approach_) approach_->observe(pose_stamp_.toSec(), w_M_o);
   } catch (const std::exception& e) {
     NODELET_ERROR_THROTTLE(1.0, "GraspApproach: object pose: %s", e.what());
   }
 }
 
 void GraspApproach::sendZero() {
+  if (drive_arm_) command(std::vector<double>(arm_->joints().size(), 0.0));
+}
+
+void GraspApproach::command(const std::vector<double>& v) {
   std_msgs::Float64MultiArray cmd;
-  cmd.data.assign(arm_->joints().size(), 0.0);
+  cmd.data = v;
   if (drive_arm_) cmd_pub_.publish(cmd);
 }
 
-void GraspApproach::stop(Mode mode, const std::string& why) {
-  sendZero();
-  mode_ = mode;
-  const char* names[] = {"idle", "approaching", "reached", "aborted"};
-  std::string s = names[int(mode)];
-  if (!why.empty()) s += ": " + why;
-  if (s != last_state_) {
-    std_msgs::String msg;
-    msg.data = last_state_ = s;
-    state_pub_.publish(msg);
-    NODELET_INFO("GraspApproach: %s", s.c_str());
+void GraspApproach::publishState(const std::string& s) {
+  if (s == last_state_) return;
+  std_msgs::String msg;
+  msg.data = last_state_ = s;
+  state_pub_.publish(msg);
+  NODELET_INFO("GraspApproach: %s", s.c_str());
+}
+
+bool GraspApproach::startApproach(const Eigen::Isometry3d& w_M_b) {
+  std::optional<Eigen::Vector3d> cam;
+  try {
+    cam = tf2::transformToEigen(tf_->lookupTransform(workspace_frame_, camera_frame_, ros::Time(0))).translation();
+  } catch (const std::exception&) {
+    // no camera in tf: the look pose is only raised above the pre-grasp
   }
+  auto it = symmetry_by_label_.find(label_);
+  params_.grasp.symmetry = it != symmetry_by_label_.end() ? it->second : default_symmetry_;
+  approach_->setSymmetry(params_.grasp.symmetry);
+  const auto t0 = std::chrono::steady_clock::now();
+  const bool ok = approach_->start(ros::Time::now().toSec(), *object_w_, q_, w_M_b, cam);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const servo::GraspPlan& plan = approach_->plan();
+  if (ok)
+    NODELET_INFO("GraspApproach: grasp planned in %.0f ms: %d of %d equivalent grasps reachable; yaw %.1f deg, tilt "
+                 "%.0f deg, %.2f rad from the present joints, lowest link %.0f mm above the table; look pose %.0f mm "
+                 "above it, %.1f deg clear of the line of sight", ms, plan.solved, plan.candidates,
+                 plan.grasp.yaw_rad * 180 / M_PI, plan.grasp.tilt_rad * 180 / M_PI, plan.joint_distance,
+                 plan.clearance_m * 1000,
+                 (approach_->look().pose.translation() - plan.grasp.pre_grasp.translation()).norm() * 1000,
+                 approach_->look().clearance_rad * 180 / M_PI);
+  else
+    NODELET_WARN("GraspApproach: planned in %.0f ms: %s", ms, plan.why.c_str());
+  return ok;
 }
 
 void GraspApproach::tick(const ros::TimerEvent&) {
   std::lock_guard<std::mutex> lock(mutex_);
+  using Phase = servo::Approach::Phase;
   try {
-    if (!object_w_) return stop(Mode::Idle, "no object pose yet");
-    if (require_recognition_ && !(have_recognition_ && recognized_))
-      return stop(mode_ == Mode::Approaching || mode_ == Mode::Aborted ? Mode::Aborted : Mode::Idle,
-                  "recognition is not RECOGNIZED");
+    const double now = ros::Time::now().toSec();
+    if (!object_w_) {
+      sendZero();
+      return publishState("idle: no object pose yet");
+    }
+    auto hold = [&](const std::string& why) {
+      sendZero();
+      if (approach_->approaching()) {
+        approach_->pause();
+        held_ = true;
+        return publishState("aborted: " + why);
+      }
+      if (approach_->phase() == Phase::Idle) return publishState("idle: " + why);
+      return publishState(approach_->state() + " (" + why + ")");
+    };
+    if (require_recognition_ && !(have_recognition_ && recognized_)) return hold("recognition is not RECOGNIZED");
     if (!std::all_of(have_q_.begin(), have_q_.end(), [](bool b) { return b; }))
-      return stop(Mode::Idle, "no joint_states yet");
+      return hold("no joint_states yet");
     const Eigen::Isometry3d w_M_b =
         tf2::transformToEigen(tf_->lookupTransform(workspace_frame_, base_link_, ros::Time(0)));
-    const Eigen::Isometry3d w_M_g = w_M_b * arm_->pose(q_);
-    const bool stale = servo::isStale(ros::Time::now().toSec(), pose_stamp_.toSec(), max_age_);
+    const bool stale = servo::isStale(now, pose_stamp_.toSec(), max_age_);
     // The latch outlives short gaps in the poses (the arm hides the object, a loaded recogniser
     // flickers): only an object gone for latch_release_after starts afresh.
-    if (servo::isStale(ros::Time::now().toSec(), pose_stamp_.toSec(), latch_release_after_)) latched_ = false;
-    const bool held = latch_ && latched_ && target_w_;
-    if (!stale) {
-      if (!held) target_w_ = servo::preGraspPose(*object_w_, pre_, servo::yawOf(w_M_g.linear()));
+    if (servo::isStale(now, pose_stamp_.toSec(), latch_release_after_) && !approach_->approaching()) {
+      approach_->reset();
+    }
+    if (stale) {
+      if (approach_->phase() == Phase::Reached) {
+        sendZero();
+        return publishState("reached: object pose is stale");
+      }
+      return hold("object pose is stale");
+    }
+    held_ = false;
+    // A new plan: nothing planned yet, or (without the latch) the object moved beyond the tolerance
+    // from the first look once the approach has ended.
+    const Phase ph = approach_->phase();
+    bool plan_anew = ph == Phase::Idle;
+    if (!latch_ && (ph == Phase::Reached || ph == Phase::Unreachable ||
+                    (ph == Phase::Aborted && approach_->state() != "aborted: timeout"))) {
+      const Eigen::Isometry3d& first = approach_->firstLook();
+      plan_anew = (object_w_->translation() - first.translation()).head<2>().norm() > params_.moved_tolerance_m ||
+                  servo::yawDifference(servo::yawOf(object_w_->linear()), servo::yawOf(first.linear()),
+                                       params_.grasp.symmetry, params_.grasp.two_finger) > params_.moved_tolerance_rad;
+    }
+    if (plan_anew) startApproach(w_M_b);
+    if (approach_->phase() != Phase::Unreachable && approach_->plan().reachable) {
       geometry_msgs::PoseStamped t;
       t.header.stamp = pose_stamp_;
       t.header.frame_id = workspace_frame_;
-      t.pose = tf2::toMsg(*target_w_);
+      t.pose = tf2::toMsg(approach_->plan().grasp.pre_grasp);
       target_pub_.publish(t);
     }
-    if (!drive_arm_) return stop(Mode::Idle, "published ~grasp_target; drive_arm is off");
-    if (stale) return stop(mode_ == Mode::Reached ? Mode::Reached : Mode::Aborted, "object pose is stale");
-    const servo::PoseError e = servo::poseError(w_M_g, *target_w_);
-    if (mode_ == Mode::Reached && reached_target_) {
-      const servo::PoseError moved = servo::poseError(*reached_target_, *target_w_);
-      if (moved.translation_m < 2 * stop_t_ && moved.rotation_rad < 2 * stop_r_) return stop(Mode::Reached, "");
+    if (!drive_arm_) {
+      if (approach_->phase() == Phase::Unreachable) return publishState(approach_->state());
+      return publishState("idle: published ~grasp_target; drive_arm is off");
     }
-    if (mode_ == Mode::Aborted && last_state_.find("timeout") != std::string::npos)
-      return stop(Mode::Aborted, "timeout");  // stays aborted until a restart
-    if (e.translation_m < stop_t_ && e.rotation_rad < stop_r_) {
-      reached_target_ = target_w_;
-      return stop(Mode::Reached, "");
-    }
-    if (mode_ != Mode::Approaching) approach_start_ = ros::Time::now();
-    if ((ros::Time::now() - approach_start_).toSec() > timeout_) return stop(Mode::Aborted, "timeout");
-    const std::vector<double> v = servo::limitVelocity(
-        law_->compute(w_M_b.inverse() * w_M_g, w_M_b.inverse() * *target_w_, arm_->jacobianInTip(q_)), limits_);
-    std_msgs::Float64MultiArray cmd;
-    cmd.data = v;
-    cmd_pub_.publish(cmd);
-    mode_ = Mode::Approaching;
-    latched_ = latch_;
-    if (last_state_ != "approaching") {
-      std_msgs::String msg;
-      msg.data = last_state_ = "approaching";
-      state_pub_.publish(msg);
-    }
+    const std::vector<double> v = approach_->step(now, q_, w_M_b);
+    command(v);
+    publishState(approach_->state());
   } catch (const std::exception& e) {
     NODELET_ERROR_THROTTLE(1.0, "GraspApproach: %s", e.what());
-    stop(Mode::Aborted, std::string("error: ") + e.what());
+    sendZero();
+    approach_->abort(std::string("error: ") + e.what());
+    publishState(approach_->state());
   }
 }
 

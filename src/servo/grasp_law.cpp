@@ -1,5 +1,6 @@
 #include "neurodyn/servo/grasp_law.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <visp3/core/vpVelocityTwistMatrix.h>
@@ -44,7 +45,8 @@ struct GraspLaw::Impl {
   vpFeatureThetaU tu{vpFeatureThetaU::cdRc};
 };
 
-GraspLaw::GraspLaw(const AdaptiveGainParams& gain) : impl_(std::make_unique<Impl>()) {
+GraspLaw::GraspLaw(const AdaptiveGainParams& gain, const JointLimitAvoidanceParams& jl)
+    : impl_(std::make_unique<Impl>()), jl_(jl) {
   impl_->task.setServo(vpServo::EYEINHAND_L_cVe_eJe);
   impl_->task.setInteractionMatrixType(vpServo::CURRENT, vpServo::PSEUDO_INVERSE);
   vpHomogeneousMatrix I;
@@ -71,6 +73,57 @@ std::vector<double> GraspLaw::compute(const Eigen::Isometry3d& w_M_g, const Eige
   const vpColVector qdot = impl_->task.computeControlLaw();
   std::vector<double> out(qdot.size());
   for (unsigned i = 0; i < qdot.size(); ++i) out[i] = qdot[i];
+  return out;
+}
+
+double limitScale(const std::vector<double>& q, const std::vector<double>& v, const std::vector<double>& lower,
+                  const std::vector<double>& upper, double horizon_s) {
+  if (q.size() != v.size() || lower.size() != q.size() || upper.size() != q.size())
+    throw Error("limitScale: vectors of different lengths");
+  double s = 1.0;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const double step = v[i] * horizon_s;
+    if (step > 0) {
+      const double room = upper[i] - q[i];
+      s = std::min(s, room <= 0 ? 0.0 : room / step);
+    } else if (step < 0) {
+      const double room = q[i] - lower[i];
+      s = std::min(s, room <= 0 ? 0.0 : room / -step);
+    }
+  }
+  return std::clamp(s, 0.0, 1.0);
+}
+
+std::vector<double> GraspLaw::compute(const Eigen::Isometry3d& w_M_g, const Eigen::Isometry3d& w_M_gd,
+                                      const Eigen::MatrixXd& eJe, const std::vector<double>& q,
+                                      const std::vector<double>& lower, const std::vector<double>& upper,
+                                      const std::vector<double>& q_goal, double horizon_s) {
+  const std::size_t n = std::size_t(eJe.cols());
+  if (q.size() != n || lower.size() != n || upper.size() != n || (!q_goal.empty() && q_goal.size() != n))
+    throw Error("GraspLaw: joints, limits and goal need " + std::to_string(n) + " values each");
+  std::vector<double> out = compute(w_M_g, w_M_gd, eJe);  // the pose task; sets the projection operators
+  const unsigned nu = unsigned(n);
+  vpColVector v(nu), qv(nu), qmin(nu), qmax(nu);
+  for (unsigned i = 0; i < n; ++i) v[i] = out[i], qv[i] = q[i], qmin[i] = lower[i], qmax[i] = upper[i];
+  if (n > 6) {  // a redundant arm: the secondary tasks act in the pose task's null space
+    try {
+      vpColVector sec(nu, 0.0);
+      if (jl_.enabled)
+        sec += impl_->task.secondaryTaskJointLimitAvoidance(qv, v, qmin, qmax, jl_.rho, jl_.rho1, jl_.lambda_tune);
+      if (!q_goal.empty() && jl_.goal_gain > 0) {
+        vpColVector de2dt(nu);
+        for (unsigned i = 0; i < n; ++i) de2dt[i] = -jl_.goal_gain * (q[i] - q_goal[i]);
+        sec += impl_->task.secondaryTask(de2dt);
+      }
+      for (unsigned i = 0; i < n; ++i)
+        if (std::isfinite(sec[i])) v[i] += sec[i];
+    } catch (const vpException&) {
+      // no free degree of freedom at this configuration (a singularity): the pose task alone
+    }
+  }
+  for (unsigned i = 0; i < n; ++i) out[i] = v[i];
+  last_scale_ = limitScale(q, out, lower, upper, horizon_s);
+  for (double& x : out) x *= last_scale_;
   return out;
 }
 

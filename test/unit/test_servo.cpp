@@ -6,11 +6,14 @@
 
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <sstream>
 
 #include "neurodyn/core/error.h"
+#include "neurodyn/servo/approach.h"
 #include "neurodyn/servo/gating.h"
+#include "neurodyn/servo/grasp_planner.h"
 #include "neurodyn/servo/gaze_law.h"
 #include "neurodyn/servo/grasp_law.h"
 #include "neurodyn/servo/kinematics.h"
@@ -249,4 +252,188 @@ TEST(ServoGraspLaw, ReachesThePreGraspPoseOnTheSimulatedArm) {
   EXPECT_LT(e.rotation_rad, 2 * M_PI / 180);
   std::cout << "[ figures  ] grasp law: within 5 mm / 2 deg after " << t_reached << " s; final "
             << e.translation_m * 1000 << " mm, " << e.rotation_rad * 180 / M_PI << " deg\n";
+}
+
+namespace {
+Eigen::Isometry3d objectAt(double x, double y, double yaw) {
+  Eigen::Isometry3d o = Eigen::Isometry3d::Identity();
+  o.translation() = Eigen::Vector3d(x, y, 0.0);
+  o.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return o;
+}
+}  // namespace
+
+TEST(ServoKinematics, LimitsInverseAndClearanceFromTheUrdf) {
+  const sim::Robot r = sim::Robot::fromFile(kUrdfPath);
+  const ChainKinematics arm(urdf(), "base_link", "gripper_frame");
+  ASSERT_EQ(arm.joints().size(), 7u);
+  for (std::size_t i = 0; i < arm.joints().size(); ++i)
+    for (const auto& j : r.joints())
+      if (j.name == arm.joints()[i]) {
+        EXPECT_EQ(arm.lower()[i], j.lower);
+        EXPECT_EQ(arm.upper()[i], j.upper);
+        EXPECT_EQ(arm.maxVelocity()[i], j.max_velocity);
+      }
+  std::mt19937 rng(7);
+  int solved = 0;
+  for (int k = 0; k < 20; ++k) {
+    std::vector<double> q(7), seed(7);
+    for (std::size_t i = 0; i < 7; ++i) {
+      std::uniform_real_distribution<double> u(0.8 * arm.lower()[i], 0.8 * arm.upper()[i]);
+      q[i] = u(rng);
+      seed[i] = q[i] + std::uniform_real_distribution<double>(-0.2, 0.2)(rng);
+    }
+    const Eigen::Isometry3d t = arm.pose(q);
+    EXPECT_LE((t.translation() - arm.shoulder()).norm(), arm.reach() + 1e-9);
+    if (const auto s = arm.inverse(t, seed)) {
+      ++solved;
+      const PoseError e = poseError(arm.pose(*s), t);
+      EXPECT_LT(e.translation_m, 1e-4);
+      for (std::size_t i = 0; i < 7; ++i) EXPECT_TRUE((*s)[i] >= arm.lower()[i] && (*s)[i] <= arm.upper()[i]);
+    }
+  }
+  EXPECT_GE(solved, 18) << "the joint-limited solver from a nearby seed";
+  // Far beyond the chain: no solution.
+  Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
+  far.translation() = arm.shoulder() + Eigen::Vector3d(arm.reach() + 0.1, 0, 0);
+  EXPECT_FALSE(arm.inverse(far, std::vector<double>(7, 0.1)));
+  // Upright (all zero) every link is above the table; the arm's base cylinder is the lowest, 10 cm up.
+  const Clearance c = arm.clearance(std::vector<double>(7, 0.0), sim::Scenario::defaultRobotBase(),
+                                    Eigen::Vector3d::UnitZ(), 0.0);
+  EXPECT_NEAR(c.height_m, 0.10, 1e-9);
+  EXPECT_EQ(c.link, "arm_base");
+}
+
+TEST(ServoGraspPlanner, EquivalentGraspsAndTheirSymmetry) {
+  const Eigen::Isometry3d o = objectAt(0.2, 0.1, 0.3);
+  GraspParams p;
+  p.symmetry = 2;
+  auto tiers = equivalentGrasps(o, p, Eigen::Vector2d(1, 0));
+  ASSERT_EQ(tiers.size(), 4u);
+  EXPECT_EQ(tiers[0].size(), 2u);  // a box turned by half a circle, a two-finger gripper: yaw, yaw + pi
+  EXPECT_EQ(tiers[1].size(), 8u);  // four lean directions
+  const Eigen::Isometry3d vertical = preGraspPose(o, PreGraspParams{}, 0.3);
+  EXPECT_LT(poseError(tiers[0][0].pre_grasp, vertical).translation_m, 1e-12);
+  EXPECT_LT(poseError(tiers[0][0].pre_grasp, vertical).rotation_rad, 1e-12);
+  for (const Grasp& g : tiers[3]) {  // 30 degrees from vertical, the object 15 cm along the approach
+    EXPECT_NEAR(std::acos(-g.pre_grasp.linear().col(2).z()), M_PI / 6, 1e-9);
+    const Eigen::Vector3d to = o.translation() - g.pre_grasp.translation();
+    EXPECT_NEAR(to.norm(), 0.15, 1e-12);
+    EXPECT_NEAR(to.normalized().dot(g.pre_grasp.linear().col(2)), 1.0, 1e-12);
+  }
+  p.symmetry = 4;
+  EXPECT_EQ(equivalentGrasps(o, p, Eigen::Vector2d(1, 0))[0].size(), 4u);
+  p.symmetry = 0;  // any angle, every 30 degrees
+  EXPECT_EQ(equivalentGrasps(o, p, Eigen::Vector2d(1, 0))[0].size(), 12u);
+  p.symmetry = 1, p.two_finger = false;
+  EXPECT_EQ(equivalentGrasps(o, p, Eigen::Vector2d(1, 0))[0].size(), 1u);
+  EXPECT_NEAR(yawDifference(0.1, 0.1 + M_PI, 1, true), 0.0, 1e-12);
+  EXPECT_NEAR(yawDifference(0.1, 0.1 + M_PI, 1, false), M_PI, 1e-12);
+  EXPECT_NEAR(yawDifference(0.0, M_PI / 2 + 0.05, 4, false), 0.05, 1e-12);
+  EXPECT_NEAR(yawDifference(0.0, 1.0, 0, true), 0.0, 1e-12);
+  EXPECT_NEAR(yawDifference(0.0, M_PI / 3 + 0.02, 3, true), 0.02, 1e-12);  // lcm(3, 2): every 60 degrees
+}
+
+TEST(ServoGraspLaw, LimitScaleKeepsEveryJointInside) {
+  const std::vector<double> lo{-1, -1}, hi{1, 1};
+  EXPECT_DOUBLE_EQ(limitScale({0, 0}, {1, 1}, lo, hi, 0.1), 1.0);
+  EXPECT_DOUBLE_EQ(limitScale({0.95, 0}, {1, 0}, lo, hi, 0.1), 0.5);
+  EXPECT_DOUBLE_EQ(limitScale({1.0, 0}, {1, 0}, lo, hi, 0.1), 0.0);
+  EXPECT_DOUBLE_EQ(limitScale({1.0, 0}, {-1, 0}, lo, hi, 0.1), 1.0);  // back inside is free
+  EXPECT_THROW(limitScale({0}, {1, 1}, lo, hi, 0.1), Error);
+}
+
+namespace {
+struct ApproachRun {
+  bool planned = false, reached = false;
+  double t_reach = -1, err_mm = 1e9, err_deg = 1e9, min_clearance = 1e9;
+  int limit_violations = 0;
+  std::string state;
+};
+// One approach on the simulated arm at 30 Hz from its present joints, the object seen where it is.
+ApproachRun approachOnce(sim::Robot& r, const ChainKinematics& arm, Approach& a, const Eigen::Isometry3d& o, double max_s,
+                 const std::function<Eigen::Isometry3d(double)>& seen = {}) {
+  ApproachRun run;
+  const double dt = 1.0 / 30;
+  const Eigen::Isometry3d w_M_b = r.basePose();
+  const Eigen::Vector3d cam = r.cameraPose().translation();
+  run.planned = a.start(0.0, o, group(r, arm.joints()), w_M_b, cam);
+  run.state = a.state();
+  if (!run.planned) return run;
+  for (int k = 0; k * dt < max_s && a.approaching(); ++k) {
+    const double t = k * dt;
+    a.observe(t, seen ? seen(t) : o);
+    const std::vector<double> q = group(r, arm.joints());
+    const std::vector<double> v = a.step(t, q, w_M_b);
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      const double qn = q[i] + v[i] * dt;
+      if (qn < arm.lower()[i] - 1e-9 || qn > arm.upper()[i] + 1e-9) ++run.limit_violations;
+    }
+    r.command(sim::armJoints(), v);
+    r.step(dt);
+    run.min_clearance = std::min(run.min_clearance,
+                                 arm.clearance(group(r, arm.joints()), w_M_b, Eigen::Vector3d::UnitZ(), 0.0).height_m);
+    if (a.phase() == Approach::Phase::Reached) run.t_reach = t + dt;
+  }
+  run.state = a.state();
+  const PoseError e = poseError(r.pose("gripper_frame"), a.plan().grasp.pre_grasp);
+  run.err_mm = e.translation_m * 1000, run.err_deg = e.rotation_rad * 180 / M_PI;
+  run.reached = a.phase() == Approach::Phase::Reached;
+  return run;
+}
+}  // namespace
+
+TEST(ServoApproach, ReachesWhatItCanAndRefusesTheRestOnTheSimulatedArm) {
+  sim::Robot r = sim::Robot::fromFile(kUrdfPath);
+  r.setBasePose(sim::Scenario::defaultRobotBase());
+  const ChainKinematics arm(urdf(), "base_link", "gripper_frame");
+  ApproachParams p;
+  p.grasp.symmetry = 2;
+  Approach a(arm, p);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> ux(-0.3, 0.9), uy(-0.8, 0.6), uyaw(-M_PI, M_PI);
+  int reached = 0, refused = 0, failed = 0;
+  double worst_mm = 0, worst_deg = 0, worst_t = 0, min_clear = 1e9;
+  for (int k = 0; k < 16; ++k) {
+    const Eigen::Isometry3d o = objectAt(ux(rng), uy(rng), uyaw(rng));
+    const ApproachRun run = approachOnce(r, arm, a, o, 20.0);
+    if (!run.planned) {
+      ++refused;
+      EXPECT_EQ(run.state.rfind("unreachable: ", 0), 0u) << run.state;
+      continue;
+    }
+    EXPECT_EQ(run.limit_violations, 0);
+    min_clear = std::min(min_clear, run.min_clearance);
+    if (run.reached && run.t_reach < 15.0 && run.err_mm < 5 && run.err_deg < 2) {
+      ++reached;
+      worst_mm = std::max(worst_mm, run.err_mm), worst_deg = std::max(worst_deg, run.err_deg);
+      worst_t = std::max(worst_t, run.t_reach);
+    } else {
+      ++failed;
+      ADD_FAILURE() << "(" << o.translation().x() << ", " << o.translation().y() << "): " << run.state << ", "
+                    << run.err_mm << " mm, " << run.err_deg << " deg after " << run.t_reach << " s";
+    }
+  }
+  std::printf("[ figures  ] approach (unit, the simulated arm): %d reached (worst %.2f mm, %.3f deg, %.2f s), "
+              "%d refused as unreachable, %d failed; lowest link %.1f mm above the table\n", reached, worst_mm,
+              worst_deg, worst_t, refused, failed, min_clear * 1000);
+  EXPECT_GT(reached, 4);
+  EXPECT_GT(refused, 2);
+  EXPECT_GE(min_clear, p.grasp.table_margin_m - 1e-3);
+}
+
+TEST(ServoApproach, RefusesATargetThatMovedBeforeTheSecondLook) {
+  sim::Robot r = sim::Robot::fromFile(kUrdfPath);
+  r.setBasePose(sim::Scenario::defaultRobotBase());
+  const ChainKinematics arm(urdf(), "base_link", "gripper_frame");
+  Approach a(arm, ApproachParams{});
+  const Eigen::Isometry3d o = objectAt(0.06, -0.12, 0.35);
+  // Seen 5 cm farther from 1 s on, while the arm is on its way to the look pose.
+  const ApproachRun run = approachOnce(r, arm, a, o, 20.0, [&](double t) {
+    return t < 1.0 ? o : Eigen::Isometry3d(Eigen::Translation3d(0.05, 0, 0) * o);
+  });
+  EXPECT_EQ(run.state.rfind("aborted: target moved 50 mm", 0), 0u) << run.state;
+  // Seen where it was: reached.
+  const ApproachRun still = approachOnce(r, arm, a, o, 20.0);
+  EXPECT_TRUE(still.reached) << still.state;
 }
