@@ -53,9 +53,14 @@ ChainKinematics::ChainKinematics(const std::string& urdf_xml, const std::string&
   if (!kdl_parser::treeFromUrdfModel(model, tree)) throw Error("ChainKinematics: the URDF does not parse");
   if (!tree.getChain(base, tip, impl_->chain))
     throw Error("ChainKinematics: no chain from " + base + " to " + tip + " in the URDF");
-  bool first = true;
-  KDL::Frame f = KDL::Frame::Identity();
-  for (const auto& seg : impl_->chain.segments) {
+  // The shoulder: the origin of the last movable joint in chain order that no earlier joint moves (it
+  // lies on every earlier joint's axis); reach_: what the segments after it can add up to.
+  KDL::Frame f = KDL::Frame::Identity();  // the segment's parent frame at q = 0
+  std::vector<std::pair<KDL::Vector, KDL::Vector>> axes;  // earlier joints' (point, direction), base frame
+  std::vector<double> spans;
+  int shoulder_seg = -1;
+  for (std::size_t si = 0; si < impl_->chain.segments.size(); ++si) {
+    const auto& seg = impl_->chain.segments[si];
     std::vector<Eigen::Vector3d> pts;
     if (const auto link = model.getLink(seg.getName())) {
       if (!link->collision_array.empty()) {
@@ -71,27 +76,29 @@ ChainKinematics::ChainKinematics(const std::string& urdf_xml, const std::string&
     const KDL::Joint& j = seg.getJoint();
     // How far this segment can carry its tip from its parent's frame, whatever the joint's value.
     const KDL::Vector o = j.JointOrigin();
-    const double span = o.Norm() + (seg.getFrameToTip().p - o).Norm();
-    if (j.getType() == KDL::Joint::None) {
-      if (first) f = f * seg.pose(0.0);
-      else reach_ += span;
-      continue;
+    spans.push_back(o.Norm() + (seg.getFrameToTip().p - o).Norm());
+    if (j.getType() != KDL::Joint::None) {
+      const KDL::Vector w_o = f * o, w_axis = f.M * j.JointAxis();
+      bool fixed = true;
+      for (const auto& [pt, dir] : axes) fixed = fixed && ((w_o - pt) * dir).Norm() < 1e-9 * std::max(1.0, dir.Norm());
+      if (fixed) {
+        shoulder_seg = int(si);
+        shoulder_ = Eigen::Vector3d(w_o.x(), w_o.y(), w_o.z());
+        reach_ = (seg.getFrameToTip().p - o).Norm();  // from the joint's origin to its own tip
+      }
+      axes.emplace_back(w_o, w_axis);
+      joints_.push_back(j.getName());
+      const auto uj = model.getJoint(j.getName());
+      const bool limited = uj && uj->limits && uj->type != urdf::Joint::CONTINUOUS;
+      lower_.push_back(limited ? uj->limits->lower : -1e9);
+      upper_.push_back(limited ? uj->limits->upper : 1e9);
+      velocity_.push_back(uj && uj->limits ? uj->limits->velocity : 0.0);
+      if (first_moving_ < 0) first_moving_ = int(si);
     }
-    if (first) {
-      const KDL::Vector s0 = f * o;
-      shoulder_ = Eigen::Vector3d(s0.x(), s0.y(), s0.z());
-      reach_ += (seg.getFrameToTip().p - o).Norm();
-      first = false;
-    } else {
-      reach_ += span;
-    }
-    joints_.push_back(j.getName());
-    const auto uj = model.getJoint(j.getName());
-    const bool limited = uj && uj->limits && uj->type != urdf::Joint::CONTINUOUS;
-    lower_.push_back(limited ? uj->limits->lower : -1e9);
-    upper_.push_back(limited ? uj->limits->upper : 1e9);
-    velocity_.push_back(uj && uj->limits ? uj->limits->velocity : 0.0);
+    f = f * seg.pose(0.0);
   }
+  for (std::size_t si = std::size_t(std::max(shoulder_seg, 0)) + 1; si < spans.size(); ++si) reach_ += spans[si];
+  if (shoulder_seg < 0) reach_ = std::numeric_limits<double>::infinity();  // no movable joint
 }
 ChainKinematics::~ChainKinematics() = default;
 ChainKinematics::ChainKinematics(ChainKinematics&&) noexcept = default;
@@ -161,7 +168,7 @@ std::optional<std::vector<double>> ChainKinematics::inverse(const Eigen::Isometr
   }
   KDL::ChainFkSolverPos_recursive fk(impl_->chain);
   KDL::ChainIkSolverVel_pinv vel(impl_->chain);
-  KDL::ChainIkSolverPos_NR_JL ik(impl_->chain, qmin, qmax, fk, vel, 300, 1e-6);
+  KDL::ChainIkSolverPos_NR_JL ik(impl_->chain, qmin, qmax, fk, vel, 150, 1e-6);
   const KDL::Frame goal = toKdl(base_M_tip);
   if (ik.CartToJnt(init, goal, out) < 0) return std::nullopt;
   std::vector<double> q(n);
@@ -191,12 +198,12 @@ std::vector<Eigen::Vector3d> ChainKinematics::linkPoints(const std::vector<doubl
 }
 
 Clearance ChainKinematics::clearance(const std::vector<double>& q, const Eigen::Isometry3d& w_M_b,
-                                     const Eigen::Vector3d& n, double d) const {
+                                     const Eigen::Vector3d& n, double d, bool moving_only) const {
   const KDL::JntArray a = toKdl(q, joints_.size());
   KDL::ChainFkSolverPos_recursive fk(impl_->chain);
   Clearance c;
   c.height_m = std::numeric_limits<double>::infinity();
-  for (unsigned s = 0; s < impl_->chain.getNrOfSegments(); ++s) {
+  for (unsigned s = moving_only ? unsigned(std::max(first_moving_, 0)) : 0u; s < impl_->chain.getNrOfSegments(); ++s) {
     KDL::Frame f;
     fk.JntToCart(a, f, int(s) + 1);
     const Eigen::Isometry3d w_M_l = w_M_b * toEigen(f);

@@ -14,7 +14,10 @@
 // ServoGrasp: GraspApproach is fed the box's ground-truth pose as object_pose; the gripper (tf) must
 // reach ~grasp_target within 5 mm and 2 degrees, ~state must say reached, and the arm commands must be
 // zero once reached; then the pose stops coming (stale) and the commands stay zero. The recognition it
-// requires is sent by the test; LOST while approaching must zero the arm at once and abort.
+// requires is sent by the test; LOST while approaching must zero the arm at once and abort. Then, the
+// object gone long enough to release the latch, a new approach: once the arm is on its way the fed
+// pose jumps 6 cm, and the second look must refuse it (`aborted: target moved ...`) with the arm
+// held still, neither following the new pose nor finishing the old one.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
@@ -401,7 +404,7 @@ TEST(ServoGrasp, ReachesThePreGraspPoseAndStopsThere) {
   });
   ASSERT_TRUE(waitFor([&] { return bool(target); }, 60)) << "no ~grasp_target";
   // Recognition lost while approaching: zero at once, aborted, and the approach resumes after.
-  ASSERT_TRUE(waitFor([&] { return state == "approaching"; }, 30)) << "state: " << state;
+  ASSERT_TRUE(waitFor([&] { return state.rfind("approaching", 0) == 0; }, 30)) << "state: " << state;
   waitFor([] { return false; }, 1.0);
   const ros::WallTime t_lost = ros::WallTime::now();
   const std::size_t seen_before = states.size();
@@ -476,6 +479,67 @@ TEST(ServoGrasp, ReachesThePreGraspPoseAndStopsThere) {
   waitFor([&] { return cmds.size() >= m + 5; }, 5);
   for (std::size_t i = m; i < cmds.size(); ++i) EXPECT_TRUE(allZero(cmds[i])) << "command " << i;
   EXPECT_NE(state.find("stale"), std::string::npos) << state;
+}
+
+TEST(ServoGrasp, RefusesATargetMovedWhileTheArmIsOnItsWay) {
+  ros::NodeHandle nh;
+  tf2_ros::Buffer tf(ros::Duration(60));
+  tf2_ros::TransformListener listener(tf);
+  std::string state;
+  std::vector<std::string> states;
+  struct Cmd { ros::WallTime t; std::vector<double> v; };
+  std::vector<Cmd> cmds;
+  auto s2 = nh.subscribe<std_msgs::String>("/grasp_approach/state", 100, [&](const auto& m) {
+    state = m->data;
+    states.push_back(m->data);
+  });
+  auto s3 = nh.subscribe<std_msgs::Float64MultiArray>("/arm/joint_velocity", 100,
+                                                       [&](const auto& m) { cmds.push_back({ros::WallTime::now(), m->data}); });
+  auto pub = nh.advertise<geometry_msgs::PoseStamped>("/test/object_pose", 10);
+  auto rec_pub = nh.advertise<neurodyn::Recognition>("/recognizer/recognition", 10);
+  ASSERT_TRUE(tf.canTransform("workspace", "gt/box", ros::Time(0), ros::Duration(20)));
+  // The object gone for longer than latch_release_after: the next pose starts a new approach.
+  const double release = nh.param("/grasp_approach/latch_release_after", 5.0);
+  waitFor([] { return false; }, release + 1.0);
+  const Eigen::Isometry3d w_M_o = tf2::transformToEigen(tf.lookupTransform("workspace", "gt/box", ros::Time(0)));
+  Eigen::Vector3d shift(0, 0, 0);
+  std::vector<double> fed_vs_truth_mm;
+  ros::WallTimer feeder = nh.createWallTimer(ros::WallDuration(0.1), [&](const ros::WallTimerEvent&) {
+    geometry_msgs::PoseStamped p;
+    p.header.frame_id = "workspace";
+    p.header.stamp = ros::Time::now();
+    Eigen::Isometry3d seen = w_M_o;
+    seen.translation() += shift;
+    p.pose = tf2::toMsg(seen);
+    pub.publish(p);
+    fed_vs_truth_mm.push_back(shift.norm() * 1000);
+    neurodyn::Recognition r;
+    r.header = p.header;
+    r.state = neurodyn::Recognition::RECOGNIZED;
+    r.label = "box";
+    rec_pub.publish(r);
+  });
+  const std::size_t i0 = states.size();
+  ASSERT_TRUE(waitFor([&] { return state == "approaching"; }, 30)) << "state: " << state;
+  waitFor([] { return false; }, 0.5);  // on its way to the look pose
+  ASSERT_EQ(state, "approaching") << "the test must move the object while the arm is on its way";
+  shift = Eigen::Vector3d(0.06, 0.0, 0.0);
+  ASSERT_TRUE(waitFor([&] { return state.rfind("aborted", 0) == 0 || state == "reached"; }, 60)) << state;
+  const ros::WallTime t_abort = ros::WallTime::now();
+  std::string seen_states;
+  for (std::size_t i = i0; i < states.size(); ++i) seen_states += " '" + states[i] + "'";
+  std::printf("[ figures  ] grasp, target moved 60 mm while the arm was on its way: states%s\n", seen_states.c_str());
+  std::printf("[ figures  ] grasp, the object poses fed (the recogniser is not in this loop): %zu, %s\n",
+              fed_vs_truth_mm.size(), "the ground truth until the jump, then 60 mm from it");
+  EXPECT_EQ(state.rfind("aborted: target moved", 0), 0u) << state;
+  // Held still after the refusal: every command zero, the state unchanged, for 2 s.
+  waitFor([] { return false; }, 2.0);
+  int nonzero = 0, n = 0;
+  for (const auto& c : cmds)
+    if (c.t > t_abort + ros::WallDuration(0.05)) ++n, nonzero += !allZero(c.v);
+  EXPECT_GT(n, 10);
+  EXPECT_EQ(nonzero, 0);
+  EXPECT_EQ(state.rfind("aborted: target moved", 0), 0u) << state;
 }
 
 // ServoCalibration (calibration.test): `calibrate` writes the robot's pose in the workspace from the

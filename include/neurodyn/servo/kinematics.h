@@ -48,17 +48,19 @@ public:
   /// None when it does not converge.
   std::optional<std::vector<double>> inverse(const Eigen::Isometry3d& base_M_tip,
                                              const std::vector<double>& seed) const;
-  /// An upper bound of how far the tip can be from the first movable joint's origin [m] (the sum of the
-  /// segments' lengths after it): a tip pose farther than this cannot be reached at all.
+  /// An upper bound of how far the tip can be from the shoulder [m] (the sum of the segments' lengths
+  /// after it): a tip pose farther than this cannot be reached at all.
   double reach() const { return reach_; }
-  /// The first movable joint's origin in the base frame (constant: nothing moves it).
+  /// The shoulder: the origin of the last movable joint that no earlier joint moves (it lies on every
+  /// earlier joint's axis), in the base frame.
   const Eigen::Vector3d& shoulder() const { return shoulder_; }
 
   /// The lowest point of every link's geometry (the corners of its boxes' and cylinders' bounding boxes,
   /// by forward kinematics of each segment) above the plane n . x = d of the frame w, the chain's base
-  /// at w_M_b; n a unit normal. Links without geometry count by their frame's origin.
+  /// at w_M_b; n a unit normal. Links without geometry count by their frame's origin. moving_only: only
+  /// the links from the first movable joint on (not the fixed mount before it).
   Clearance clearance(const std::vector<double>& q, const Eigen::Isometry3d& w_M_b, const Eigen::Vector3d& n,
-                      double d) const;
+                      double d, bool moving_only = false) const;
   /// Every link point (as clearance() uses them) in the frame w.
   std::vector<Eigen::Vector3d> linkPoints(const std::vector<double>& q, const Eigen::Isometry3d& w_M_b) const;
 
@@ -68,6 +70,7 @@ private:
   std::vector<std::string> joints_;
   std::vector<double> lower_, upper_, velocity_;
   double reach_ = 0;
+  int first_moving_ = -1;
   Eigen::Vector3d shoulder_ = Eigen::Vector3d::Zero();
 };
 
