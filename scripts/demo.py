@@ -542,6 +542,21 @@ class Demo:
         log(f"followed: worst {worst:.1f} px off the centre (at {worst_t or 0:.2f} s), other labels reported: "
             f"{sorted(others) or 'none'}, {res['push_lost_frames']} of {len(recs)} frames not recognised", self.scen_t)
 
+    def grasp_symmetry(self, name):
+        """The object's turn symmetry order for the grasp, from the catalogue's shape: a lying box, can or
+        bottle looks alike turned by half a circle (2), an upright can, a mug (its body) or a ball at any
+        angle (0), anything else not at all (1)."""
+        obj = next((o for o in self.scenario["objects"] if o.get("name", o["object"]) == name), None)
+        spec = next((c for c in self.catalogue["objects"] if obj and c["name"] == obj["object"]), None)
+        if spec is None:
+            return 1
+        shape, side = spec["shape"], spec.get("rest", "upright") == "side"
+        if shape == "ball" or shape == "mug" or (shape in ("cylinder", "bottle") and not side):
+            return 0
+        if shape in ("box", "cylinder", "bottle"):
+            return 2
+        return 1
+
     def grasp(self, name, label, deadline_s):
         self.grasp_state = ""
         self.grasp_target = None
@@ -558,44 +573,67 @@ class Demo:
                 time.sleep(0.1)
         th = threading.Thread(target=republish, daemon=True)
         th.start()
-        # GraspApproach's own timeout (servo.yaml, 30 s) aborts for good until a restart: on this shared
-        # machine an approach can take longer, so the demo restarts it, within its own deadline
+        symmetry = self.grasp_symmetry(name)
+        # The approach ends reached, refused (unreachable), or aborted for good (a timeout, the second
+        # look refusing a target that moved, a command refused at the table); a timeout aborts until a
+        # restart, and on this shared machine an approach can take longer, so the demo restarts it then,
+        # within its own deadline.
+        final = ("reached", "unreachable", "aborted: timeout", "aborted: target moved", "aborted: no second look",
+                 "aborted: the command", "aborted: error")
         end = time.monotonic() + deadline_s
         ok, tries = False, 0
         while not ok and time.monotonic() < end:
             tries += 1
             self.grasp_state = ""
             p = self.spawn(["roslaunch", "neurodyn", "demo_servo.launch", "gaze:=false", "manager:=grasp_manager",
-                            "object_pose:=/demo/grasp_object_pose", "require_recognition:=false"],
-                           f"grasp_{name}_{tries}")
-            ok = self.wait(lambda: self.grasp_state.startswith("reached") or
-                           self.grasp_state.startswith("aborted: timeout"), max(1.0, end - time.monotonic()),
+                            "object_pose:=/demo/grasp_object_pose", "require_recognition:=false",
+                            f"symmetry:={symmetry}"], f"grasp_{name}_{tries}")
+            ok = self.wait(lambda: self.grasp_state.startswith(final), max(1.0, end - time.monotonic()),
                            f"the arm reaching the pre-grasp pose of '{label}'")
             ok = ok and self.grasp_state.startswith("reached")
-            if not ok and time.monotonic() < end:
+            if not ok and self.grasp_state.startswith("aborted: timeout") and time.monotonic() < end:
                 log(f"GraspApproach says '{self.grasp_state}'; restarting it", self.scen_t)
                 self.stop(p)
+            elif not ok:
+                log(f"GraspApproach says '{self.grasp_state}'", self.scen_t)
+                break
         self.results[name]["grasp_tries"] = tries
         self.frames_pass(3)
         res = self.results[name]
         res["grasp_state"] = self.grasp_state
-        offset = rospy.get_param("/grasp_approach/offset", 0.15)
-        yaw_off = rospy.get_param("/grasp_approach/yaw_offset", 0.0)
-        symmetric = rospy.get_param("/grasp_approach/symmetric_gripper", True)
+        res["grasp_symmetry"] = symmetry
+        # The chosen grasp relative to the pose the arm reached for (E), carried onto the ground truth:
+        # the truth's yaw in the recogniser's convention (+ yaw_offset), taken modulo the grasp's
+        # symmetry nearest E's (any angle: E's own).
         r_g, t_g = self.lookup("workspace", "gripper_frame")
         r_o, t_o = self.lookup("workspace", "gt/" + name)
-        yaw = yaw_of(r_o) + res["yaw_offset"] + yaw_off
-        if symmetric and abs(wrap(yaw - yaw_of(r_g))) > math.pi / 2:
-            yaw += math.pi
-        r_t = rot_z(yaw) @ np.diag([1.0, -1.0, -1.0])  # gripper z down
-        t_t = t_o + np.array([0, 0, offset])
-        res["grasp_mm"] = 1000 * float(np.linalg.norm(t_g - t_t))
-        res["grasp_deg"] = math.degrees(rot_angle(r_g.T @ r_t))
+        q = seen.pose.orientation
+        r_e = quat_to_rot((q.x, q.y, q.z, q.w))
+        t_e = np.array([seen.pose.position.x, seen.pose.position.y, seen.pose.position.z])
+        two_finger = rospy.get_param("/grasp_approach/symmetric_gripper", True)
+        order = symmetry * 2 // math.gcd(symmetry, 2) if (two_finger and symmetry > 0) else symmetry
+        yaw_e = yaw_of(r_e)
+        yaw_t = yaw_of(r_o) + res["yaw_offset"]
+        yaw_t = yaw_e if order == 0 else yaw_e + math.remainder(yaw_t - yaw_e, 2 * math.pi / order)
+        r_truth = rot_z(yaw_t)
         if self.grasp_target is not None:
             q, tp = self.grasp_target.pose.orientation, self.grasp_target.pose.position
             r_c = quat_to_rot((q.x, q.y, q.z, q.w))
-            res["grasp_vs_own_target_mm"] = 1000 * float(np.linalg.norm(t_g - np.array([tp.x, tp.y, tp.z])))
+            t_c = np.array([tp.x, tp.y, tp.z])
+            # E^-1 T, then the truth (its table point, yaw_t) times that
+            r_rel = rot_z(yaw_e).T @ r_c
+            t_rel = rot_z(yaw_e).T @ (t_c - np.array([t_e[0], t_e[1], 0.0]))
+            r_t = r_truth @ r_rel
+            t_t = np.array([t_o[0], t_o[1], 0.0]) + r_truth @ t_rel
+            res["grasp_tilt_deg"] = math.degrees(math.acos(max(-1.0, min(1.0, -r_c[2, 2]))))
+            res["grasp_vs_own_target_mm"] = 1000 * float(np.linalg.norm(t_g - t_c))
             res["grasp_vs_own_target_deg"] = math.degrees(rot_angle(r_g.T @ r_c))
+        else:  # no grasp chosen (refused): against the vertical pre-grasp of the truth
+            offset = rospy.get_param("/grasp_approach/offset", 0.15)
+            r_t = r_truth @ np.diag([1.0, -1.0, -1.0])
+            t_t = t_o + np.array([0, 0, offset])
+        res["grasp_mm"] = 1000 * float(np.linalg.norm(t_g - t_t))
+        res["grasp_deg"] = math.degrees(rot_angle(r_g.T @ r_t))
         self.stop(p)
         done.set()
         th.join()
@@ -680,8 +718,7 @@ class Demo:
             log(f"arm {'at' if ok else 'short of'} the pre-grasp pose of '{label}' ({res.get('grasp_state')}): "
                 f"{fmt(res.get('grasp_mm'))} mm / {fmt(res.get('grasp_deg'), '.2f')} deg from the ground truth's; "
                 f"{res['time_s']:.1f} s since find", self.scen_t)
-            if k == 0 or k == len(self.cfg["find"]) - 1:
-                self.capture(f"rviz_{5 + k}_grasp_{name}")
+            self.capture(f"rviz_{5 + k}_grasp_{name}")
             if k < len(self.cfg["find"]) - 1:
                 self.home()
 
@@ -775,14 +812,15 @@ class Demo:
     def summary(self):
         def f(v, fmt):
             return "-" if v is None else format(v, fmt)
-        rows = ["| object | recognised | pose error mm / deg | gaze error px | grasp-approach error mm / deg | time s |",
-                "|---|---|---|---|---|---|"]
+        rows = ["| object | recognised | pose error mm / deg | gaze error px | grasp-approach error mm / deg | grasp "
+                "| time s |", "|---|---|---|---|---|---|---|"]
         for name in self.cfg["find"]:
             r = self.results[name]
             rec = "yes" if r.get("recognised") else "no" + (f" (saw {', '.join(r.get('labels_seen', [])) or 'none'})")
             rows.append(f"| {r['label']} | {rec} | {f(r.get('pose_mm'), '.1f')} / {f(r.get('pose_deg'), '.1f')} | "
                         f"{f(r.get('gaze_px'), '.1f')} | {f(r.get('grasp_mm'), '.1f')} / {f(r.get('grasp_deg'), '.2f')}"
-                        f" | {f(r.get('time_s'), '.1f')} |")
+                        f" | {r.get('grasp_state', '-')}, tilt {f(r.get('grasp_tilt_deg'), '.0f')} deg | "
+                        f"{f(r.get('time_s'), '.1f')} |")
         push = self.results[self.cfg["push"]["name"]]
         notes = []
         if "push_worst_px" in push:
@@ -793,7 +831,9 @@ class Demo:
         notes.append("Pose error: median over the settled frames of the recogniser's ~object_pose against the "
                      "gt/<name> frame (table distance; yaw relative to the learned view). Gaze error: mean distance "
                      "of the object's visible pixels' centroid from the image centre once settled. Grasp-approach "
-                     "error: gripper_frame against the pre-grasp pose built from the ground truth. Time: from find "
+                     "error: gripper_frame against the chosen grasp (~grasp_target relative to the pose the arm reached for) "
+                     "carried onto the ground truth, its yaw taken modulo the grasp's symmetry. Grasp: the approach's "
+                     "last state and the chosen grasp's tilt from vertical. Time: from find "
                      "to the arm at its pre-grasp pose (wall clock; load "
                      f"{os.getloadavg()[0]:.1f}).")
         if not self.have_find:

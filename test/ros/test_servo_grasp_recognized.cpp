@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include <geometry_msgs/PoseStamped.h>
@@ -92,6 +93,7 @@ TEST(ServoGraspRecognized, ReachesThePreGraspPoseOfTheGroundTruthFromTheRecognis
   sensor_msgs::ImageConstPtr image;
   geometry_msgs::PoseStampedConstPtr target;
   std::vector<geometry_msgs::PoseStamped> poses;
+  std::vector<std::string> pose_phase;  // ~state when each pose arrived
   std::vector<std::string> states;
   std::string state;
   std::vector<neurodyn::Recognition> recs;
@@ -99,8 +101,10 @@ TEST(ServoGraspRecognized, ReachesThePreGraspPoseOfTheGroundTruthFromTheRecognis
   auto s2 = nh.subscribe<sensor_msgs::Image>("/camera/image_raw", 2, [&](const auto& m) { image = m; });
   auto s3 = nh.subscribe<geometry_msgs::PoseStamped>("/grasp_approach/grasp_target", 10,
                                                       [&](const auto& m) { target = m; });
-  auto s4 = nh.subscribe<geometry_msgs::PoseStamped>("/recognizer/object_pose", 100,
-                                                      [&](const auto& m) { poses.push_back(*m); });
+  auto s4 = nh.subscribe<geometry_msgs::PoseStamped>("/recognizer/object_pose", 100, [&](const auto& m) {
+    poses.push_back(*m);
+    pose_phase.push_back(state.empty() ? "before the approach" : state);
+  });
   auto s5 = nh.subscribe<std_msgs::String>("/grasp_approach/state", 100, [&](const auto& m) {
     state = m->data;
     states.push_back(m->data);
@@ -148,7 +152,40 @@ TEST(ServoGraspRecognized, ReachesThePreGraspPoseOfTheGroundTruthFromTheRecognis
     *yaw = yaw0 + std::remainder(yawOf(w_M_o.linear()) - yawOf(w_M_o0.linear()), 2 * M_PI);
   };
   ASSERT_TRUE(waitFor([&] { return !poses.empty(); }, 60)) << "no ~object_pose from the recogniser";
-  ASSERT_TRUE(waitFor([&] { return state == "reached"; }, 90)) << "state: " << state;
+  const bool was_reached = waitFor([&] { return state == "reached" || state.rfind("aborted: target moved", 0) == 0; }, 90);
+  // The recogniser's poses over the run against gt/box, by the approach's phase when they arrived:
+  // position on the table and yaw (mod 180 degrees).
+  {
+    Eigen::Vector3d p_gt;
+    double yaw_gt;
+    const Eigen::Isometry3d w_M_o = tf2::transformToEigen(tf.lookupTransform("workspace", "gt/box", ros::Time(0)));
+    p_gt = w_M_o.translation();
+    yaw_gt = yaw0 + std::remainder(yawOf(w_M_o.linear()) - yawOf(w_M_o0.linear()), 2 * M_PI);
+    std::vector<std::string> order;
+    for (const auto& ph : pose_phase) {
+      const std::string key = ph.substr(0, ph.find(" ("));
+      if (std::find(order.begin(), order.end(), key) == order.end()) order.push_back(key);
+    }
+    for (const auto& key : order) {
+      double sum = 0, worst = 0, worst_yaw = 0, sum_yaw = 0;
+      int n = 0;
+      for (std::size_t i = 0; i < poses.size(); ++i) {
+        if (pose_phase[i].substr(0, pose_phase[i].find(" (")) != key) continue;
+        Eigen::Isometry3d w_M_r;
+        tf2::fromMsg(poses[i].pose, w_M_r);
+        const double ep = (w_M_r.translation() - p_gt).head<2>().norm() * 1000;
+        const double ey = std::abs(deg(std::remainder(yawOf(w_M_r.linear()) - yaw_gt, M_PI)));
+        sum += ep, worst = std::max(worst, ep), sum_yaw += ey, worst_yaw = std::max(worst_yaw, ey), ++n;
+      }
+      std::printf("[ figures  ] grasp from recognition, the recogniser's poses vs the truth while '%s': %d poses, "
+                  "mean %.1f mm (worst %.1f mm), yaw mean %.1f deg (worst %.1f deg)\n", key.c_str(), n, sum / n,
+                  worst, sum_yaw / n, worst_yaw);
+    }
+    std::string seen;
+    for (const auto& st : states) seen += " '" + st + "'";
+    std::printf("[ figures  ] grasp from recognition: states%s\n", seen.c_str());
+  }
+  ASSERT_TRUE(was_reached && state == "reached") << "state: " << state;
   // Hold for 2 s: the arm must stay there, with the recogniser watching it.
   waitFor([] { return false; }, 2.0);
   const std::string state_after = state;
