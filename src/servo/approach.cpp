@@ -10,6 +10,26 @@
 
 namespace neurodyn::servo {
 
+double tableScale(const ChainKinematics& arm, const std::vector<double>& q, const std::vector<double>& v,
+                  const Eigen::Isometry3d& w_M_b, double table_z, double margin, double horizon_s, Clearance* ahead) {
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  const double now = arm.clearance(q, w_M_b, up, table_z, true).height_m;
+  auto at = [&](double s) {
+    std::vector<double> qn(q);
+    for (std::size_t i = 0; i < q.size(); ++i) qn[i] += s * v[i] * horizon_s;
+    return arm.clearance(qn, w_M_b, up, table_z, true);
+  };
+  auto fine = [&](double s) {
+    const double h = at(s).height_m;
+    return h >= margin || h >= now - 1e-9;
+  };
+  if (ahead) *ahead = at(1.0);
+  if (fine(1.0)) return 1.0;
+  double lo = 0, hi = 1;
+  for (int k = 0; k < 12; ++k) (fine((lo + hi) / 2) ? lo : hi) = (lo + hi) / 2;
+  return lo < 1e-3 ? 0.0 : lo;
+}
+
 Approach::Approach(const ChainKinematics& arm, const ApproachParams& p, const AdaptiveGainParams& gain,
                    const JointLimitAvoidanceParams& jl)
     : arm_(arm), p_(p), law_(gain, jl) {
@@ -97,31 +117,17 @@ std::vector<double> Approach::drive(const std::vector<double>& q, const Eigen::I
   v = limitVelocity(v, p_.max_velocity);
   // The table: the lowest link point within the look-ahead, the command scaled until it keeps the margin
   // (or at least does not go lower).
-  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
-  const double margin = p_.grasp.table_margin_m, table = p_.grasp.table_z_m;
-  const double now = arm_.clearance(q, w_M_b, up, table).height_m;
-  auto ahead = [&](double s) {
-    std::vector<double> qn(q);
-    for (std::size_t i = 0; i < q.size(); ++i) qn[i] += s * v[i] * p_.table_horizon_s;
-    return arm_.clearance(qn, w_M_b, up, table);
-  };
-  auto fine = [&](double s) {
-    const double h = ahead(s).height_m;
-    return h >= margin || h >= now - 1e-9;
-  };
-  if (!fine(1.0)) {
-    double lo = 0, hi = 1;
-    for (int k = 0; k < 12; ++k) (fine((lo + hi) / 2) ? lo : hi) = (lo + hi) / 2;
-    if (lo < 1e-3) {
-      const Clearance c = ahead(1.0);
-      char b[200];
-      std::snprintf(b, sizeof b, "the command would take %s to %.0f mm above the table (margin %.0f mm): refused",
-                    c.link.c_str(), c.height_m * 1000, margin * 1000);
-      abort(b);
-      return std::vector<double>(q.size(), 0.0);
-    }
-    for (double& x : v) x *= lo;
+  Clearance ahead;
+  const double scale = tableScale(arm_, q, v, w_M_b, p_.grasp.table_z_m, p_.grasp.table_margin_m,
+                                  p_.table_horizon_s, &ahead);
+  if (scale <= 0) {
+    char b[200];
+    std::snprintf(b, sizeof b, "the command would take %s to %.0f mm above the table (margin %.0f mm): refused",
+                  ahead.link.c_str(), ahead.height_m * 1000, p_.grasp.table_margin_m * 1000);
+    abort(b);
+    return std::vector<double>(q.size(), 0.0);
   }
+  for (double& x : v) x *= scale;
   return v;
 }
 

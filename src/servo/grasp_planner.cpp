@@ -110,7 +110,7 @@ GraspPlan planGrasp(const ChainKinematics& arm, const Eigen::Isometry3d& w_M_b, 
         ++n_ik;
         continue;
       }
-      const Clearance c = arm.clearance(*sol, w_M_b, Eigen::Vector3d::UnitZ(), p.table_z_m);
+      const Clearance c = arm.clearance(*sol, w_M_b, Eigen::Vector3d::UnitZ(), p.table_z_m, true);
       if (c.height_m < p.table_margin_m) {
         ++n_table;
         if (c.height_m > worst_table.height_m) worst_table = c;
@@ -172,7 +172,7 @@ LookPlan lookPose(const ChainKinematics& arm, const Eigen::Isometry3d& w_M_b, co
     t.translation() += lp.height_m * Eigen::Vector3d::UnitZ() + s * lp.aside_m * side;
     const auto q = arm.inverse(b_M_w * t, q_grasp);
     if (!q) continue;
-    if (arm.clearance(*q, w_M_b, Eigen::Vector3d::UnitZ(), p.table_z_m).height_m < p.table_margin_m) continue;
+    if (arm.clearance(*q, w_M_b, Eigen::Vector3d::UnitZ(), p.table_z_m, true).height_m < p.table_margin_m) continue;
     const double c = sightClearance(arm.linkPoints(*q, w_M_b), obj, cam);
     if (c > best.clearance_rad + 1e-3) {
       best.reachable = true;
@@ -180,6 +180,7 @@ LookPlan lookPose(const ChainKinematics& arm, const Eigen::Isometry3d& w_M_b, co
       best.q = *q;
       best.clearance_rad = c;
     }
+    if (best.clearance_rad >= lp.min_clearance_rad) break;  // the nearest clear candidate: a short descent
   }
   if (!best.reachable) best.clearance_rad = 0;
   return best;

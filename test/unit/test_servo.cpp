@@ -372,7 +372,7 @@ ApproachRun approachOnce(sim::Robot& r, const ChainKinematics& arm, Approach& a,
     r.command(sim::armJoints(), v);
     r.step(dt);
     run.min_clearance = std::min(run.min_clearance,
-                                 arm.clearance(group(r, arm.joints()), w_M_b, Eigen::Vector3d::UnitZ(), 0.0).height_m);
+                                 arm.clearance(group(r, arm.joints()), w_M_b, Eigen::Vector3d::UnitZ(), 0.0, true).height_m);
     if (a.phase() == Approach::Phase::Reached) run.t_reach = t + dt;
   }
   run.state = a.state();
@@ -415,7 +415,7 @@ TEST(ServoApproach, ReachesWhatItCanAndRefusesTheRestOnTheSimulatedArm) {
     }
   }
   std::printf("[ figures  ] approach (unit, the simulated arm): %d reached (worst %.2f mm, %.3f deg, %.2f s), "
-              "%d refused as unreachable, %d failed; lowest link %.1f mm above the table\n", reached, worst_mm,
+              "%d refused as unreachable, %d failed; lowest point of a moving link %.1f mm above the table\n", reached, worst_mm,
               worst_deg, worst_t, refused, failed, min_clear * 1000);
   EXPECT_GT(reached, 4);
   EXPECT_GT(refused, 2);
@@ -436,4 +436,42 @@ TEST(ServoApproach, RefusesATargetThatMovedBeforeTheSecondLook) {
   // Seen where it was: reached.
   const ApproachRun still = approachOnce(r, arm, a, o, 20.0);
   EXPECT_TRUE(still.reached) << still.state;
+}
+
+TEST(ServoApproach, KeepsEveryLinkAboveTheTable) {
+  const ChainKinematics arm(urdf(), "base_link", "gripper_frame");
+  const Eigen::Isometry3d w_M_b = sim::Scenario::defaultRobotBase();
+  // The gripper pointing down, its lowest point 5 cm above the table.
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.translation() = Eigen::Vector3d(0.1, -0.1, 0.05);
+  t.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const auto q = arm.inverse(w_M_b.inverse() * t, {0.0, 0.8, 0.0, 1.2, 0.0, 1.0, 0.0});
+  ASSERT_TRUE(q);
+  const Clearance c0 = arm.clearance(*q, w_M_b, Eigen::Vector3d::UnitZ(), 0.0, true);
+  EXPECT_NEAR(c0.height_m, 0.05, 1e-3);
+  EXPECT_EQ(c0.link, "gripper_frame");
+  // Joint velocities that move the gripper straight down at `speed` (its z points down).
+  auto down = [&](const std::vector<double>& qq, double speed) {
+    const Eigen::MatrixXd J = arm.jacobianInTip(qq);
+    Eigen::VectorXd twist = Eigen::VectorXd::Zero(6);
+    twist(2) = speed;
+    const Eigen::VectorXd v = J.completeOrthogonalDecomposition().solve(twist);
+    return std::vector<double>(v.data(), v.data() + v.size());
+  };
+  // 0.1 s ahead: 1 cm down keeps the 2 cm margin; 5 cm down is scaled to about 3 cm.
+  EXPECT_DOUBLE_EQ(tableScale(arm, *q, down(*q, 0.1), w_M_b, 0.0, 0.02, 0.1), 1.0);
+  const double s = tableScale(arm, *q, down(*q, 0.5), w_M_b, 0.0, 0.02, 0.1);
+  EXPECT_NEAR(s, 0.6, 0.02);
+  EXPECT_DOUBLE_EQ(tableScale(arm, *q, down(*q, -0.5), w_M_b, 0.0, 0.02, 0.1), 1.0);  // up is free
+  // At the margin, any way down is refused.
+  t.translation().z() = 0.02;
+  const auto q2 = arm.inverse(w_M_b.inverse() * t, *q);
+  ASSERT_TRUE(q2);
+  EXPECT_EQ(tableScale(arm, *q2, down(*q2, 0.1), w_M_b, 0.0, 0.02, 0.1), 0.0);
+  // A plan whose every grasp would put a link inside the margin is refused and says so.
+  GraspParams p;
+  p.table_margin_m = 0.2;  // above the 15 cm pre-grasp
+  const GraspPlan plan = planGrasp(arm, w_M_b, objectAt(0.1, -0.1, 0.0), std::vector<double>(7, 0.0), p);
+  EXPECT_FALSE(plan.reachable);
+  EXPECT_NE(plan.why.find("from the table (margin 200 mm)"), std::string::npos) << plan.why;
 }

@@ -52,6 +52,14 @@ struct ApproachParams {
   std::vector<double> max_velocity;       ///< [rad/s] per joint (empty: the URDF's)
 };
 
+/// The largest s in [0, 1] such that the joints moved by s v horizon keep every moving link point
+/// `margin` above the table plane z = table_z (workspace; the chain's base at w_M_b), or at least no
+/// lower than now; 0 when no s > 0 does (the command must be refused). `ahead`: the lowest point
+/// after the full command.
+double tableScale(const ChainKinematics& arm, const std::vector<double>& q, const std::vector<double>& v,
+                  const Eigen::Isometry3d& w_M_b, double table_z, double margin, double horizon_s,
+                  Clearance* ahead = nullptr);
+
 class Approach {
 public:
   enum class Phase { Idle, Unreachable, ToLook, Looking, Descending, Reached, Aborted };

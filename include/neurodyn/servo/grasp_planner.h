@@ -12,8 +12,8 @@
 //
 // The look pose (lookPose): where the arm pauses for the second look before its final descent, the
 // pre-grasp raised by look_height and moved aside so that no link stands between the camera and the
-// object; of its candidates, the reachable one whose links keep the widest angle from the camera's
-// line of sight to the object.
+// object: of its candidates (raised only, then 1 and 2 times aside to either side), the first whose
+// links keep min_clearance from the camera's line of sight to the object, else the clearest.
 #pragma once
 #include <string>
 #include <vector>
@@ -67,7 +67,8 @@ GraspPlan planGrasp(const ChainKinematics& arm, const Eigen::Isometry3d& w_M_b, 
 
 struct LookParams {
   double height_m = 0.10;  ///< above the pre-grasp [m]
-  double aside_m = 0.15;   ///< candidates this far to either side of the line of sight, and back [m]
+  double aside_m = 0.15;   ///< candidates 1 and 2 times this far to either side of the line of sight [m]
+  double min_clearance_rad = 10 * M_PI / 180;  ///< the nearest candidate this clear is taken
 };
 
 struct LookPlan {
