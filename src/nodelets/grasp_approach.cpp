@@ -18,7 +18,8 @@
 // the first look is held through aborts for lost recognition and stale poses and once reached, until
 // no object pose has come for latch_release_after [s] (the object is gone; the next pose starts
 // afresh); without it, a pose farther than the moved tolerance from the first look, once the approach
-// has ended (reached, refused, aborted other than by timeout), plans anew.
+// has ended (reached, refused, aborted other than by timeout), plans anew. With ~drive_arm off every
+// such pose plans anew (~grasp_target follows the object for the motion stack).
 //
 // Parameters (private), units in config/servo.yaml: rate, max_age, workspace_frame, arm_base_link,
 // gripper_link, camera_frame, offset, yaw_offset, symmetric_gripper, symmetry, symmetry_by_label,
@@ -285,14 +286,17 @@ void GraspApproach::tick(const ros::TimerEvent&) {
     // A new plan: nothing planned yet, or (without the latch) the object moved beyond the tolerance
     // from the first look once the approach has ended.
     const Phase ph = approach_->phase();
+    const Eigen::Isometry3d& first = approach_->firstLook();
+    const bool moved =
+        (object_w_->translation() - first.translation()).head<2>().norm() > params_.moved_tolerance_m ||
+        servo::yawDifference(servo::yawOf(object_w_->linear()), servo::yawOf(first.linear()), params_.grasp.symmetry,
+                             params_.grasp.two_finger) > params_.moved_tolerance_rad;
     bool plan_anew = ph == Phase::Idle;
-    if (!latch_ && (ph == Phase::Reached || ph == Phase::Unreachable ||
-                    (ph == Phase::Aborted && approach_->state() != "aborted: timeout"))) {
-      const Eigen::Isometry3d& first = approach_->firstLook();
-      plan_anew = (object_w_->translation() - first.translation()).head<2>().norm() > params_.moved_tolerance_m ||
-                  servo::yawDifference(servo::yawOf(object_w_->linear()), servo::yawOf(first.linear()),
-                                       params_.grasp.symmetry, params_.grasp.two_finger) > params_.moved_tolerance_rad;
-    }
+    if (!latch_ && moved &&
+        (ph == Phase::Reached || ph == Phase::Unreachable ||
+         (ph == Phase::Aborted && approach_->state() != "aborted: timeout")))
+      plan_anew = true;
+    if (!drive_arm_ && moved) plan_anew = true;  // a motion stack's target follows the object
     if (plan_anew) startApproach(w_M_b);
     if (approach_->phase() != Phase::Unreachable && approach_->plan().reachable) {
       geometry_msgs::PoseStamped t;
