@@ -391,3 +391,20 @@ endif()
 # ===========================================================================
 # End of issue 8's block.
 # ===========================================================================
+
+# ===========================================================================
+# The table-rectified view and depth (ROS-free geometry, OpenCV and Eigen only): the homography
+# from K and the camera's pose over the table, the object's place from a depth image. Linked by the
+# ROS edge and the tools; its unit test and benchmark. Kept in this one block for easy merges.
+# ===========================================================================
+add_library(neurodyn_table_view src/core/table_view.cpp)
+target_include_directories(neurodyn_table_view PUBLIC include ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(neurodyn_table_view PUBLIC ${OpenCV_LIBS} Eigen3::Eigen)
+target_link_libraries(neurodyn_ros PUBLIC neurodyn_table_view)
+target_link_libraries(render_dataset neurodyn_table_view)
+add_executable(bench_table_view bench/bench_table_view.cpp)
+target_link_libraries(bench_table_view neurodyn_table_view)
+if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_table_view test/unit/main.cpp test/unit/test_table_view.cpp)
+  target_link_libraries(test_table_view neurodyn_table_view)
+endif()

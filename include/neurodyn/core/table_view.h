@@ -1,0 +1,111 @@
+// neurodyn: the table-rectified view. A top-down picture of the table plane at a fixed metric scale,
+// made from the camera image by one homography: there a turn of an object on the table is a turn in
+// the picture, its size does not change with its distance, and a pixel is a table position.
+//
+// ROS-free geometry (OpenCV, Eigen). Conventions:
+// - The table frame: the plane z = 0 is the table, z up (the ROS edge subtracts table_z from tf's
+//   workspace frame).
+// - The camera: a distortion-free pinhole K (camera_info's rectified P, or K with D = 0); its optical
+//   frame (z forward, x right, y down) has the pose table_T_camera; pixel (0, 0) is the centre of the
+//   top-left pixel (image_geometry's convention).
+// - The view: width x height pixels of metres_per_pixel; its centre is the table point on the
+//   camera's optical axis (the view follows the gaze); `up` is the table direction that points up in
+//   the view, its right is `up` turned clockwise seen from above. So the view, as displayed, is the
+//   table seen from above: an angle counter-clockwise as displayed is counter-clockwise about z.
+#pragma once
+#include <optional>
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+namespace neurodyn {
+
+struct TableViewParams {
+  double metres_per_pixel = 0.002;  ///< [m/px] of the view
+  double width_m = 0.96;            ///< extent of the view across [m] (480 px at 2 mm)
+  double height_m = 0.72;           ///< extent of the view up and down [m] (360 px at 2 mm)
+};
+
+/// Throws neurodyn::Error naming the first bad field.
+void validate(const TableViewParams& p);
+
+class TableView {
+public:
+  /// The view for a camera with intrinsics K (3 x 3) at table_T_camera; `up` is a table direction
+  /// (x, y; normalised here). Throws neurodyn::Error when the parameters or K are bad, the camera is
+  /// not above the table, `up` is (near) zero, or the optical axis does not meet the table ahead.
+  static TableView make(const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera, Eigen::Vector2d up,
+                        const TableViewParams& params = TableViewParams());
+
+  cv::Size size() const { return size_; }
+  double metresPerPixel() const { return mpp_; }
+  /// Homographies between view pixels and camera pixels (each the inverse of the other).
+  const cv::Matx33d& viewToCamera() const { return view_to_camera_; }
+  const cv::Matx33d& cameraToView() const { return camera_to_view_; }
+  const Eigen::Isometry3d& tableTCamera() const { return table_T_camera_; }
+
+  /// The view of a camera image (any type warpPerspective takes): bilinear, black outside the camera's
+  /// picture. `out` is reused when it has the right size and type.
+  void warp(const cv::Mat& camera_image, cv::Mat& out, int interpolation = 1 /* cv::INTER_LINEAR */) const;
+  cv::Mat warp(const cv::Mat& camera_image, int interpolation = 1) const;
+  /// Which view pixels the camera sees (255) and which lie outside its picture (0).
+  cv::Mat1b coverage(cv::Size camera_size) const;
+
+  /// The camera pixel of a view pixel (the table point's projection).
+  cv::Point2d toCamera(cv::Point2d view_px) const;
+  /// The view pixel of the table point seen at a camera pixel; nothing when its ray does not meet the
+  /// table ahead of the camera.
+  std::optional<cv::Point2d> toView(cv::Point2d camera_px) const;
+  /// The table point [m] (x, y of the table frame) of a view pixel, and back.
+  Eigen::Vector2d toTable(cv::Point2d view_px) const;
+  cv::Point2d fromTable(const Eigen::Vector2d& table_xy) const;
+  /// The table yaw [rad] (about z, from the table's x axis) of the view direction at angle_deg
+  /// (counter-clockwise as displayed, 0 = the view's x axis).
+  double yaw(double angle_deg) const;
+
+  /// Where on the table lies the foot of the point at height_m above the table that is seen at view
+  /// pixel view_px: the point of the viewing ray at that height, dropped to the table [m]. A height
+  /// that is not finite (unknown) gives the table point itself.
+  Eigen::Vector2d footAt(cv::Point2d view_px, double height_m) const;
+  /// The height [m] at which the viewing ray of view pixel view_px passes nearest over the table point
+  /// foot_xy (the inverse of footAt); NaN when the ray is (near) vertical there.
+  double heightOver(cv::Point2d view_px, const Eigen::Vector2d& foot_xy) const;
+
+private:
+  cv::Size size_;
+  double mpp_ = 0;
+  Eigen::Vector2d centre_, up_, right_;
+  Eigen::Isometry3d table_T_camera_;
+  cv::Matx33d view_to_camera_, camera_to_view_;
+};
+
+/// An object's place from a registered depth image.
+struct DepthPoint {
+  bool valid = false;
+  Eigen::Vector2d foot = Eigen::Vector2d::Zero();  ///< the object's foot on the table [m, table frame]
+  double top_m = 0;                                ///< its highest point above the table [m] (robust)
+  int points = 0;                                  ///< depth pixels it was made from
+};
+
+struct DepthPointParams {
+  double min_height_m = 0.005;  ///< a depth pixel at least this far above the table is on an object [m]
+  double quantile = 0.02;       ///< the object's extent runs from this quantile to 1 - quantile
+  int min_points = 20;          ///< fewer object pixels than this: no point
+};
+
+/// The object seen at camera pixel `seed` in a depth image registered to the camera (CV_32F metres
+/// or CV_16U millimetres along the optical axis; 0 or NaN: no depth): the pixels above the table that
+/// are connected to the seed (the one nearest it within `search_px` when the seed itself is not),
+/// restricted to `region` (CV_8U of the depth's size, non-zero = allowed; empty = everywhere), are
+/// carried onto the table. The foot is the middle of their extent along and across the viewing
+/// direction (quantiles, so that a few stray pixels do not move it); the visible half of an object
+/// still spans its whole footprint from above, where the median would be drawn towards the camera.
+DepthPoint depthPoint(const cv::Mat& depth, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,
+                      cv::Point2d seed, const cv::Mat& region = cv::Mat(), int search_px = 8,
+                      const DepthPointParams& params = DepthPointParams());
+
+/// A depth image as CV_32F metres: CV_32F is taken as metres, CV_16U as millimetres (0 stays 0).
+/// Throws neurodyn::Error for another type.
+cv::Mat1f depthMetres(const cv::Mat& depth);
+
+}  // namespace neurodyn

@@ -1,0 +1,229 @@
+#include "neurodyn/core/table_view.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+#include "neurodyn/core/error.h"
+
+namespace neurodyn {
+
+void validate(const TableViewParams& p) {
+  if (!(p.metres_per_pixel > 0) || !std::isfinite(p.metres_per_pixel))
+    throw Error("table view: metres_per_pixel must be a positive number");
+  if (!(p.width_m > 0) || !std::isfinite(p.width_m) || !(p.height_m > 0) || !std::isfinite(p.height_m))
+    throw Error("table view: width_m and height_m must be positive numbers");
+  const double w = p.width_m / p.metres_per_pixel, h = p.height_m / p.metres_per_pixel;
+  if (w < 16 || h < 16) throw Error("table view: the view must be at least 16 x 16 px");
+  if (w > 8192 || h > 8192) throw Error("table view: the view may be at most 8192 px on a side");
+}
+
+TableView TableView::make(const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera, Eigen::Vector2d up,
+                          const TableViewParams& params) {
+  validate(params);
+  for (int i = 0; i < 9; ++i)
+    if (!std::isfinite(K.val[i])) throw Error("table view: the camera matrix K is not finite");
+  if (!(K(0, 0) > 0) || !(K(1, 1) > 0) || K(2, 2) != 1.0 || K(2, 0) != 0 || K(2, 1) != 0)
+    throw Error("table view: the camera matrix K is not a pinhole's (fx, fy > 0, last row 0 0 1)");
+  if (!table_T_camera.matrix().allFinite()) throw Error("table view: the camera pose is not finite");
+  const Eigen::Vector3d c = table_T_camera.translation();
+  if (!(c.z() > 1e-6)) throw Error("table view: the camera is not above the table");
+  if (!up.allFinite() || up.norm() < 1e-9) throw Error("table view: the view's up direction is zero");
+  const Eigen::Matrix3d R = table_T_camera.linear();
+  // The optical axis through the principal point.
+  const Eigen::Vector3d axis = R.col(2);
+  if (!(axis.z() < -1e-6)) throw Error("table view: the camera's optical axis does not meet the table ahead");
+
+  TableView v;
+  v.mpp_ = params.metres_per_pixel;
+  v.size_ = cv::Size(int(std::lround(params.width_m / v.mpp_)), int(std::lround(params.height_m / v.mpp_)));
+  v.table_T_camera_ = table_T_camera;
+  v.centre_ = (c + axis * (-c.z() / axis.z())).head<2>();
+  v.up_ = up.normalized();
+  v.right_ = Eigen::Vector2d(v.up_.y(), -v.up_.x());  // clockwise from up, seen from above
+  // View pixel -> table point (homogeneous in the plane): A.
+  const double u0 = (v.size_.width - 1) / 2.0, v0 = (v.size_.height - 1) / 2.0, s = v.mpp_;
+  const cv::Matx33d A(s * v.right_.x(), -s * v.up_.x(), v.centre_.x() - u0 * s * v.right_.x() + v0 * s * v.up_.x(),
+                      s * v.right_.y(), -s * v.up_.y(), v.centre_.y() - u0 * s * v.right_.y() + v0 * s * v.up_.y(),
+                      0, 0, 1);
+  // Table plane point -> camera pixel: K [r1 r2 t] of camera_T_table.
+  const Eigen::Isometry3d camera_T_table = table_T_camera.inverse();
+  const Eigen::Matrix3d Rc = camera_T_table.linear();
+  const Eigen::Vector3d tc = camera_T_table.translation();
+  const cv::Matx33d P(Rc(0, 0), Rc(0, 1), tc.x(), Rc(1, 0), Rc(1, 1), tc.y(), Rc(2, 0), Rc(2, 1), tc.z());
+  // Not normalised: its last row gives a table point's depth in the camera, positive ahead of it.
+  const cv::Matx33d G = K * P * A;
+  v.view_to_camera_ = G;
+  v.camera_to_view_ = G.inv();
+  return v;
+}
+
+void TableView::warp(const cv::Mat& camera_image, cv::Mat& out, int interpolation) const {
+  if (camera_image.empty()) throw Error("table view: the camera image is empty");
+  cv::warpPerspective(camera_image, out, cv::Mat(view_to_camera_), size_, interpolation | cv::WARP_INVERSE_MAP,
+                      cv::BORDER_CONSTANT, cv::Scalar::all(0));
+}
+
+cv::Mat TableView::warp(const cv::Mat& camera_image, int interpolation) const {
+  cv::Mat out;
+  warp(camera_image, out, interpolation);
+  return out;
+}
+
+cv::Mat1b TableView::coverage(cv::Size camera_size) const {
+  cv::Mat1b seen(camera_size, 255), out;
+  cv::Mat tmp;
+  warp(seen, tmp, cv::INTER_NEAREST);
+  out = tmp;
+  return out;
+}
+
+namespace {
+cv::Point2d apply(const cv::Matx33d& H, cv::Point2d p) {
+  const cv::Vec3d q = H * cv::Vec3d(p.x, p.y, 1.0);
+  return {q[0] / q[2], q[1] / q[2]};
+}
+}  // namespace
+
+cv::Point2d TableView::toCamera(cv::Point2d view_px) const { return apply(view_to_camera_, view_px); }
+
+std::optional<cv::Point2d> TableView::toView(cv::Point2d camera_px) const {
+  if (!std::isfinite(camera_px.x) || !std::isfinite(camera_px.y)) return std::nullopt;
+  // The ray must meet the table ahead of the camera: the homogeneous scale of its table point is
+  // positive exactly then (G maps the view plane onto the image with a positive depth).
+  const cv::Vec3d q = camera_to_view_ * cv::Vec3d(camera_px.x, camera_px.y, 1.0);
+  if (!(q[2] > 0) || !std::isfinite(q[0] / q[2]) || !std::isfinite(q[1] / q[2])) return std::nullopt;
+  return cv::Point2d(q[0] / q[2], q[1] / q[2]);
+}
+
+Eigen::Vector2d TableView::toTable(cv::Point2d p) const {
+  const double u0 = (size_.width - 1) / 2.0, v0 = (size_.height - 1) / 2.0;
+  return centre_ + (p.x - u0) * mpp_ * right_ + (v0 - p.y) * mpp_ * up_;
+}
+
+cv::Point2d TableView::fromTable(const Eigen::Vector2d& t) const {
+  const double u0 = (size_.width - 1) / 2.0, v0 = (size_.height - 1) / 2.0;
+  const Eigen::Vector2d d = t - centre_;
+  return {u0 + d.dot(right_) / mpp_, v0 - d.dot(up_) / mpp_};
+}
+
+double TableView::yaw(double angle_deg) const {
+  const double a = angle_deg * M_PI / 180.0;
+  const Eigen::Vector2d d = std::cos(a) * right_ + std::sin(a) * up_;
+  return std::atan2(d.y(), d.x());
+}
+
+Eigen::Vector2d TableView::footAt(cv::Point2d view_px, double height_m) const {
+  const Eigen::Vector2d t = toTable(view_px);
+  if (!std::isfinite(height_m)) return t;
+  const Eigen::Vector3d c = table_T_camera_.translation();
+  // The ray from the camera centre to the table point; at height h it has come (c.z - h) / c.z of the way.
+  return c.head<2>() + (t - c.head<2>()) * ((c.z() - height_m) / c.z());
+}
+
+double TableView::heightOver(cv::Point2d view_px, const Eigen::Vector2d& foot) const {
+  const Eigen::Vector3d c = table_T_camera_.translation();
+  const Eigen::Vector2d d = toTable(view_px) - c.head<2>();
+  const double n2 = d.squaredNorm();
+  if (!(n2 > 1e-12) || !foot.allFinite()) return std::numeric_limits<double>::quiet_NaN();
+  const double s = (foot - c.head<2>()).dot(d) / n2;
+  return c.z() * (1.0 - s);
+}
+
+cv::Mat1f depthMetres(const cv::Mat& depth) {
+  if (depth.empty()) throw Error("depth: the image is empty");
+  if (depth.channels() != 1) throw Error("depth: the image must have one channel");
+  cv::Mat1f out;
+  if (depth.depth() == CV_32F) out = depth;
+  else if (depth.depth() == CV_16U) depth.convertTo(out, CV_32F, 1e-3);
+  else throw Error("depth: the image must be 32-bit float (m) or 16-bit unsigned (mm)");
+  return out;
+}
+
+namespace {
+double quantile(std::vector<double>& v, double q) {
+  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(std::floor(q * (v.size() - 1) + 0.5)));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+}  // namespace
+
+DepthPoint depthPoint(const cv::Mat& depth_in, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,
+                      cv::Point2d seed, const cv::Mat& region, int search_px, const DepthPointParams& params) {
+  DepthPoint result;
+  const cv::Mat1f depth = depthMetres(depth_in);
+  if (!region.empty() && (region.size() != depth.size() || region.type() != CV_8UC1))
+    throw Error("depth: the region must be an 8-bit mask of the depth image's size");
+  if (!std::isfinite(seed.x) || !std::isfinite(seed.y)) return result;
+  const double fx = K(0, 0), fy = K(1, 1), cx = K(0, 2), cy = K(1, 2);
+  if (!(fx > 0) || !(fy > 0)) throw Error("depth: the camera matrix K is not a pinhole's");
+  const Eigen::Matrix3d R = table_T_camera.linear();
+  const Eigen::Vector3d t = table_T_camera.translation();
+  // Height above the table of every pixel with depth.
+  cv::Mat1b above(depth.size(), uchar(0));
+  for (int v = 0; v < depth.rows; ++v) {
+    const float* z = depth[v];
+    const uchar* allowed = region.empty() ? nullptr : region.ptr<uchar>(v);
+    uchar* a = above[v];
+    const double yn = (v - cy) / fy;
+    for (int u = 0; u < depth.cols; ++u) {
+      const double zz = z[u];
+      if (!(zz > 0) || !std::isfinite(zz) || (allowed && !allowed[u])) continue;
+      const double h = R(2, 0) * (u - cx) / fx * zz + R(2, 1) * yn * zz + R(2, 2) * zz + t.z();
+      a[u] = h >= params.min_height_m ? 255 : 0;
+    }
+  }
+  // The seed, or the object pixel nearest it.
+  const int su = int(std::lround(seed.x)), sv = int(std::lround(seed.y));
+  cv::Point best(-1, -1);
+  double best_d2 = 1e300;
+  for (int dv = -search_px; dv <= search_px; ++dv)
+    for (int du = -search_px; du <= search_px; ++du) {
+      const int u = su + du, v = sv + dv;
+      if (u < 0 || v < 0 || u >= depth.cols || v >= depth.rows || !above(v, u)) continue;
+      const double d2 = double(du) * du + double(dv) * dv;
+      if (d2 < best_d2) best_d2 = d2, best = {u, v};
+    }
+  if (best.x < 0) return result;
+  cv::Mat1i labels;
+  cv::connectedComponents(above, labels, 8, CV_32S);
+  const int id = labels(best);
+  std::vector<double> xs, ys, hs;
+  for (int v = 0; v < depth.rows; ++v)
+    for (int u = 0; u < depth.cols; ++u) {
+      if (labels(v, u) != id) continue;
+      const double zz = depth(v, u);
+      const Eigen::Vector3d p = R * Eigen::Vector3d((u - cx) / fx * zz, (v - cy) / fy * zz, zz) + t;
+      xs.push_back(p.x());
+      ys.push_back(p.y());
+      hs.push_back(p.z());
+    }
+  result.points = int(xs.size());
+  if (result.points < params.min_points) return result;
+  // Along and across the horizontal viewing direction from the camera's foot to the object.
+  std::vector<double> mx = xs, my = ys;
+  const Eigen::Vector2d mid(quantile(mx, 0.5), quantile(my, 0.5));
+  Eigen::Vector2d along = mid - t.head<2>();
+  if (along.norm() < 1e-9) along = Eigen::Vector2d(1, 0);
+  along.normalize();
+  const Eigen::Vector2d across(-along.y(), along.x());
+  std::vector<double> a(xs.size()), c(xs.size());
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    const Eigen::Vector2d d(xs[i] - t.x(), ys[i] - t.y());
+    a[i] = d.dot(along);
+    c[i] = d.dot(across);
+  }
+  const double q = std::clamp(params.quantile, 0.0, 0.49);
+  const double a_mid = 0.5 * (quantile(a, q) + quantile(a, 1 - q));
+  const double c_mid = 0.5 * (quantile(c, q) + quantile(c, 1 - q));
+  result.foot = t.head<2>() + a_mid * along + c_mid * across;
+  result.top_m = quantile(hs, 1 - q);
+  result.valid = true;
+  return result;
+}
+
+}  // namespace neurodyn

@@ -1,0 +1,241 @@
+// The table-rectified view and the object's place from depth: geometry against direct projection,
+// the warp against a known table picture, heights, and bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include <opencv2/imgproc.hpp>
+
+#include "neurodyn/core/error.h"
+#include "neurodyn/core/table_view.h"
+
+using namespace neurodyn;
+
+namespace {
+
+const cv::Matx33d kK(525, 0, 319.5, 0, 525, 239.5, 0, 0, 1);
+
+// The optical frame at `eye`, looking at table point `at` (z forward, x right, y down).
+Eigen::Isometry3d lookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& at) {
+  const Eigen::Vector3d z = (at - eye).normalized();
+  Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ());
+  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitY().cross(z);  // straight down: image right along -y x z
+  x.normalize();
+  const Eigen::Vector3d y = z.cross(x);
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear().col(0) = x;
+  t.linear().col(1) = y;
+  t.linear().col(2) = z;
+  t.translation() = eye;
+  return t;
+}
+
+// The robot's head camera: 0.9 m up, 0.55 m behind the point it looks at.
+Eigen::Isometry3d oblique() { return lookAt({-0.45, 0.02, 0.9}, {0.10, 0.0, 0.0}); }
+
+cv::Point2d project(const Eigen::Isometry3d& table_T_camera, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d c = table_T_camera.inverse() * p;
+  return {kK(0, 0) * c.x() / c.z() + kK(0, 2), kK(1, 1) * c.y() / c.z() + kK(1, 2)};
+}
+
+}  // namespace
+
+TEST(TableView, SizeCentreAndAxes) {
+  const Eigen::Isometry3d cam = oblique();
+  TableViewParams p;
+  p.metres_per_pixel = 0.002;
+  p.width_m = 0.8;
+  p.height_m = 0.6;
+  const TableView v = TableView::make(kK, cam, {1, 0}, p);
+  EXPECT_EQ(v.size(), cv::Size(400, 300));
+  // The view's centre is the table point on the optical axis, which the image centre shows.
+  const Eigen::Vector2d c = v.toTable({199.5, 149.5});
+  EXPECT_NEAR(c.x(), 0.10, 1e-9);
+  EXPECT_NEAR(c.y(), 0.0, 1e-9);
+  const cv::Point2d img = v.toCamera({199.5, 149.5});
+  EXPECT_NEAR(img.x, 319.5, 1e-6);
+  EXPECT_NEAR(img.y, 239.5, 1e-6);
+  // Up is +x, right is -y; 2 mm a pixel.
+  const Eigen::Vector2d up = v.toTable({199.5, 149.5 - 50});
+  const Eigen::Vector2d right = v.toTable({199.5 + 50, 149.5});
+  EXPECT_NEAR(up.x() - c.x(), 0.1, 1e-9);
+  EXPECT_NEAR(right.y() - c.y(), -0.1, 1e-9);
+  // Angles counter-clockwise as displayed are counter-clockwise about z.
+  EXPECT_NEAR(v.yaw(0), -M_PI / 2, 1e-12);
+  EXPECT_NEAR(v.yaw(90), 0, 1e-12);
+  EXPECT_NEAR(std::remainder(v.yaw(180) - M_PI / 2, 2 * M_PI), 0, 1e-12);
+}
+
+TEST(TableView, HomographyAgreesWithProjection) {
+  const Eigen::Isometry3d cam = oblique();
+  const TableView v = TableView::make(kK, cam, {1, 0.3});
+  for (double x : {-0.2, 0.0, 0.1, 0.35})
+    for (double y : {-0.25, 0.0, 0.2}) {
+      const Eigen::Vector2d t(x, y);
+      const cv::Point2d direct = project(cam, {x, y, 0.0});
+      const cv::Point2d via = v.toCamera(v.fromTable(t));
+      EXPECT_NEAR(via.x, direct.x, 1e-6) << x << " " << y;
+      EXPECT_NEAR(via.y, direct.y, 1e-6) << x << " " << y;
+      const auto back = v.toView(direct);
+      ASSERT_TRUE(back.has_value());
+      const Eigen::Vector2d again = v.toTable(*back);
+      EXPECT_NEAR(again.x(), x, 1e-9);
+      EXPECT_NEAR(again.y(), y, 1e-9);
+    }
+  // A pixel above the horizon sees no table.
+  const Eigen::Isometry3d level = lookAt({0, 0, 0.5}, {2.0, 0, 0.3});
+  const TableView w = TableView::make(kK, level, {1, 0});
+  EXPECT_FALSE(w.toView({319.5, 0.0}).has_value());
+  EXPECT_TRUE(w.toView({319.5, 479.0}).has_value());
+}
+
+TEST(TableView, WarpShowsTheTableFromAbove) {
+  // A picture of the table at 1 mm a pixel around (0.1, 0): a bar turned by 30 degrees and a dot.
+  const Eigen::Isometry3d cam = oblique();
+  const int n = 600;
+  cv::Mat3b table(n, n, cv::Vec3b(60, 60, 60));
+  auto tablePx = [&](double x, double y) { return cv::Point2f(float(n / 2 - (y - 0.0) * 1000), float(n / 2 - (x - 0.1) * 1000)); };
+  const double a = 30 * M_PI / 180;  // from the table's x axis, about z
+  const Eigen::Vector2d mid(0.15, 0.05), dir(std::cos(a), std::sin(a));
+  cv::line(table, tablePx(mid.x() - 0.08 * dir.x(), mid.y() - 0.08 * dir.y()),
+           tablePx(mid.x() + 0.08 * dir.x(), mid.y() + 0.08 * dir.y()), cv::Scalar(255, 255, 255), 12);
+  cv::circle(table, tablePx(0.0, -0.1), 8, cv::Scalar(0, 0, 255), -1);
+  // The camera's image of it: table picture pixel -> table point -> camera pixel.
+  const cv::Point2f src[4] = {tablePx(-0.1, -0.2), tablePx(-0.1, 0.2), tablePx(0.3, 0.2), tablePx(0.3, -0.2)};
+  cv::Point2f dst[4];
+  const double corners[4][2] = {{-0.1, -0.2}, {-0.1, 0.2}, {0.3, 0.2}, {0.3, -0.2}};
+  for (int i = 0; i < 4; ++i) {
+    const cv::Point2d p = project(cam, {corners[i][0], corners[i][1], 0});
+    dst[i] = cv::Point2f(float(p.x), float(p.y));
+  }
+  cv::Mat image;
+  cv::warpPerspective(table, image, cv::getPerspectiveTransform(src, dst), {640, 480});
+  const TableView v = TableView::make(kK, cam, {1, 0});
+  const cv::Mat view = v.warp(image);
+  ASSERT_EQ(view.size(), v.size());
+  ASSERT_EQ(view.type(), CV_8UC3);
+  // The dot is where its table point is.
+  cv::Mat1b red;
+  cv::inRange(view, cv::Scalar(0, 0, 150), cv::Scalar(90, 90, 255), red);
+  const cv::Moments m = cv::moments(red, true);
+  ASSERT_GT(m.m00, 20);
+  const cv::Point2d dot = v.fromTable({0.0, -0.1});
+  EXPECT_NEAR(m.m10 / m.m00, dot.x, 1.0);
+  EXPECT_NEAR(m.m01 / m.m00, dot.y, 1.0);
+  // The bar's turn in the view is its turn on the table, and its length its length (2 mm a pixel).
+  cv::Mat1b white;
+  cv::inRange(view, cv::Scalar(200, 200, 200), cv::Scalar(255, 255, 255), white);
+  const cv::Moments b = cv::moments(white, true);
+  ASSERT_GT(b.m00, 100);
+  const double angle_img = 0.5 * std::atan2(2 * b.mu11, b.mu20 - b.mu02);  // image axes, y down
+  const double yaw = v.yaw(-angle_img * 180 / M_PI);  // ccw as displayed
+  EXPECT_NEAR(std::remainder(yaw - a, M_PI), 0, 0.02);
+  const double len_px = std::sqrt(12.0 * (b.mu20 + b.mu02) / b.m00);  // a thin bar's length from its spread
+  EXPECT_NEAR(len_px * v.metresPerPixel(), 0.16, 0.015);
+  // Outside the camera's picture the view is black, and coverage says so.
+  const cv::Mat1b seen = v.coverage({640, 480});
+  EXPECT_EQ(seen(v.size().height / 2, v.size().width / 2), 255);
+}
+
+TEST(TableView, FootAndHeightOfARaisedPoint) {
+  const Eigen::Isometry3d cam = oblique();
+  const TableView v = TableView::make(kK, cam, {1, 0});
+  for (double h : {0.0, 0.05, 0.2}) {
+    const Eigen::Vector2d foot(0.2, -0.1);
+    const auto px = v.toView(project(cam, {foot.x(), foot.y(), h}));
+    ASSERT_TRUE(px.has_value());
+    const Eigen::Vector2d f = v.footAt(*px, h);
+    EXPECT_NEAR(f.x(), foot.x(), 1e-9);
+    EXPECT_NEAR(f.y(), foot.y(), 1e-9);
+    EXPECT_NEAR(v.heightOver(*px, foot), h, 1e-9);
+    // A raised point seen in the view lies beyond its foot, seen from the camera.
+    if (h > 0) {
+      EXPECT_GT(v.toTable(*px).x(), foot.x());
+    }
+  }
+  const Eigen::Vector2d t = v.footAt({10, 20}, std::numeric_limits<double>::quiet_NaN());
+  EXPECT_NEAR((t - v.toTable({10, 20})).norm(), 0, 1e-12);
+}
+
+TEST(TableView, BadInputIsRefused) {
+  TableViewParams bad;
+  bad.metres_per_pixel = 0;
+  EXPECT_THROW(TableView::make(kK, oblique(), {1, 0}, bad), Error);
+  bad = TableViewParams();
+  bad.width_m = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(TableView::make(kK, oblique(), {1, 0}, bad), Error);
+  EXPECT_THROW(TableView::make(kK, oblique(), {0, 0}, TableViewParams()), Error);
+  EXPECT_THROW(TableView::make(kK, lookAt({0, 0, -0.2}, {0.5, 0, -0.5}), {1, 0}), Error);  // under the table
+  EXPECT_THROW(TableView::make(kK, lookAt({0, 0, 0.5}, {1, 0, 0.8}), {1, 0}), Error);      // looking up
+  cv::Matx33d k = kK;
+  k(0, 0) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(TableView::make(k, oblique(), {1, 0}), Error);
+  const TableView v = TableView::make(kK, oblique(), {1, 0});
+  EXPECT_THROW(v.warp(cv::Mat()), Error);
+  EXPECT_FALSE(v.toView({std::nan(""), 3}).has_value());
+}
+
+namespace {
+
+// A depth image (metres along the optical axis) of the table with an upright cylinder on it.
+cv::Mat1f renderCylinder(const Eigen::Isometry3d& cam, const Eigen::Vector2d& axis, double r, double height) {
+  cv::Mat1f depth(480, 640, 0.f);
+  const Eigen::Vector3d o = cam.translation();
+  for (int v = 0; v < 480; ++v)
+    for (int u = 0; u < 640; ++u) {
+      const Eigen::Vector3d dc((u - kK(0, 2)) / kK(0, 0), (v - kK(1, 2)) / kK(1, 1), 1.0);
+      const Eigen::Vector3d d = cam.linear() * dc;
+      double best = std::numeric_limits<double>::infinity();
+      if (d.z() < 0) best = -o.z() / d.z();  // the table
+      // The side: |(o + s d - axis)_xy| = r.
+      const Eigen::Vector2d q = o.head<2>() - axis, e = d.head<2>();
+      const double A = e.squaredNorm(), B = 2 * q.dot(e), C = q.squaredNorm() - r * r, D = B * B - 4 * A * C;
+      if (D >= 0) {
+        const double s = (-B - std::sqrt(D)) / (2 * A);
+        const double z = o.z() + s * d.z();
+        if (s > 0 && z >= 0 && z <= height) best = std::min(best, s);
+      }
+      if (d.z() < 0) {  // the top disc
+        const double s = (height - o.z()) / d.z();
+        if ((o + s * d).head<2>().operator-(axis).norm() <= r) best = std::min(best, s);
+      }
+      if (std::isfinite(best)) depth(v, u) = float(best * dc.z());
+    }
+  return depth;
+}
+
+}  // namespace
+
+TEST(DepthPoint, FootOfACylinderFromItsVisibleHalf) {
+  const Eigen::Isometry3d cam = oblique();
+  const Eigen::Vector2d axis(0.15, 0.08);
+  const double r = 0.04, h = 0.10;
+  const cv::Mat1f depth = renderCylinder(cam, axis, r, h);
+  const cv::Point2d seed = project(cam, {axis.x(), axis.y(), h / 2});
+  const DepthPoint p = depthPoint(depth, kK, cam, seed);
+  ASSERT_TRUE(p.valid);
+  EXPECT_GT(p.points, 500);
+  EXPECT_LT((p.foot - axis).norm(), 0.006) << p.foot.transpose();
+  EXPECT_NEAR(p.top_m, h, 0.005);
+  // The median of the visible points would be drawn towards the camera by about a radius' half.
+  // In millimetres (16UC1) the same.
+  cv::Mat depth_mm;
+  depth.convertTo(depth_mm, CV_16U, 1000.0);
+  const DepthPoint q = depthPoint(depth_mm, kK, cam, seed);
+  ASSERT_TRUE(q.valid);
+  EXPECT_LT((q.foot - p.foot).norm(), 0.003);
+  // A region that leaves the object out, and a seed on the bare table, give nothing.
+  cv::Mat1b none(depth.size(), uchar(0));
+  EXPECT_FALSE(depthPoint(depth, kK, cam, seed, none).valid);
+  EXPECT_FALSE(depthPoint(depth, kK, cam, project(cam, {-0.1, -0.2, 0})).valid);
+  // Missing depth (NaN, 0) is skipped, not read.
+  cv::Mat1f holes = depth.clone();
+  for (int v = 0; v < holes.rows; v += 3)
+    for (int u = v % 2; u < holes.cols; u += 3) holes(v, u) = (u % 2) ? 0.f : std::numeric_limits<float>::quiet_NaN();
+  const DepthPoint w = depthPoint(holes, kK, cam, seed, cv::Mat(), 8);
+  ASSERT_TRUE(w.valid);
+  EXPECT_LT((w.foot - axis).norm(), 0.006);
+  EXPECT_THROW(depthPoint(cv::Mat(480, 640, CV_8UC1, cv::Scalar(1)), kK, cam, seed), Error);
+  EXPECT_THROW(depthPoint(depth, kK, cam, seed, cv::Mat1b(10, 10)), Error);
+}
