@@ -8,6 +8,9 @@
   <arg name="out" />
   <arg name="scenario" default="demo" />
   <arg name="record" default="true" />
+  <arg name="view" default="table" />
+  <arg name="depth" default="false" />
+  <arg name="depth_for_pose" default="true" />
 
   <param name="synthetic_camera/hold_at" value="0.0" />
   <include file="$(find neurodyn)/launch/sim.launch">
@@ -18,6 +21,10 @@
     <arg name="camera_info" value="/camera/camera_info" />
     <arg name="memory_dir" value="$(arg out)/memory" />
     <arg name="workspace_frame" value="workspace" />
+    <arg name="view" value="$(arg view)" />
+    <arg name="depth" value="$(arg depth)" />
+    <arg name="depth_image" value="/camera/depth/image_raw" />
+    <arg name="depth_for_pose" value="$(arg depth_for_pose)" />
   </include>
   <!-- recognition, poses, joints, tf, controllers' states and commands, and the overlay as 320 px
        JPEG at 5 Hz (published by the driver): a few MB a minute -->

@@ -16,6 +16,17 @@
   <!-- ~object_pose: the frame whose plane z = table_z the objects lie on ("" turns it off) -->
   <arg name="workspace_frame" default="" />
   <arg name="table_z" default="0.0" />
+  <!-- camera: the recogniser works on the camera image; table: on the table-rectified view (needs
+       workspace_frame, camera_info and tf), table_mm_per_px a pixel, table_width x table_height m -->
+  <arg name="view" default="camera" />
+  <arg name="table_mm_per_px" default="2.0" />
+  <arg name="table_width" default="0.96" />
+  <arg name="table_height" default="0.72" />
+  <!-- depth:=true subscribes depth_image (registered to image; 32FC1 m or 16UC1 mm) for the pose and
+       for the height learned with a view; depth_for_pose:=false uses it for the heights only -->
+  <arg name="depth" default="false" />
+  <arg name="depth_image" default="depth/image_raw" />
+  <arg name="depth_for_pose" default="true" />
   <arg name="manager" default="recognizer_manager" />
   <arg name="start_manager" default="true" />
 
@@ -32,5 +43,12 @@
     <param name="image_timeout" value="$(arg image_timeout)" />
     <param name="workspace_frame" value="$(arg workspace_frame)" />
     <param name="table_z" value="$(arg table_z)" />
+    <remap from="depth/image_raw" to="$(arg depth_image)" />
+    <param name="view" value="$(arg view)" />
+    <param name="table_view/metres_per_pixel" value="$(eval arg('table_mm_per_px') / 1000.0)" />
+    <param name="table_view/width" value="$(arg table_width)" />
+    <param name="table_view/height" value="$(arg table_height)" />
+    <param name="depth" value="$(arg depth)" />
+    <param name="depth_for_pose" value="$(arg depth_for_pose)" />
   </node>
 </launch>

@@ -16,6 +16,8 @@
   <arg name="manager" default="sim_manager" />
   <arg name="start_manager" default="true" />
   <arg name="calibration" default="$(find neurodyn)/config/calibration.yaml" />
+  <!-- camera/depth/image_raw: 32FC1 (m) or 16UC1 (mm) -->
+  <arg name="depth_encoding" default="32FC1" />
 
   <include file="$(find neurodyn)/launch/robot.launch">
     <arg name="calibration" value="$(arg calibration)" />
@@ -30,5 +32,6 @@
     <param name="rate" value="$(arg rate)" />
     <param name="width" value="$(arg width)" />
     <param name="height" value="$(arg height)" />
+    <param name="depth_encoding" value="$(arg depth_encoding)" />
   </node>
 </launch>

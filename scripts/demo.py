@@ -94,6 +94,13 @@ def wrap(a):
     return math.remainder(a, 2 * math.pi)
 
 
+def wrap_symmetric(a, n):
+    """An angle difference for an object alike turned by 2 pi / n (n = 0: by any angle; 1: none)."""
+    if n == 0:
+        return 0.0
+    return math.remainder(a, 2 * math.pi / max(1, n))
+
+
 def yaw_of(r):
     return math.atan2(r[1, 0], r[0, 0])
 
@@ -185,6 +192,12 @@ class Demo:
         self.seen_pub = rospy.Publisher("/demo/grasp_object_pose", PoseStamped, queue_size=10)
         rospy.Subscriber("/grasp_approach/state", String, self.on_grasp_state, queue_size=10)
         rospy.Subscriber("/grasp_approach/grasp_target", PoseStamped, self.on_grasp_target, queue_size=10)
+
+    def symmetry(self, name):
+        """The object's turn symmetry from the catalogue (its optional `symmetry`; default 1: none)."""
+        kind = next((o["object"] for o in self.scenario["objects"] if o.get("name", o["object"]) == name), name)
+        spec = next((o for o in self.catalogue["objects"] if o["name"] == kind), {})
+        return int(spec.get("symmetry", 1))
 
     def want_ids(self, on):
         if on and self.ids_sub is None:
@@ -401,11 +414,13 @@ class Demo:
         self.want_ids(False)
         self.wait(lambda: self.tf.can_transform("workspace", self.info.header.frame_id, rospy.Time(0)), dl,
                   "tf workspace -> camera", fatal=True)
+        self.view = rospy.get_param("/recognizer/view", "camera")
+        self.depth = rospy.get_param("/recognizer/depth", False)
         self.learn = rospy.ServiceProxy("/recognizer/learn", Learn)
         self.reset = rospy.ServiceProxy("/recognizer/reset", Trigger)
         self.find = rospy.ServiceProxy("/recognizer/find", Find) if self.have_find else None
         log(f"up: camera {self.info.width}x{self.info.height}, scenario {self.cfg['scenario']}, "
-            f"{len(self.names)} objects; held at {self.scen_t:.2f} s")
+            f"{len(self.names)} objects; recogniser's view {self.view}, depth {self.depth}; held at {self.scen_t:.2f} s")
 
     def teach(self):
         for item in self.cfg["teach"]:
@@ -418,9 +433,15 @@ class Demo:
             if px is None:
                 raise DemoError(f"{name} is not in view at the show spot")
             u, v, stamp = px
-            # the recogniser's yaw convention: the table direction of the learned view's image x axis
-            a, b = self.pixel_on_table(u, v, stamp), self.pixel_on_table(u + 20.0, v, stamp)
-            yaw_image_x = math.atan2(b[1] - a[1], b[0] - a[0])
+            # the recogniser's yaw convention: the table direction of the learned view's x axis (in the
+            # camera view the image's x axis carried onto the table; in the table view its right, which
+            # is the up frame's x axis turned clockwise)
+            if self.view == "table":
+                r_up, _ = self.lookup("workspace", rospy.get_param("/recognizer/table_view/up_frame", "base_link"))
+                yaw_image_x = yaw_of(r_up) - math.pi / 2
+            else:
+                a, b = self.pixel_on_table(u, v, stamp), self.pixel_on_table(u + 20.0, v, stamp)
+                yaw_image_x = math.atan2(b[1] - a[1], b[0] - a[0])
             r_gt, _ = self.lookup("workspace", "gt/" + name, stamp)
             req = LearnRequest(label=label, use_point=True)
             req.point.x, req.point.y = u, v
@@ -428,8 +449,10 @@ class Demo:
             if not res.success:
                 raise DemoError(f"learning {label} refused: {res.message}")
             self.results[name] = {"label": label, "learned_px": [u, v],
-                                  "yaw_offset": wrap(yaw_image_x - yaw_of(r_gt))}
-            log(f"taught '{label}': shown at ({u:.1f}, {v:.1f}) px, learned from this one view", self.scen_t)
+                                  "yaw_offset": wrap(yaw_image_x - yaw_of(r_gt)),
+                                  "symmetry": self.symmetry(name), "learned": res.message}
+            log(f"taught '{label}': shown at ({u:.1f}, {v:.1f}) px, learned from this one view ({res.message})",
+                self.scen_t)
             if item is self.cfg["teach"][0]:
                 self.frames_pass(20)
                 self.capture("rviz_1_teach")
@@ -491,7 +514,8 @@ class Demo:
             q = ps.pose.orientation
             yaw = yaw_of(quat_to_rot((q.x, q.y, q.z, q.w)))
             pos.append(math.hypot(ps.pose.position.x - t_gt[0], ps.pose.position.y - t_gt[1]))
-            ang.append(abs(wrap(yaw - (yaw_of(r_gt) + self.results[name]["yaw_offset"]))))
+            ang.append(abs(wrap_symmetric(yaw - (yaw_of(r_gt) + self.results[name]["yaw_offset"]),
+                                          self.results[name]["symmetry"])))
         out = {"gaze_px": float(np.mean(gaze)) if gaze else None,
                "gaze_px_worst": float(np.max(gaze)) if gaze else None,
                "estimate_off_centre_px": float(np.mean(est)) if est else None,
@@ -796,6 +820,8 @@ class Demo:
                      "error: gripper_frame against the pre-grasp pose built from the ground truth. Time: from find "
                      "to the arm at its pre-grasp pose (wall clock; load "
                      f"{os.getloadavg()[0]:.1f}).")
+        notes.append(f"Recogniser: view {self.view}, depth {'on' if self.depth else 'off'}; angles compare modulo "
+                     "the object's turn symmetry (catalogue).")
         if not self.have_find:
             notes.append("No /recognizer/find: each object was looked for by a reset, so another learned object "
                          "may have won.")

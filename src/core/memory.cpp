@@ -195,6 +195,13 @@ const View& Memory::learn(const cv::Mat& image, const std::string& label, cv::Po
   return add(extractView(maps, label, centre_px, angle_deg, params_.histograms));
 }
 
+void Memory::setHeight(std::size_t index, double height_m) {
+  if (index >= views_.size()) throw Error("memory: no view " + std::to_string(index));
+  if (std::isinf(height_m)) throw Error("memory: a view's height must be finite or NaN");
+  views_[index].height_m = height_m;
+  ++revision_;
+}
+
 const View& Memory::add(View v) {
   if (v.label.empty()) throw Error("memory: a view needs a label");
   if (v.label.size() > kMaxLabelBytes) throw Error("memory: label longer than 4096 bytes");

@@ -6,6 +6,9 @@
 //
 // Publishes (relative to the nodelet's namespace):
 //   camera/image_raw (sensor_msgs/Image, bgr8), camera/camera_info  frame camera_optical_frame
+//   camera/depth/image_raw, camera/depth/camera_info (registered to the colour image: the same
+//                      camera and stamp; metres along the optical axis as 32FC1, or millimetres as
+//                      16UC1 with ~depth_encoding; 0 where nothing was drawn; only when subscribed)
 //   camera/object_ids (sensor_msgs/Image, mono16: 0 table, i + 1 object i of gt/poses, above that
 //                      the arm's links; only when subscribed)
 //   joint_states (sensor_msgs/JointState) for robot_state_publisher, same stamp as the image
@@ -27,7 +30,7 @@
 // Parameters (private): scenario (name in config/scenarios or a path), catalogue, rate [Hz],
 //   width, height [px], fx, fy [px] (default 525 at 640 px wide, scaled), cx, cy [px], workspace_frame
 //   (workspace),
-//   command_timeout [s], render_arm (true: the arm's URDF visuals are drawn), and the URDF from
+//   command_timeout [s], depth_encoding (32FC1 or 16UC1), render_arm (true: the arm's URDF visuals are drawn), and the URDF from
 //   ~robot_description, else robot_description in the nodelet's namespace.
 #include <ros/ros.h>
 #include <nodelet/nodelet.h>
@@ -73,7 +76,8 @@ class SyntheticCamera : public nodelet::Nodelet {
   std::mutex mutex_;  // the command callbacks and the timer
   std::vector<double> head_cmd_, arm_cmd_;
   ros::Time head_stamp_, arm_stamp_;
-  image_transport::CameraPublisher camera_pub_;
+  image_transport::CameraPublisher camera_pub_, depth_pub_;
+  std::string depth_encoding_ = "32FC1";
   image_transport::Publisher ids_pub_;
   ros::Publisher joints_pub_, gt_pub_;
   ros::Subscriber head_sub_, arm_sub_, hold_sub_;
@@ -136,6 +140,10 @@ void SyntheticCamera::setUp() {
   image_transport::ImageTransport it(cam_nh);
   camera_pub_ = it.advertiseCamera("image_raw", 1);
   ids_pub_ = it.advertise("object_ids", 1);
+  depth_encoding_ = pnh.param<std::string>("depth_encoding", depth_encoding_);
+  if (depth_encoding_ != "32FC1" && depth_encoding_ != "16UC1")
+    throw Error("SyntheticCamera: ~depth_encoding must be 32FC1 or 16UC1, got '" + depth_encoding_ + "'");
+  depth_pub_ = it.advertiseCamera("depth/image_raw", 1);
   joints_pub_ = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
   gt_pub_ = nh.advertise<geometry_msgs::PoseArray>("gt/poses", 10);
   tf_ = std::make_unique<tf2_ros::TransformBroadcaster>();
@@ -189,7 +197,9 @@ void SyntheticCamera::tick(const ros::TimerEvent&) {
     if (render_arm_)  // after the objects: their ids stay 1..n; the arm's are above
       for (auto& v : robot_->visuals({"arm_", "gripper"})) scene.objects.push_back(std::move(v));
     const bool want_ids = ids_pub_.getNumSubscribers() > 0;
-    const sim::Frame f = renderer_->render(scene, robot_->cameraPose(), sim::kColour | (want_ids ? sim::kIds : 0));
+    const bool want_depth = depth_pub_.getNumSubscribers() > 0;
+    const sim::Frame f = renderer_->render(scene, robot_->cameraPose(),
+                                           sim::kColour | (want_ids ? sim::kIds : 0) | (want_depth ? sim::kDepth : 0));
 
     sensor_msgs::JointState js;
     js.header.stamp = now;
@@ -252,6 +262,26 @@ void SyntheticCamera::tick(const ros::TimerEvent&) {
     info->R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
     info->P = {k_.fx, 0, k_.cx, 0, 0, k_.fy, k_.cy, 0, 0, 0, 1, 0};
     camera_pub_.publish(img, info);
+    if (want_depth) {
+      auto depth = boost::make_shared<sensor_msgs::Image>();
+      depth->header = img->header;
+      depth->height = f.depth.rows;
+      depth->width = f.depth.cols;
+      depth->is_bigendian = false;
+      depth->encoding = depth_encoding_;
+      if (depth_encoding_ == "16UC1") {
+        cv::Mat mm;
+        f.depth.convertTo(mm, CV_16U, 1000.0);  // [mm], rounded; 0 stays 0
+        depth->step = mm.cols * 2;
+        const auto* b = reinterpret_cast<const std::uint8_t*>(mm.data);
+        depth->data.assign(b, b + mm.total() * 2);
+      } else {
+        depth->step = f.depth.cols * 4;
+        const auto* b = reinterpret_cast<const std::uint8_t*>(f.depth.data);
+        depth->data.assign(b, b + f.depth.total() * 4);
+      }
+      depth_pub_.publish(depth, boost::make_shared<sensor_msgs::CameraInfo>(*info));
+    }
     if (want_ids) {
       auto ids = boost::make_shared<sensor_msgs::Image>();
       ids->header = img->header;

@@ -21,6 +21,7 @@
 #include "neurodyn/ros/master_watch.h"
 #include "neurodyn/ros/memory_folder.h"
 #include "neurodyn/ros/table_geometry.h"
+#include "neurodyn/ros/table_input.h"
 
 namespace neurodyn {
 
@@ -85,6 +86,7 @@ RecognizerRos::RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   recognition_pub_ = pnh_.advertise<Recognition>("recognition", 10);
   markers_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("markers", 1);
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_, nh_, false);  // no thread of its own
+  table_input_ = std::make_unique<ros_edge::TableInput>(nh_, pnh_, tf_buffer_, workspace_frame_, table_z_);
   if (!workspace_frame_.empty()) {
     pose_pub_ = pnh_.advertise<geometry_msgs::PoseStamped>("object_pose", 10);
     tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
@@ -93,6 +95,7 @@ RecognizerRos::RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   fields_pub_ = pit.advertise("debug/fields", 1);
   backprojection_pub_ = pit.advertise("debug/backprojection", 1);
   overlay_pub_ = pit.advertise("debug/overlay", 1);
+  if (table_input_->tableView()) table_view_pub_ = pit.advertise("debug/table_view", 1);
   learn_srv_ = pnh_.advertiseService("learn", &RecognizerRos::learn, this);
   forget_srv_ = pnh_.advertiseService("forget", &RecognizerRos::forget, this);
   list_srv_ = pnh_.advertiseService("list", &RecognizerRos::list, this);
@@ -156,6 +159,7 @@ RecognizerRos::~RecognizerRos() {
     s->shutdown();
   reconfigure_.reset();
   std::lock_guard<std::mutex> lock(mutex_);  // a callback that was already running has finished
+  table_input_.reset();
 }
 
 void RecognizerRos::loadMemoryAtStart() {
@@ -236,12 +240,21 @@ void RecognizerRos::processImage(const sensor_msgs::ImageConstPtr& msg) {
   last_image_ = image;
   last_header_ = msg->header;
   last_image_time_ = ros::WallTime::now();
+  last_input_ = cv::Mat();
+  // This frame's camera model, pose over the table and depth; the recogniser's input from them.
+  const std::string unusable = table_input_->prepare(msg->header, camera_info_, image.size());
+  if (!unusable.empty()) {
+    ++figures_.dropped;
+    ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: image dropped: %s", unusable.c_str());
+    return;
+  }
+  last_input_ = table_input_->input(image);
 
   Estimate estimate;
   using Clock = std::chrono::steady_clock;
   const Clock::time_point t0 = Clock::now();
   if (!memory_.empty()) {
-    const FeatureMaps maps = computeFeatures(last_image_, params_.features);
+    const FeatureMaps maps = computeFeatures(last_input_, params_.features);
     const Clock::time_point t1 = Clock::now();
     for (int i = 0; i < iterations_per_frame_; ++i) estimate = recognizer_.step(maps, memory_, params_.dynamics.dt);
     figures_.iterations += iterations_per_frame_;
@@ -374,8 +387,10 @@ void RecognizerRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status
 }
 
 void RecognizerRos::publish(const std_msgs::Header& header, RecognitionState state, const Estimate& estimate) {
-  // LOST reports the last decision; the other states what this frame read out.
-  const Estimate& e = state == RecognitionState::kLost ? tracker_.lastDecision() : estimate;
+  // LOST reports the last decision; the other states what this frame read out. e_in is in the
+  // recogniser's input (camera image or table view), e in camera pixels.
+  const Estimate& e_in = state == RecognitionState::kLost ? tracker_.lastDecision() : estimate;
+  const Estimate e = table_input_->toCamera(e_in);
   auto msg = boost::make_shared<Recognition>();
   msg->header = header;
   msg->state = static_cast<std::uint8_t>(state);
@@ -384,7 +399,7 @@ void RecognizerRos::publish(const std_msgs::Header& header, RecognitionState sta
   msg->confidence = state == RecognitionState::kLost ? 0.0 : e.confidence;
   msg->x = e.position.x;
   msg->y = e.position.y;
-  msg->angle = e.angle_deg * M_PI / 180.0;
+  msg->angle = e_in.angle_deg * M_PI / 180.0;
   msg->scale = e.scale;
   msg->iterations = estimate.iteration;
   msg->activations = estimate.activations;
@@ -396,7 +411,7 @@ void RecognizerRos::publish(const std_msgs::Header& header, RecognitionState sta
   if (tf_broadcaster_ && state == RecognitionState::kRecognized) {
     geometry_msgs::PoseStamped pose;
     std::string why;
-    if (objectPose(header, e, pose, why)) {
+    if (objectPose(header, e_in, pose, why)) {
       pose_pub_.publish(pose);
       geometry_msgs::TransformStamped t;
       t.header = pose.header;
@@ -445,30 +460,9 @@ void RecognizerRos::publish(const std_msgs::Header& header, RecognitionState sta
 
 bool RecognizerRos::objectPose(const std_msgs::Header& header, const Estimate& e, geometry_msgs::PoseStamped& pose,
                                std::string& why) {
-  if (!camera_info_) {
-    why = "no camera_info yet";
-    return false;
-  }
-  const std::string camera_frame = header.frame_id.empty() ? camera_info_->header.frame_id : header.frame_id;
-  geometry_msgs::TransformStamped w_T_c;
-  try {
-    w_T_c = tf_buffer_.lookupTransform(workspace_frame_, camera_frame, header.stamp);
-  } catch (const tf2::TransformException&) {
-    try {
-      w_T_c = tf_buffer_.lookupTransform(workspace_frame_, camera_frame, ros::Time(0));  // the latest
-    } catch (const tf2::TransformException& ex) {
-      why = ex.what();
-      return false;
-    }
-  }
-  image_geometry::PinholeCameraModel camera;
-  if (!camera.fromCameraInfo(camera_info_) || camera.fx() <= 0) {
-    why = "camera_info has no usable projection";
-    return false;
-  }
-  const Eigen::Isometry3d w_M_c = tf2::transformToEigen(w_T_c);
-  const ros_edge::TablePose on_table =
-      ros_edge::imageToTable(camera, w_M_c, e.position, e.angle_deg * M_PI / 180.0, table_z_);
+  const double height =
+      e.view >= 0 && e.view < int(memory_.size()) ? memory_.views()[e.view].height_m : std::nan("");
+  const ros_edge::TableInput::Pose on_table = table_input_->pose(e, height, recognizer_.mask());
   if (!on_table.valid) {
     why = on_table.error;
     return false;
@@ -489,17 +483,24 @@ void RecognizerRos::publishDebug(const std_msgs::Header& header, const cv::Mat& 
   const bool fields = fields_pub_.getNumSubscribers() > 0;
   const bool backprojection = backprojection_pub_.getNumSubscribers() > 0;
   const bool overlay = overlay_pub_.getNumSubscribers() > 0;
-  if (!fields && !backprojection && !overlay) return;
+  const bool table_view = table_view_pub_ && table_view_pub_.getNumSubscribers() > 0;
+  if (!fields && !backprojection && !overlay && !table_view) return;
   const cv::Mat bgr = toBgr(image);
+  // The fields over the recogniser's own input; the rest on the camera image.
   if (fields && !memory_.empty())
     fields_pub_.publish(cv_bridge::CvImage(header, enc::BGR8,
-                                           drawRecognizerState(bgr, recognizer_, estimate, memory_)).toImageMsg());
+                                           drawRecognizerState(toBgr(last_input_), recognizer_, estimate, memory_)).toImageMsg());
+  if (table_view) {
+    cv::Mat out = toBgr(last_input_).clone();
+    if (!estimate.label.empty())
+      drawEstimate(out, estimate, estimate.decided ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 200, 255));
+    table_view_pub_.publish(cv_bridge::CvImage(header, enc::BGR8, out).toImageMsg());
+  }
   if (backprojection) {
     // The input where the mask lets it through, a quarter of it elsewhere (all of it while undecided).
     cv::Mat out = bgr.clone();
     if (!recognizer_.mask().empty()) {
-      cv::Mat mask;
-      cv::resize(recognizer_.mask(), mask, bgr.size(), 0, 0, cv::INTER_NEAREST);
+      const cv::Mat mask = table_input_->maskToCamera(recognizer_.mask());
       cv::Mat dim = bgr * 0.25;
       dim.copyTo(out, mask == 0);
     }
@@ -508,7 +509,7 @@ void RecognizerRos::publishDebug(const std_msgs::Header& header, const cv::Mat& 
   if (overlay) {
     cv::Mat out = bgr.clone();
     if (!estimate.label.empty())
-      drawEstimate(out, estimate, estimate.decided ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 200, 255));
+      drawEstimate(out, table_input_->toCamera(estimate), estimate.decided ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 200, 255));
     overlay_pub_.publish(cv_bridge::CvImage(header, enc::BGR8, out).toImageMsg());
   }
 }
@@ -516,12 +517,21 @@ void RecognizerRos::publishDebug(const std_msgs::Header& header, const cv::Mat& 
 // --- Services --------------------------------------------------------------------------------------
 
 std::string RecognizerRos::learnAt(const std::string& label, cv::Point2d centre) {
-  memory_.learn(last_image_, label, centre);
+  if (last_input_.empty()) throw Error("no usable image yet (the table view needs camera_info and tf)");
+  const std::optional<cv::Point2d> at = table_input_->toInput(centre);
+  if (!at) throw Error("the point does not lie on the table inside the table view");
+  memory_.learn(last_input_, label, *at);
+  std::string how;
+  const double height = table_input_->learnedHeight(*at, &how);
+  if (std::isfinite(height)) memory_.setHeight(memory_.size() - 1, height);
   const std::string fault = persist();
-  char where[64];
-  std::snprintf(where, sizeof where, "(%.1f, %.1f)", centre.x, centre.y);
-  return "learned '" + label + "' at " + where + "; " + std::to_string(memory_.size()) + " views" +
-         (fault.empty() ? "" : "; NOT saved: " + fault);
+  char where[96];
+  if (table_input_->tableView())
+    std::snprintf(where, sizeof where, "(%.1f, %.1f) px, (%.1f, %.1f) in the table view", centre.x, centre.y, at->x, at->y);
+  else
+    std::snprintf(where, sizeof where, "(%.1f, %.1f)", centre.x, centre.y);
+  return "learned '" + label + "' at " + where + (how.empty() ? "" : "; " + how) + "; " +
+         std::to_string(memory_.size()) + " views" + (fault.empty() ? "" : "; NOT saved: " + fault);
 }
 
 void RecognizerRos::clickedPointCallback(const geometry_msgs::PointStampedConstPtr& msg) {
@@ -596,7 +606,7 @@ bool RecognizerRos::learn(Learn::Request& req, Learn::Response& res) {
         centre = *pending_click_;
         pending_click_.reset();
       } else if (last_estimate_.shift_peak) {
-        centre = last_estimate_.position;
+        centre = table_input_->toCamera(last_estimate_.position);
       } else {
         centre = {(size.width - 1) / 2.0, (size.height - 1) / 2.0};
       }

@@ -57,6 +57,9 @@ public:
                     double angle_deg = 0.0);
   /// Adds a view computed elsewhere; checks its sizes against this memory's layout.
   const View& add(View view);
+  /// Sets the height above the table of view `index` (NaN: unknown); throws neurodyn::Error for an
+  /// index out of range or an infinite height.
+  void setHeight(std::size_t index, double height_m);
   /// Removes every view of `label`; returns how many were removed.
   std::size_t forget(const std::string& label);
   void clear();

@@ -24,6 +24,11 @@
 //   image_timeout (1.0 s; 0 turns the check off), workspace_frame ("": no pose), table_z (0 m),
 //   master_check_period (1.0 s between polls of the master, 0 turns it off: see master_watch.h; after
 //   the master restarts, the topics, services and private parameters are registered with the new one).
+// The input path and the pose on the table (ros/table_input.h): view (camera|table: the recogniser
+//   works on the camera image or on the table-rectified view; recognition x, y stay camera pixels,
+//   its angle is the input's), table_view/*, depth, depth_for_pose; out debug/table_view (the view
+//   with the recognition drawn on it, table view only). A view learned with depth (or in the
+//   table view's geometry) keeps its height above the table, which puts object_pose at its foot.
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -62,6 +67,7 @@ namespace neurodyn {
 
 namespace ros_edge {
 class MasterWatch;
+class TableInput;
 }
 
 class RecognizerRos {
@@ -78,7 +84,7 @@ private:
   void imageCallback(const sensor_msgs::ImageConstPtr& msg);
   void processImage(const sensor_msgs::ImageConstPtr& msg);
   void clickedPointCallback(const geometry_msgs::PointStampedConstPtr& msg);
-  /// Learns a view on the last image (mutex_ held); the message for the caller.
+  /// Learns a view on the last image, centred at a camera pixel (mutex_ held); the message for the caller.
   std::string learnAt(const std::string& label, cv::Point2d centre);
   void cameraInfoCallback(const sensor_msgs::CameraInfoConstPtr& msg);
   void timeoutCallback(const ros::WallTimerEvent& event);
@@ -116,13 +122,14 @@ private:
   tf2_ros::Buffer tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
-  image_transport::Publisher fields_pub_, backprojection_pub_, overlay_pub_;
+  image_transport::Publisher fields_pub_, backprojection_pub_, overlay_pub_, table_view_pub_;
   ros::ServiceServer learn_srv_, forget_srv_, list_srv_, save_srv_, load_srv_, reset_srv_, find_srv_;
   ros::WallTimer timeout_timer_, diagnostics_timer_;
   diagnostic_updater::Updater diagnostics_;
   boost::recursive_mutex reconfigure_mutex_;
   std::unique_ptr<dynamic_reconfigure::Server<RecognizerConfig>> reconfigure_;
   std::unique_ptr<ros_edge::MasterWatch> master_watch_;
+  std::unique_ptr<ros_edge::TableInput> table_input_;  // under mutex_ like what follows
 
   // Everything below is guarded by mutex_ (a multi-threaded nodelet manager may run the image and
   // service callbacks at once).
@@ -139,6 +146,7 @@ private:
   std::string memory_dir_;
   sensor_msgs::ImageConstPtr last_msg_;
   cv::Mat last_image_;              // 8-bit BGR or mono, as the core takes it; its data may be last_msg_'s
+  cv::Mat last_input_;              // what the recogniser saw: last_image_ or its table view
   std_msgs::Header last_header_;
   ros::WallTime last_image_time_;
   Estimate last_estimate_;

@@ -1,0 +1,114 @@
+// neurodyn ROS edge: the recogniser's input path and the object's place on the table. Wires tf2,
+// camera_info and an optional registered depth image into the ROS-free geometry of
+// neurodyn/core/table_view.h:
+// - view "camera": the recogniser sees the camera image as it comes;
+// - view "table": it sees the table-rectified view (a top-down picture of the table at a fixed metric
+//   scale around the table point on the optical axis, recomputed every frame from tf as the head
+//   moves); learning and recognising both happen there, positions are mapped back to camera pixels
+//   for the recognition message, the overlay and the gaze.
+// The object's pose on the table: its foot from the depth of its back-projected region where depth
+// comes; else the point seen at the height its view was learned at, dropped to the table; else
+// (height unknown) where the viewing ray meets the table.
+//
+// Parameters (private): view (camera|table, default camera), table_view/metres_per_pixel (0.002 m),
+//   table_view/width (0.96 m), table_view/height (0.72 m), table_view/up_frame (base_link: the frame
+//   whose x axis points up in the view; "" for the camera's heading at each frame), depth (false: set
+//   it to subscribe depth/image_raw, 32FC1 in m or 16UC1 in mm, registered to the colour image),
+//   depth_for_pose (true; false uses depth only to learn heights), depth_max_offset (0.05 s between the
+//   colour image's stamp and the depth image's).
+// Subscribes (public, when depth): depth/image_raw.
+#pragma once
+#include <deque>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include <Eigen/Geometry>
+#include <image_geometry/pinhole_camera_model.h>
+#include <image_transport/image_transport.h>
+#include <opencv2/core.hpp>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <tf2_ros/buffer.h>
+
+#include "neurodyn/core/recognizer.h"
+#include "neurodyn/core/table_view.h"
+
+namespace neurodyn {
+namespace ros_edge {
+
+class TableInput {
+public:
+  /// Reads the parameters and subscribes to depth when asked. Throws neurodyn::Error for a view
+  /// other than camera or table, bad table_view parameters, or the table view without workspace_frame.
+  TableInput(ros::NodeHandle nh, ros::NodeHandle pnh, tf2_ros::Buffer& tf, const std::string& workspace_frame,
+             double table_z);
+  ~TableInput();
+
+  bool tableView() const { return table_view_; }
+  bool depthSubscribed() const { return static_cast<bool>(depth_sub_); }
+
+  /// The geometry of one colour frame: the camera model, the camera's pose over the table (from tf at
+  /// the stamp, else the latest), the view (table view: always; camera view: for the geometry only),
+  /// the depth image nearest the stamp. Returns "" when the recogniser can work on it, else why not
+  /// (table view without camera_info or tf). The camera view works without any of it.
+  std::string prepare(const std_msgs::Header& header, const sensor_msgs::CameraInfoConstPtr& info,
+                      cv::Size image_size);
+  /// The recogniser's input from the camera image: the image itself, or its table view.
+  cv::Mat input(const cv::Mat& camera_image);
+
+  /// Between the recogniser's input pixels and camera pixels (identity in the camera view).
+  cv::Point2d toCamera(cv::Point2d input_px) const;
+  std::optional<cv::Point2d> toInput(cv::Point2d camera_px) const;
+  /// The estimate as drawn on the camera image: position in camera pixels, the angle that of its
+  /// direction there.
+  Estimate toCamera(const Estimate& e) const;
+  /// A mask of the input (any size: scaled to the input's) in camera pixels.
+  cv::Mat1b maskToCamera(const cv::Mat1b& input_mask) const;
+
+  /// The height [m] above the table of the learned centre (input pixels) from depth; NaN without.
+  double learnedHeight(cv::Point2d input_px, std::string* how = nullptr) const;
+
+  struct Pose {
+    bool valid = false;
+    std::string error;
+    Eigen::Vector3d position;  ///< the object's foot on the table, workspace frame [m]
+    double yaw = 0;            ///< about the table's normal [rad]
+    std::string source;        ///< "depth", "height" (learned), or "table" (the viewing ray on the table)
+  };
+  /// The object of estimate `e` (input pixels) on the table: from depth in its back-projected region
+  /// `mask` (the recogniser's, input resolution or any size; empty: none), else at `height_m` (its
+  /// view's, NaN unknown).
+  Pose pose(const Estimate& e, double height_m, const cv::Mat1b& mask) const;
+
+  const std::optional<TableView>& view() const { return view_; }
+  bool haveDepth() const { return !depth_.empty(); }
+
+private:
+  void depthCallback(const sensor_msgs::ImageConstPtr& msg);
+
+  tf2_ros::Buffer& tf_;
+  std::string workspace_frame_, up_frame_;
+  double table_z_ = 0;
+  bool table_view_ = false, depth_for_pose_ = true;
+  double depth_max_offset_ = 0.05;
+  TableViewParams params_;
+  image_transport::Subscriber depth_sub_;
+  std::mutex depth_mutex_;
+  std::deque<sensor_msgs::ImageConstPtr> depth_msgs_;
+  bool warned_distortion_ = false;
+
+  // This frame's geometry.
+  image_geometry::PinholeCameraModel camera_;
+  bool have_camera_ = false;
+  cv::Size image_size_;
+  cv::Matx33d K_;
+  std::optional<Eigen::Isometry3d> workspace_T_camera_;
+  std::optional<TableView> view_;
+  cv::Mat1f depth_;
+  cv::Mat view_image_;
+};
+
+}  // namespace ros_edge
+}  // namespace neurodyn

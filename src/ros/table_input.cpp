@@ -1,0 +1,278 @@
+#include "neurodyn/ros/table_input.h"
+
+#include <cmath>
+#include <limits>
+
+#include <cv_bridge/cv_bridge.h>
+#include <opencv2/imgproc.hpp>
+#include <sensor_msgs/image_encodings.h>
+#include <tf2_eigen/tf2_eigen.h>
+
+#include "neurodyn/core/error.h"
+#include "neurodyn/ros/table_geometry.h"
+
+namespace neurodyn {
+namespace ros_edge {
+
+namespace {
+constexpr double kThrottle = 2.0;     // [s] between repeats of one message
+constexpr std::size_t kDepthQueue = 10;
+constexpr int kRegionMarginPx = 7;    // the back-projected region, widened by this in the camera image
+}  // namespace
+
+TableInput::TableInput(ros::NodeHandle nh, ros::NodeHandle pnh, tf2_ros::Buffer& tf,
+                       const std::string& workspace_frame, double table_z)
+    : tf_(tf), workspace_frame_(workspace_frame), table_z_(table_z) {
+  const std::string view = pnh.param<std::string>("view", "camera");
+  if (view != "camera" && view != "table")
+    throw Error("view must be camera or table, got '" + view + "'");
+  table_view_ = view == "table";
+  params_.metres_per_pixel = pnh.param("table_view/metres_per_pixel", params_.metres_per_pixel);
+  params_.width_m = pnh.param("table_view/width", params_.width_m);
+  params_.height_m = pnh.param("table_view/height", params_.height_m);
+  up_frame_ = pnh.param<std::string>("table_view/up_frame", "base_link");
+  validate(params_);
+  if (table_view_ && workspace_frame_.empty())
+    throw Error("view table needs workspace_frame (the frame of the table plane)");
+  depth_for_pose_ = pnh.param("depth_for_pose", true);
+  depth_max_offset_ = pnh.param("depth_max_offset", depth_max_offset_);
+  if (pnh.param("depth", false)) {
+    image_transport::ImageTransport it(nh);
+    depth_sub_ = it.subscribe("depth/image_raw", 2, &TableInput::depthCallback, this);
+  }
+  if (table_view_)
+    ROS_INFO("neurodyn recogniser: table view, %.1f mm a pixel, %.2f x %.2f m (%d x %d px), up along %s",
+             1e3 * params_.metres_per_pixel, params_.width_m, params_.height_m,
+             int(std::lround(params_.width_m / params_.metres_per_pixel)),
+             int(std::lround(params_.height_m / params_.metres_per_pixel)),
+             up_frame_.empty() ? "the camera's heading" : (up_frame_ + "'s x axis").c_str());
+}
+
+TableInput::~TableInput() { depth_sub_.shutdown(); }
+
+void TableInput::depthCallback(const sensor_msgs::ImageConstPtr& msg) {
+  namespace enc = sensor_msgs::image_encodings;
+  if (msg->encoding != enc::TYPE_32FC1 && msg->encoding != enc::TYPE_16UC1 && msg->encoding != enc::MONO16) {
+    ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: depth image dropped: encoding %s (32FC1 in m or 16UC1 in mm)",
+                       msg->encoding.c_str());
+    return;
+  }
+  std::lock_guard<std::mutex> lock(depth_mutex_);
+  depth_msgs_.push_back(msg);
+  while (depth_msgs_.size() > kDepthQueue) depth_msgs_.pop_front();
+}
+
+std::string TableInput::prepare(const std_msgs::Header& header, const sensor_msgs::CameraInfoConstPtr& info,
+                                cv::Size image_size) {
+  view_.reset();
+  workspace_T_camera_.reset();
+  depth_.release();
+  have_camera_ = false;
+  image_size_ = image_size;
+  std::string why;
+  if (!info) {
+    why = "no camera_info yet";
+  } else if (!camera_.fromCameraInfo(info) || !(camera_.fx() > 0)) {
+    why = "camera_info has no usable projection";
+  } else {
+    have_camera_ = true;
+    const auto& P = info->P;
+    K_ = P[0] > 0 ? cv::Matx33d(P[0], P[1], P[2], P[4], P[5], P[6], P[8], P[9], P[10])
+                  : cv::Matx33d(info->K[0], info->K[1], info->K[2], info->K[3], info->K[4], info->K[5], info->K[6],
+                                info->K[7], info->K[8]);
+    bool distorted = false;
+    for (double d : info->D) distorted = distorted || d != 0.0;
+    if (table_view_ && distorted && !warned_distortion_) {
+      warned_distortion_ = true;
+      ROS_WARN("neurodyn recogniser: the table view takes the image as undistorted (camera_info's P); feed it "
+               "the rectified image (image_rect_color) of a camera with distortion");
+    }
+    if (int(info->width) != image_size.width || int(info->height) != image_size.height)
+      why = "camera_info is " + std::to_string(info->width) + " x " + std::to_string(info->height) +
+            ", the image " + std::to_string(image_size.width) + " x " + std::to_string(image_size.height);
+  }
+  if (why.empty() && !workspace_frame_.empty()) {
+    const std::string camera_frame = header.frame_id.empty() ? info->header.frame_id : header.frame_id;
+    try {
+      geometry_msgs::TransformStamped t;
+      try {
+        t = tf_.lookupTransform(workspace_frame_, camera_frame, header.stamp);
+      } catch (const tf2::TransformException&) {
+        t = tf_.lookupTransform(workspace_frame_, camera_frame, ros::Time(0));  // the latest
+      }
+      workspace_T_camera_ = tf2::transformToEigen(t);
+      const Eigen::Isometry3d table_T_camera = Eigen::Translation3d(0, 0, -table_z_) * *workspace_T_camera_;
+      Eigen::Vector2d up = table_T_camera.linear().col(2).head<2>();  // the camera's heading
+      if (!up_frame_.empty()) {
+        try {
+          const Eigen::Isometry3d w_T_up = tf2::transformToEigen(tf_.lookupTransform(workspace_frame_, up_frame_, ros::Time(0)));
+          up = w_T_up.linear().col(0).head<2>();
+        } catch (const tf2::TransformException& e) {
+          ROS_WARN_THROTTLE(10.0, "neurodyn recogniser: table view: no %s (%s); up is the camera's heading",
+                            up_frame_.c_str(), e.what());
+        }
+      }
+      view_ = TableView::make(K_, table_T_camera, up, params_);
+    } catch (const tf2::TransformException& e) {
+      why = e.what();
+    } catch (const Error& e) {
+      why = e.what();
+    }
+  } else if (why.empty()) {
+    why = "no workspace_frame";
+  }
+  // The depth image of this frame: the one nearest its stamp.
+  if (depth_sub_) {
+    sensor_msgs::ImageConstPtr best;
+    {
+      std::lock_guard<std::mutex> lock(depth_mutex_);
+      double best_dt = depth_max_offset_;
+      for (const auto& m : depth_msgs_) {
+        const double dt = std::abs((m->header.stamp - header.stamp).toSec());
+        if (dt <= best_dt) best_dt = dt, best = m;
+      }
+    }
+    if (best) {
+      try {
+        const cv::Mat d = cv_bridge::toCvShare(best)->image;
+        if (d.size() != image_size) {
+          ROS_WARN_THROTTLE(kThrottle, "neurodyn recogniser: depth image %d x %d is not registered to the %d x %d "
+                            "colour image; not used", d.cols, d.rows, image_size.width, image_size.height);
+        } else {
+          depth_ = depthMetres(d);
+        }
+      } catch (const std::exception& e) {
+        ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: depth image dropped: %s", e.what());
+      }
+    }
+  }
+  if (!table_view_) return "";
+  return view_ ? "" : "table view: " + why;
+}
+
+cv::Mat TableInput::input(const cv::Mat& camera_image) {
+  if (!table_view_) return camera_image;
+  if (!view_) throw Error("table view: no geometry for this frame");
+  view_->warp(camera_image, view_image_);
+  return view_image_;
+}
+
+cv::Point2d TableInput::toCamera(cv::Point2d p) const {
+  return table_view_ && view_ ? view_->toCamera(p) : p;
+}
+
+std::optional<cv::Point2d> TableInput::toInput(cv::Point2d camera_px) const {
+  if (!table_view_) return camera_px;
+  if (!view_) return std::nullopt;
+  const auto p = view_->toView(camera_px);
+  if (!p || p->x < 0 || p->y < 0 || p->x > view_->size().width - 1 || p->y > view_->size().height - 1)
+    return std::nullopt;
+  return p;
+}
+
+Estimate TableInput::toCamera(const Estimate& e) const {
+  if (!table_view_ || !view_) return e;
+  Estimate c = e;
+  const double a = e.angle_deg * M_PI / 180.0;
+  const cv::Point2d p = view_->toCamera(e.position);
+  const cv::Point2d q = view_->toCamera(e.position + 10.0 * cv::Point2d(std::cos(a), -std::sin(a)));
+  c.position = p;
+  c.angle_deg = std::atan2(-(q.y - p.y), q.x - p.x) * 180.0 / M_PI;
+  return c;
+}
+
+cv::Mat1b TableInput::maskToCamera(const cv::Mat1b& mask) const {
+  if (mask.empty()) return cv::Mat1b();
+  cv::Mat out;
+  if (!table_view_ || !view_) {
+    cv::resize(mask, out, image_size_, 0, 0, cv::INTER_NEAREST);
+    return out;
+  }
+  cv::Mat full;
+  cv::resize(mask, full, view_->size(), 0, 0, cv::INTER_NEAREST);
+  cv::warpPerspective(full, out, cv::Mat(view_->cameraToView()), image_size_, cv::INTER_NEAREST | cv::WARP_INVERSE_MAP,
+                      cv::BORDER_CONSTANT, cv::Scalar(0));
+  return out;
+}
+
+double TableInput::learnedHeight(cv::Point2d input_px, std::string* how) const {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (!view_ || depth_.empty()) return nan;
+  const cv::Point2d cam = toCamera(input_px);
+  const DepthPoint dp = depthPoint(depth_, K_, view_->tableTCamera(), cam);
+  if (!dp.valid) {
+    if (how) *how = "no object in the depth image there";
+    return nan;
+  }
+  const std::optional<cv::Point2d> at = table_view_ ? std::optional<cv::Point2d>(input_px) : view_->toView(camera_.rectifyPoint(cam));
+  if (!at) return nan;
+  const double h = view_->heightOver(*at, dp.foot);
+  if (how) {
+    char text[128];
+    std::snprintf(text, sizeof text, "height %.0f mm above the table (depth: top %.0f mm, %d px)", 1e3 * h,
+                  1e3 * dp.top_m, dp.points);
+    *how = text;
+  }
+  return h;
+}
+
+TableInput::Pose TableInput::pose(const Estimate& e, double height_m, const cv::Mat1b& mask) const {
+  Pose out;
+  if (!have_camera_) {
+    out.error = "no camera_info yet";
+    return out;
+  }
+  if (!view_ || !workspace_T_camera_) {
+    out.error = "no camera pose over the table (tf " + workspace_frame_ + " -> camera)";
+    return out;
+  }
+  if (!std::isfinite(e.position.x) || !std::isfinite(e.position.y) || !std::isfinite(e.angle_deg)) {
+    out.error = "the image position or angle is not a number";
+    return out;
+  }
+  std::optional<cv::Point2d> at;
+  if (table_view_) {
+    at = e.position;
+    out.yaw = view_->yaw(e.angle_deg);
+  } else {
+    at = view_->toView(camera_.rectifyPoint(e.position));
+    const TablePose tp = imageToTable(camera_, *workspace_T_camera_, e.position, e.angle_deg * M_PI / 180.0, table_z_);
+    if (!tp.valid) {
+      out.error = tp.error;
+      return out;
+    }
+    out.yaw = tp.yaw;
+  }
+  if (!at) {
+    out.error = "the viewing ray does not meet the table in front of the camera";
+    return out;
+  }
+  Eigen::Vector2d foot;
+  bool have = false;
+  if (depth_for_pose_ && !depth_.empty()) {
+    cv::Mat1b region = maskToCamera(mask);
+    if (!region.empty())
+      cv::dilate(region, region, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * kRegionMarginPx + 1, 2 * kRegionMarginPx + 1}));
+    const DepthPoint dp = depthPoint(depth_, K_, view_->tableTCamera(), toCamera(e.position), region);
+    if (dp.valid) {
+      foot = dp.foot;
+      have = true;
+      out.source = "depth";
+    }
+  }
+  if (!have && std::isfinite(height_m)) {
+    foot = view_->footAt(*at, height_m);
+    have = true;
+    out.source = "height";
+  }
+  if (!have) {
+    foot = view_->toTable(*at);
+    out.source = "table";
+  }
+  out.position = Eigen::Vector3d(foot.x(), foot.y(), table_z_);
+  out.valid = true;
+  return out;
+}
+
+}  // namespace ros_edge
+}  // namespace neurodyn
