@@ -163,6 +163,8 @@ DepthPoint depthPoint(const cv::Mat& depth_in, const cv::Matx33d& K, const Eigen
   if (!(fx > 0) || !(fy > 0)) throw Error("depth: the camera matrix K is not a pinhole's");
   const Eigen::Matrix3d R = table_T_camera.linear();
   const Eigen::Vector3d t = table_T_camera.translation();
+  const bool near_only = std::isfinite(params.within_m);
+  const double within2 = params.within_m * params.within_m;
   // Height above the table of every pixel with depth.
   cv::Mat1b above(depth.size(), uchar(0));
   for (int v = 0; v < depth.rows; ++v) {
@@ -173,8 +175,10 @@ DepthPoint depthPoint(const cv::Mat& depth_in, const cv::Matx33d& K, const Eigen
     for (int u = 0; u < depth.cols; ++u) {
       const double zz = z[u];
       if (!(zz > 0) || !std::isfinite(zz) || (allowed && !allowed[u])) continue;
-      const double h = R(2, 0) * (u - cx) / fx * zz + R(2, 1) * yn * zz + R(2, 2) * zz + t.z();
-      a[u] = h >= params.min_height_m ? 255 : 0;
+      const Eigen::Vector3d p = R * Eigen::Vector3d((u - cx) / fx * zz, yn * zz, zz) + t;
+      if (p.z() < params.min_height_m) continue;
+      if (near_only && (p.head<2>() - params.near).squaredNorm() > within2) continue;
+      a[u] = 255;
     }
   }
   // The seed, or the object pixel nearest it.
@@ -221,6 +225,7 @@ DepthPoint depthPoint(const cv::Mat& depth_in, const cv::Matx33d& K, const Eigen
   const double a_mid = 0.5 * (quantile(a, q) + quantile(a, 1 - q));
   const double c_mid = 0.5 * (quantile(c, q) + quantile(c, 1 - q));
   result.foot = t.head<2>() + a_mid * along + c_mid * across;
+  result.radius_m = 0.5 * std::max(quantile(a, 1 - q) - quantile(a, q), quantile(c, 1 - q) - quantile(c, q));
   result.top_m = quantile(hs, 1 - q);
   result.valid = true;
   return result;

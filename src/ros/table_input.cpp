@@ -72,7 +72,7 @@ std::string TableInput::prepare(const std_msgs::Header& header, const sensor_msg
   std::string why;
   if (!info) {
     why = "no camera_info yet";
-  } else if (!camera_.fromCameraInfo(info) || !(camera_.fx() > 0)) {
+  } else if ((camera_.fromCameraInfo(info), !camera_.initialized()) || !(camera_.fx() > 0)) {  // true: changed
     why = "camera_info has no usable projection";
   } else {
     have_camera_ = true;

@@ -3,6 +3,15 @@
 //
 //   rosrun neurodyn render_dataset --protocol robot9|pairs --out DIR [--objects N] [--seed S]
 //                  [--pairs N] [--f PX] [--width W] [--height H] [--catalogue FILE] [--urdf FILE]
+//                  [--view camera|table] [--mm-per-px MM] [--table-width M] [--table-height M]
+//
+// --view table writes the table-rectified views (neurodyn/core/table_view.h: a top-down picture of the
+//   table at --mm-per-px, default 2, of --table-width x --table-height m, default 0.96 x 0.72, centred
+//   on the table point on the optical axis, up along the robot's forward direction) instead of the
+//   camera's images; positions and angles are then those in that view.
+// Beside the manifest, for the metric figures (table_pose_eval): table.csv (per row of the manifest:
+//   the object's foot on the table [m] and its yaw [deg]), camera.yaml (K, the camera's pose over the
+//   table, the view) and depth/<image>.png (the camera's registered depth, 16-bit mm).
 //
 // The camera is the robot's head camera (URDF), turned by lookAt onto the table point kCentre.
 // robot9 (paper III-A): every object is learned from one view, alone, at kCentre in its canonical
@@ -22,9 +31,11 @@
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "neurodyn/core/error.h"
 #include "neurodyn/core/manifest.h"
+#include "neurodyn/core/table_view.h"
 #include "neurodyn/sim/renderer.h"
 #include "neurodyn/sim/robot.h"
 #include "neurodyn/sim/scenario.h"
@@ -49,12 +60,15 @@ struct Options {
   int objects = 30, pairs = 90;
   unsigned seed = 1;
   CameraIntrinsics k;
+  bool table_view = false;
+  neurodyn::TableViewParams view;
 };
 
 struct Row {
   bool train;
   std::string image, label;
   double x, y, angle;
+  double foot_x, foot_y, yaw_deg;  // on the table [m], [deg]
 };
 
 double wrap(double deg) {
@@ -69,23 +83,51 @@ public:
     robot_.setBasePose(Scenario::defaultRobotBase());  // where the scenarios' robot stands
     if (robot_.lookAt(kCentre) > 1e-3) throw Error("the head cannot look at the table centre");
     cam_ = robot_.cameraPose();
+    K_ = cv::Matx33d(o.k.fx, 0, o.k.cx, 0, o.k.fy, o.k.cy, 0, 0, 1);
+    const Eigen::Vector2d up = Scenario::defaultRobotBase().linear().col(0).head<2>();  // the robot's forward
+    view_ = neurodyn::TableView::make(K_, cam_, up, o.view);
+    table_view_ = o.table_view;
+  }
+  // camera.yaml: what table_pose_eval needs to carry the recognised pixels onto the table.
+  void writeCamera(const fs::path& dir, const Options& o) const {
+    std::ofstream y(dir / "camera.yaml");
+    const Eigen::Matrix4d m = cam_.matrix();
+    y.precision(10);
+    y << "# the camera of every image: K [px] and its optical frame in the table frame (z = 0 the table)\n"
+      << "view: " << (table_view_ ? "table" : "camera") << "\n"
+      << "K: [" << K_(0, 0) << ", 0, " << K_(0, 2) << ", 0, " << K_(1, 1) << ", " << K_(1, 2) << ", 0, 0, 1]\n"
+      << "width: " << o.k.width << "\nheight: " << o.k.height << "\n"
+      << "table_T_camera: [";
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) y << m(r, c) << (r == 3 && c == 3 ? "]\n" : ", ");
+    y << "up: [1, 0]\nmetres_per_pixel: " << o.view.metres_per_pixel << "\ntable_width: " << o.view.width_m
+      << "\ntable_height: " << o.view.height_m << "\n";
+    if (!y) throw Error("cannot write " + (dir / "camera.yaml").string());
   }
   // Renders `scene`, writes it; fills a row per object with its ground truth.
   std::vector<Row> shoot(const Scene& scene, const fs::path& dir, const std::string& name, bool train) {
-    const Frame f = renderer_.render(scene, cam_, kColour | kIds);
+    const Frame f = renderer_.render(scene, cam_, kColour | kIds | kDepth);
     const std::string rel = "images/" + name + ".png";
-    if (!cv::imwrite((dir / rel).string(), f.bgr)) throw Error("cannot write " + (dir / rel).string());
+    const cv::Mat image = table_view_ ? view_.warp(f.bgr) : f.bgr;
+    if (!cv::imwrite((dir / rel).string(), image)) throw Error("cannot write " + (dir / rel).string());
+    cv::Mat mm;
+    f.depth.convertTo(mm, CV_16U, 1000.0);
+    const std::string depth_rel = "depth/" + name + ".png";
+    if (!cv::imwrite((dir / depth_rel).string(), mm)) throw Error("cannot write " + (dir / depth_rel).string());
+    const cv::Mat ids = table_view_ ? view_.warp(f.ids, cv::INTER_NEAREST) : f.ids;
     std::vector<Row> rows;
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
       const Placement& p = scene.objects[i];
       int n = 0;
-      const cv::Point2d c = maskCentroid(f.ids, int(i), &n);
+      const cv::Point2d c = maskCentroid(ids, int(i), &n);
       if (n < kMinVisiblePixels) throw Error(name + ": " + p.name + " is not visible");
       const Eigen::Vector3d o = p.workspace_T_object.translation();
       const Eigen::Vector3d a = p.workspace_T_object * Eigen::Vector3d(kAxisProbe, 0, 0);
-      const cv::Point2d po = renderer_.project(cam_, o), pa = renderer_.project(cam_, a);
+      const cv::Point2d po = table_view_ ? view_.fromTable(o.head<2>()) : renderer_.project(cam_, o);
+      const cv::Point2d pa = table_view_ ? view_.fromTable(a.head<2>()) : renderer_.project(cam_, a);
       const double angle = wrap(std::atan2(-(pa.y - po.y), pa.x - po.x) * 180 / M_PI - 90.0);
-      rows.push_back({train, rel, p.spec.name, c.x, c.y, angle});
+      const double yaw = std::atan2(a.y() - o.y(), a.x() - o.x()) * 180 / M_PI;
+      rows.push_back({train, rel, p.spec.name, c.x, c.y, angle, o.x(), o.y(), yaw});
     }
     return rows;
   }
@@ -94,11 +136,15 @@ private:
   Robot robot_;
   Renderer renderer_;
   Eigen::Isometry3d cam_;
+  cv::Matx33d K_;
+  neurodyn::TableView view_;
+  bool table_view_ = false;
 };
 
 const char* kUsage =
     "usage: render_dataset --protocol robot9|pairs --out DIR [--objects N] [--pairs N] [--seed S]\n"
-    "                      [--f PX] [--width W] [--height H] [--catalogue FILE] [--urdf FILE]\n";
+    "                      [--f PX] [--width W] [--height H] [--catalogue FILE] [--urdf FILE]\n"
+    "                      [--view camera|table] [--mm-per-px MM] [--table-width M] [--table-height M]\n";
 
 Options parse(int argc, char** argv) {
   Options o;
@@ -124,6 +170,12 @@ Options parse(int argc, char** argv) {
     else if (a == "--height") o.k.height = std::stoi(v);
     else if (a == "--catalogue") o.catalogue = v;
     else if (a == "--urdf") o.urdf = v;
+    else if (a == "--view") {
+      if (v != "camera" && v != "table") throw Error("--view must be camera or table");
+      o.table_view = v == "table";
+    } else if (a == "--mm-per-px") o.view.metres_per_pixel = std::stod(v) / 1000.0;
+    else if (a == "--table-width") o.view.width_m = std::stod(v);
+    else if (a == "--table-height") o.view.height_m = std::stod(v);
     else throw Error("unknown option " + a);
   }
   o.k.cx = (o.k.width - 1) / 2.0;
@@ -147,7 +199,9 @@ int run(const Options& o) {
     throw Error("the catalogue has " + std::to_string(objects.size()) + " objects, fewer than --objects");
   const fs::path dir(o.out);
   fs::create_directories(dir / "images");
+  fs::create_directories(dir / "depth");
   Stage stage(o);
+  stage.writeCamera(dir, o);
   std::vector<Row> train, test;
   for (const auto& s : objects) {
     Scene sc;
@@ -197,6 +251,15 @@ int run(const Options& o) {
     }
   m.close();
   if (!m) throw Error("cannot write " + (dir / "manifest.csv").string());
+  std::ofstream t(dir / "table.csv");
+  t << "image,label,foot_x,foot_y,yaw\n";
+  for (const auto* rows : {&train, &test})
+    for (const Row& r : *rows) {
+      std::snprintf(buf, sizeof buf, "%.5f,%.5f,%.2f", r.foot_x, r.foot_y, r.yaw_deg + 0.0);
+      t << neurodyn::csvField(r.image) << ',' << neurodyn::csvField(r.label) << ',' << buf << '\n';
+    }
+  t.close();
+  if (!t) throw Error("cannot write " + (dir / "table.csv").string());
   std::cout << o.protocol << ": " << objects.size() << " objects, " << train.size() << " train rows, "
             << test.size() << " test rows, " << (dir / "manifest.csv").string() << "\n";
   return 0;

@@ -13,6 +13,7 @@
 //   the view, its right is `up` turned clockwise seen from above. So the view, as displayed, is the
 //   table seen from above: an angle counter-clockwise as displayed is counter-clockwise about z.
 #pragma once
+#include <limits>
 #include <optional>
 
 #include <Eigen/Geometry>
@@ -85,12 +86,17 @@ struct DepthPoint {
   Eigen::Vector2d foot = Eigen::Vector2d::Zero();  ///< the object's foot on the table [m, table frame]
   double top_m = 0;                                ///< its highest point above the table [m] (robust)
   int points = 0;                                  ///< depth pixels it was made from
+  double radius_m = 0;                             ///< half its larger extent on the table [m]
 };
 
 struct DepthPointParams {
   double min_height_m = 0.005;  ///< a depth pixel at least this far above the table is on an object [m]
   double quantile = 0.02;       ///< the object's extent runs from this quantile to 1 - quantile
   int min_points = 20;          ///< fewer object pixels than this: no point
+  /// Only pixels whose table point lies within within_m of `near` count (another object touching
+  /// this one stays out); infinite: all.
+  double within_m = std::numeric_limits<double>::infinity();
+  Eigen::Vector2d near = Eigen::Vector2d::Zero();
 };
 
 /// The object seen at camera pixel `seed` in a depth image registered to the camera (CV_32F metres

@@ -1,0 +1,246 @@
+// table_pose_eval: the metric figures of a rendered dataset (render_dataset) recognised by evaluate:
+// where on the table the recognised objects are, as the robot's arm would reach for them.
+//
+//   rosrun neurodyn table_pose_eval --dataset DIR --results results.csv [--catalogue FILE]
+//                                   [--pos-tol-mm MM] [--angle-tol DEG] [--out rows.csv]
+//
+// DIR holds render_dataset's manifest.csv, table.csv (each object's foot [m] and yaw [deg]),
+// camera.yaml and depth/; results.csv is evaluate's --out on that manifest (camera or table view).
+// Every train view gets its height above the table from its depth image (as the recogniser learns
+// it); every recognised test object is then put on the table three ways:
+//   table   where the viewing ray of its recognised pixel meets the table (no height, no depth);
+//   height  the point of that ray at the learned height, dropped to the table (no depth at test);
+//   depth   its foot from the test image's depth, among the pixels near the height's estimate.
+// Its yaw is the recognised angle carried onto the table. Angles compare modulo the object's turn
+// symmetry where the catalogue gives one (`symmetry`: n alike modulo 360 / n, 0 any angle).
+// The last line of stdout is one JSON object: per way, the share of tests whose label is right and
+// whose pose is within both tolerances (default 10 mm, 15 deg), and the median errors.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "neurodyn/core/error.h"
+#include "neurodyn/core/manifest.h"
+#include "neurodyn/core/table_view.h"
+
+namespace {
+
+using neurodyn::Error;
+
+struct Options {
+  std::string dataset, results, catalogue = NEURODYN_SOURCE_DIR "/config/objects.yaml", out;
+  double pos_tol_mm = 10, angle_tol = 15;
+};
+
+struct Truth {
+  double x, y, yaw;
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double angleError(double deg, int symmetry) {
+  if (symmetry == 0) return 0;
+  const double period = 360.0 / std::max(1, symmetry);
+  return std::abs(std::remainder(deg, period));
+}
+
+std::vector<std::vector<std::string>> readCsv(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw Error("cannot read " + path);
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  while (std::getline(f, line))
+    if (!line.empty()) rows.push_back(neurodyn::splitCsvLine(line));
+  if (rows.empty()) throw Error(path + ": empty");
+  return rows;
+}
+
+std::size_t column(const std::vector<std::string>& header, const std::string& name, const std::string& file) {
+  const auto it = std::find(header.begin(), header.end(), name);
+  if (it == header.end()) throw Error(file + ": no column '" + name + "'");
+  return std::size_t(it - header.begin());
+}
+
+std::string depthPath(const std::string& dir, const std::string& image) {
+  const std::string base = image.substr(image.find_last_of('/') + 1);
+  return dir + "/depth/" + base;
+}
+
+cv::Mat readDepth(const std::string& path) {
+  cv::Mat d = cv::imread(path, cv::IMREAD_UNCHANGED);
+  if (d.empty() || d.type() != CV_16UC1) throw Error(path + ": not a 16-bit depth image");
+  return d;
+}
+
+int run(const Options& o) {
+  // The camera and the view.
+  const YAML::Node cam = YAML::LoadFile(o.dataset + "/camera.yaml");
+  const auto k = cam["K"].as<std::vector<double>>();
+  const auto m = cam["table_T_camera"].as<std::vector<double>>();
+  const auto up = cam["up"].as<std::vector<double>>();
+  if (k.size() != 9 || m.size() != 16 || up.size() != 2) throw Error(o.dataset + "/camera.yaml: K, table_T_camera or up malformed");
+  const cv::Matx33d K(k.data());
+  Eigen::Matrix4d mm;
+  for (int i = 0; i < 16; ++i) mm(i / 4, i % 4) = m[i];
+  Eigen::Isometry3d table_T_camera;
+  table_T_camera.matrix() = mm;
+  neurodyn::TableViewParams vp;
+  vp.metres_per_pixel = cam["metres_per_pixel"].as<double>();
+  vp.width_m = cam["table_width"].as<double>();
+  vp.height_m = cam["table_height"].as<double>();
+  const bool table_view = cam["view"].as<std::string>() == "table";
+  const neurodyn::TableView view = neurodyn::TableView::make(K, table_T_camera, {up[0], up[1]}, vp);
+  auto viewPx = [&](cv::Point2d input) -> std::optional<cv::Point2d> {
+    return table_view ? std::optional<cv::Point2d>(input) : view.toView(input);
+  };
+  auto cameraPx = [&](cv::Point2d input) { return table_view ? view.toCamera(input) : input; };
+  // The recognised angle (the manifest's: the long axis ccw from up, as displayed) as a table yaw [deg].
+  auto tableYaw = [&](cv::Point2d input, double angle_deg) {
+    const double a = (angle_deg + 90.0) * M_PI / 180.0;
+    if (table_view) return view.yaw(angle_deg + 90.0) * 180 / M_PI;
+    const auto p = view.toView(input), q = view.toView(input + 10.0 * cv::Point2d(std::cos(a), -std::sin(a)));
+    if (!p || !q) return NAN * 1.0;
+    const Eigen::Vector2d d = view.toTable(*q) - view.toTable(*p);
+    return std::atan2(d.y(), d.x()) * 180 / M_PI;
+  };
+
+  // Symmetry per object kind, where the catalogue states it.
+  std::map<std::string, int> symmetry;
+  const YAML::Node cat = YAML::LoadFile(o.catalogue);
+  for (const auto& obj : cat["objects"])
+    symmetry[obj["name"].as<std::string>()] = obj["symmetry"] ? obj["symmetry"].as<int>() : 1;
+
+  // Ground truth on the table, by image and label.
+  const auto truth_rows = readCsv(o.dataset + "/table.csv");
+  std::map<std::pair<std::string, std::string>, Truth> truth;
+  for (std::size_t i = 1; i < truth_rows.size(); ++i) {
+    const auto& r = truth_rows[i];
+    if (r.size() != 5) throw Error(o.dataset + "/table.csv:" + std::to_string(i + 1) + ": 5 fields expected");
+    truth[{r[0], r[1]}] = {std::stod(r[2]), std::stod(r[3]), std::stod(r[4])};
+  }
+
+  // The learned views' heights (from their depth) and footprints.
+  const neurodyn::Manifest manifest = neurodyn::readManifest(o.dataset + "/manifest.csv");
+  std::map<std::string, double> height, radius, height_err;
+  for (const auto& r : manifest.train()) {
+    const cv::Mat depth = readDepth(depthPath(o.dataset, r.image));
+    const cv::Point2d c(r.x, r.y);
+    const neurodyn::DepthPoint dp = neurodyn::depthPoint(depth, K, table_T_camera, cameraPx(c));
+    const auto at = viewPx(c);
+    height[r.label] = dp.valid && at ? view.heightOver(*at, dp.foot) : NAN;
+    radius[r.label] = dp.valid ? dp.radius_m : NAN;
+    const auto t = truth.find({r.image, r.label});
+    if (t != truth.end() && at) height_err[r.label] = height[r.label] - view.heightOver(*at, {t->second.x, t->second.y});
+  }
+
+  const auto res = readCsv(o.results);
+  const auto& h = res.front();
+  const std::size_t c_img = column(h, "image", o.results), c_pred = column(h, "predicted", o.results),
+                    c_x = column(h, "x", o.results), c_y = column(h, "y", o.results),
+                    c_angle = column(h, "angle", o.results), c_rec = column(h, "recognized", o.results);
+  const char* kWays[3] = {"table", "height", "depth"};
+  std::vector<double> pos_err[3], ang_err;
+  int ok[3] = {0, 0, 0}, tests = 0, recognised = 0;
+  std::ofstream out;
+  if (!o.out.empty()) {
+    out.open(o.out);
+    out << "image,label,pos_table_mm,pos_height_mm,pos_depth_mm,angle_err_deg\n";
+  }
+  for (std::size_t i = 1; i < res.size(); ++i) {
+    const auto& r = res[i];
+    ++tests;
+    if (r[c_rec] != "1") continue;
+    const auto t = truth.find({r[c_img], r[c_pred]});
+    if (t == truth.end()) throw Error(o.results + ":" + std::to_string(i + 1) + ": no ground truth for " + r[c_img]);
+    ++recognised;
+    const std::string label = r[c_pred];
+    const cv::Point2d p(std::stod(r[c_x]), std::stod(r[c_y]));
+    const auto at = viewPx(p);
+    if (!at) continue;
+    const Eigen::Vector2d gt(t->second.x, t->second.y);
+    const double hl = height.count(label) ? height[label] : NAN;
+    Eigen::Vector2d est[3];
+    est[0] = view.toTable(*at);
+    est[1] = view.footAt(*at, hl);
+    est[2] = est[1];
+    neurodyn::DepthPointParams dpp;
+    if (std::isfinite(radius[label])) {
+      dpp.near = est[1];
+      dpp.within_m = 1.5 * radius[label] + 0.01;
+    }
+    const neurodyn::DepthPoint dp =
+        neurodyn::depthPoint(readDepth(depthPath(o.dataset, r[c_img])), K, table_T_camera, cameraPx(p), cv::Mat(), 8, dpp);
+    if (dp.valid) est[2] = dp.foot;
+    const double yaw = tableYaw(p, std::stod(r[c_angle]));
+    const int sym = symmetry.count(label) ? symmetry[label] : 1;
+    const double ae = angleError(yaw - t->second.yaw, sym);
+    ang_err.push_back(ae);
+    double e_mm[3];
+    for (int w = 0; w < 3; ++w) {
+      e_mm[w] = 1e3 * (est[w] - gt).norm();
+      pos_err[w].push_back(e_mm[w]);
+      ok[w] += e_mm[w] <= o.pos_tol_mm && ae <= o.angle_tol;
+    }
+    if (out) {
+      char buf[128];
+      std::snprintf(buf, sizeof buf, "%.1f,%.1f,%.1f,%.1f", e_mm[0], e_mm[1], e_mm[2], ae);
+      out << neurodyn::csvField(r[c_img]) << ',' << neurodyn::csvField(label) << ',' << buf << '\n';
+    }
+  }
+  // Distinct test images (a pair's evaluate row is one per image already).
+  std::vector<double> herr;
+  for (const auto& [l, e] : height_err)
+    if (std::isfinite(e)) herr.push_back(std::abs(e) * 1e3);
+  std::printf("{\"tests\": %d, \"recognized\": %.4f", tests, tests ? double(recognised) / tests : 0.0);
+  for (int w = 0; w < 3; ++w)
+    std::printf(", \"pose_ok_%s\": %.4f, \"median_pos_err_%s_mm\": %.1f", kWays[w], tests ? double(ok[w]) / tests : 0.0,
+                kWays[w], median(pos_err[w]));
+  std::printf(", \"median_angle_err_deg\": %.2f, \"median_learned_height_err_mm\": %.1f, \"pos_tol_mm\": %.1f, "
+              "\"angle_tol_deg\": %.1f}\n",
+              median(ang_err), median(herr), o.pos_tol_mm, o.angle_tol);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    Options o;
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      if (a == "-h" || a == "--help") {
+        std::cout << "usage: table_pose_eval --dataset DIR --results results.csv [--catalogue FILE]\n"
+                     "                       [--pos-tol-mm MM] [--angle-tol DEG] [--out rows.csv]\n";
+        return 0;
+      }
+      if (i + 1 >= argc) throw Error("option " + a + " needs a value (or is unknown)");
+      const std::string v = argv[++i];
+      if (a == "--dataset") o.dataset = v;
+      else if (a == "--results") o.results = v;
+      else if (a == "--catalogue") o.catalogue = v;
+      else if (a == "--pos-tol-mm") o.pos_tol_mm = std::stod(v);
+      else if (a == "--angle-tol") o.angle_tol = std::stod(v);
+      else if (a == "--out") o.out = v;
+      else throw Error("unknown option " + a);
+    }
+    if (o.dataset.empty() || o.results.empty()) throw Error("--dataset and --results are required");
+    return run(o);
+  } catch (const std::exception& e) {
+    std::cerr << "table_pose_eval: " << e.what() << "\n";
+    return 1;
+  }
+}
