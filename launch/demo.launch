@@ -9,8 +9,10 @@
   <arg name="scenario" default="demo" />
   <arg name="record" default="true" />
   <arg name="view" default="table" />
-  <arg name="depth" default="false" />
+  <!-- the recogniser on the table-rectified view, with the synthetic camera's registered depth -->
+  <arg name="depth" default="true" />
   <arg name="depth_for_pose" default="true" />
+  <arg name="table_up_frame" default="base_link" />
 
   <param name="synthetic_camera/hold_at" value="0.0" />
   <include file="$(find neurodyn)/launch/sim.launch">
@@ -25,6 +27,7 @@
     <arg name="depth" value="$(arg depth)" />
     <arg name="depth_image" value="/camera/depth/image_raw" />
     <arg name="depth_for_pose" value="$(arg depth_for_pose)" />
+    <arg name="table_up_frame" value="$(arg table_up_frame)" />
   </include>
   <!-- recognition, poses, joints, tf, controllers' states and commands, and the overlay as 320 px
        JPEG at 5 Hz (published by the driver): a few MB a minute -->

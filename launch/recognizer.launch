@@ -22,6 +22,8 @@
   <arg name="table_mm_per_px" default="2.0" />
   <arg name="table_width" default="0.96" />
   <arg name="table_height" default="0.72" />
+  <!-- the frame whose x axis points up in the table view; "" for the camera's heading at each frame -->
+  <arg name="table_up_frame" default="base_link" />
   <!-- depth:=true subscribes depth_image (registered to image; 32FC1 m or 16UC1 mm) for the pose and
        for the height learned with a view; depth_for_pose:=false uses it for the heights only -->
   <arg name="depth" default="false" />
@@ -48,6 +50,7 @@
     <param name="table_view/metres_per_pixel" value="$(eval arg('table_mm_per_px') / 1000.0)" />
     <param name="table_view/width" value="$(arg table_width)" />
     <param name="table_view/height" value="$(arg table_height)" />
+    <param name="table_view/up_frame" value="$(arg table_up_frame)" />
     <param name="depth" value="$(arg depth)" />
     <param name="depth_for_pose" value="$(arg depth_for_pose)" />
   </node>

@@ -437,8 +437,14 @@ class Demo:
             # camera view the image's x axis carried onto the table; in the table view its right, which
             # is the up frame's x axis turned clockwise)
             if self.view == "table":
-                r_up, _ = self.lookup("workspace", rospy.get_param("/recognizer/table_view/up_frame", "base_link"))
-                yaw_image_x = yaw_of(r_up) - math.pi / 2
+                up_frame = rospy.get_param("/recognizer/table_view/up_frame", "base_link")
+                if up_frame:
+                    r_up, _ = self.lookup("workspace", up_frame)
+                    up_yaw = yaw_of(r_up)
+                else:  # the camera's heading: its optical axis on the table
+                    r_c, _ = self.lookup("workspace", self.info.header.frame_id, stamp)
+                    up_yaw = math.atan2(r_c[1, 2], r_c[0, 2])
+                yaw_image_x = up_yaw - math.pi / 2
             else:
                 a, b = self.pixel_on_table(u, v, stamp), self.pixel_on_table(u + 20.0, v, stamp)
                 yaw_image_x = math.atan2(b[1] - a[1], b[0] - a[0])

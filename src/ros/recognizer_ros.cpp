@@ -462,7 +462,9 @@ bool RecognizerRos::objectPose(const std_msgs::Header& header, const Estimate& e
                                std::string& why) {
   const double height =
       e.view >= 0 && e.view < int(memory_.size()) ? memory_.views()[e.view].height_m : std::nan("");
-  const ros_edge::TableInput::Pose on_table = table_input_->pose(e, height, recognizer_.mask());
+  const HistogramParams& hp = params_.histograms;
+  const double template_px = double(hp.shape_cells) * hp.grid_step * params_.features.downsample;
+  const ros_edge::TableInput::Pose on_table = table_input_->pose(e, height, template_px);
   if (!on_table.valid) {
     why = on_table.error;
     return false;
@@ -522,7 +524,7 @@ std::string RecognizerRos::learnAt(const std::string& label, cv::Point2d centre)
   if (!at) throw Error("the point does not lie on the table inside the table view");
   memory_.learn(last_input_, label, *at);
   std::string how;
-  const double height = table_input_->learnedHeight(*at, &how);
+  const double height = table_input_->learnedHeight(*at, label, &how);
   if (std::isfinite(height)) memory_.setHeight(memory_.size() - 1, height);
   const std::string fault = persist();
   char where[96];

@@ -1,5 +1,6 @@
 #include "neurodyn/ros/table_input.h"
 
+#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -17,7 +18,7 @@ namespace ros_edge {
 namespace {
 constexpr double kThrottle = 2.0;     // [s] between repeats of one message
 constexpr std::size_t kDepthQueue = 10;
-constexpr int kRegionMarginPx = 7;    // the back-projected region, widened by this in the camera image
+constexpr double kRadiusFactor = 1.5, kRadiusMargin = 0.01;  // the learned footprint's reach [1], [m]
 }  // namespace
 
 TableInput::TableInput(ros::NodeHandle nh, ros::NodeHandle pnh, tf2_ros::Buffer& tf,
@@ -36,6 +37,7 @@ TableInput::TableInput(ros::NodeHandle nh, ros::NodeHandle pnh, tf2_ros::Buffer&
     throw Error("view table needs workspace_frame (the frame of the table plane)");
   depth_for_pose_ = pnh.param("depth_for_pose", true);
   depth_max_offset_ = pnh.param("depth_max_offset", depth_max_offset_);
+  depth_wait_ = std::max(0.0, pnh.param("depth_wait", depth_wait_));
   if (pnh.param("depth", false)) {
     image_transport::ImageTransport it(nh);
     depth_sub_ = it.subscribe("depth/image_raw", 2, &TableInput::depthCallback, this);
@@ -57,9 +59,12 @@ void TableInput::depthCallback(const sensor_msgs::ImageConstPtr& msg) {
                        msg->encoding.c_str());
     return;
   }
-  std::lock_guard<std::mutex> lock(depth_mutex_);
-  depth_msgs_.push_back(msg);
-  while (depth_msgs_.size() > kDepthQueue) depth_msgs_.pop_front();
+  {
+    std::lock_guard<std::mutex> lock(depth_mutex_);
+    depth_msgs_.push_back(msg);
+    while (depth_msgs_.size() > kDepthQueue) depth_msgs_.pop_front();
+  }
+  depth_cv_.notify_all();
 }
 
 std::string TableInput::prepare(const std_msgs::Header& header, const sensor_msgs::CameraInfoConstPtr& info,
@@ -121,33 +126,42 @@ std::string TableInput::prepare(const std_msgs::Header& header, const sensor_msg
   } else if (why.empty()) {
     why = "no workspace_frame";
   }
-  // The depth image of this frame: the one nearest its stamp.
-  if (depth_sub_) {
-    sensor_msgs::ImageConstPtr best;
-    {
-      std::lock_guard<std::mutex> lock(depth_mutex_);
-      double best_dt = depth_max_offset_;
-      for (const auto& m : depth_msgs_) {
-        const double dt = std::abs((m->header.stamp - header.stamp).toSec());
-        if (dt <= best_dt) best_dt = dt, best = m;
-      }
-    }
-    if (best) {
-      try {
-        const cv::Mat d = cv_bridge::toCvShare(best)->image;
-        if (d.size() != image_size) {
-          ROS_WARN_THROTTLE(kThrottle, "neurodyn recogniser: depth image %d x %d is not registered to the %d x %d "
-                            "colour image; not used", d.cols, d.rows, image_size.width, image_size.height);
-        } else {
-          depth_ = depthMetres(d);
-        }
-      } catch (const std::exception& e) {
-        ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: depth image dropped: %s", e.what());
-      }
-    }
-  }
+  stamp_ = header.stamp;
+  findDepth(depth_wait_);
   if (!table_view_) return "";
   return view_ ? "" : "table view: " + why;
+}
+
+void TableInput::findDepth(double wait_s) {
+  if (!depth_sub_ || !depth_.empty()) return;
+  sensor_msgs::ImageConstPtr best;
+  {
+    std::unique_lock<std::mutex> lock(depth_mutex_);
+    // A registered camera publishes colour and depth with one stamp; the depth may come a moment later.
+    const auto same_stamp = [&] {
+      for (const auto& m : depth_msgs_)
+        if (std::abs((m->header.stamp - stamp_).toSec()) < 1e-4) return true;
+      return false;
+    };
+    if (wait_s > 0) depth_cv_.wait_for(lock, std::chrono::duration<double>(wait_s), same_stamp);
+    double best_dt = depth_max_offset_;
+    for (const auto& m : depth_msgs_) {
+      const double dt = std::abs((m->header.stamp - stamp_).toSec());
+      if (dt <= best_dt) best_dt = dt, best = m;
+    }
+  }
+  if (!best) return;
+  try {
+    const cv::Mat d = cv_bridge::toCvShare(best)->image;
+    if (d.size() != image_size_) {
+      ROS_WARN_THROTTLE(kThrottle, "neurodyn recogniser: depth image %d x %d is not registered to the %d x %d "
+                        "colour image; not used", d.cols, d.rows, image_size_.width, image_size_.height);
+    } else {
+      depth_ = depthMetres(d);
+    }
+  } catch (const std::exception& e) {
+    ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: depth image dropped: %s", e.what());
+  }
 }
 
 cv::Mat TableInput::input(const cv::Mat& camera_image) {
@@ -195,9 +209,13 @@ cv::Mat1b TableInput::maskToCamera(const cv::Mat1b& mask) const {
   return out;
 }
 
-double TableInput::learnedHeight(cv::Point2d input_px, std::string* how) const {
+double TableInput::learnedHeight(cv::Point2d input_px, const std::string& label, std::string* how) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  if (!view_ || depth_.empty()) return nan;
+  findDepth(0.0);  // the frame's depth may have come since it was processed
+  if (!view_ || depth_.empty()) {
+    if (how && depth_sub_) *how = "no depth image of this frame: height unknown";
+    return nan;
+  }
   const cv::Point2d cam = toCamera(input_px);
   const DepthPoint dp = depthPoint(depth_, K_, view_->tableTCamera(), cam);
   if (!dp.valid) {
@@ -207,6 +225,7 @@ double TableInput::learnedHeight(cv::Point2d input_px, std::string* how) const {
   const std::optional<cv::Point2d> at = table_view_ ? std::optional<cv::Point2d>(input_px) : view_->toView(camera_.rectifyPoint(cam));
   if (!at) return nan;
   const double h = view_->heightOver(*at, dp.foot);
+  radius_[label] = dp.radius_m;
   if (how) {
     char text[128];
     std::snprintf(text, sizeof text, "height %.0f mm above the table (depth: top %.0f mm, %d px)", 1e3 * h,
@@ -216,7 +235,7 @@ double TableInput::learnedHeight(cv::Point2d input_px, std::string* how) const {
   return h;
 }
 
-TableInput::Pose TableInput::pose(const Estimate& e, double height_m, const cv::Mat1b& mask) const {
+TableInput::Pose TableInput::pose(const Estimate& e, double height_m, double template_px) {
   Pose out;
   if (!have_camera_) {
     out.error = "no camera_info yet";
@@ -249,11 +268,18 @@ TableInput::Pose TableInput::pose(const Estimate& e, double height_m, const cv::
   }
   Eigen::Vector2d foot;
   bool have = false;
+  findDepth(0.0);
   if (depth_for_pose_ && !depth_.empty()) {
-    cv::Mat1b region = maskToCamera(mask);
-    if (!region.empty())
-      cv::dilate(region, region, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * kRegionMarginPx + 1, 2 * kRegionMarginPx + 1}));
-    const DepthPoint dp = depthPoint(depth_, K_, view_->tableTCamera(), toCamera(e.position), region);
+    // Near the estimate without depth, within half the template's side on the table (metres per input
+    // pixel: the view's, or the camera's at the distance of that table point).
+    DepthPointParams dpp;
+    dpp.near = view_->footAt(*at, height_m);
+    const double mpp = table_view_ ? view_->metresPerPixel()
+                                   : (view_->tableTCamera().inverse() * Eigen::Vector3d(dpp.near.x(), dpp.near.y(), 0)).z() / K_(0, 0);
+    const auto r = radius_.find(e.label);
+    if (r != radius_.end()) dpp.within_m = kRadiusFactor * r->second + kRadiusMargin;
+    else if (template_px > 0 && mpp > 0) dpp.within_m = 0.5 * template_px * mpp;
+    const DepthPoint dp = depthPoint(depth_, K_, view_->tableTCamera(), toCamera(e.position), cv::Mat(), 8, dpp);
     if (dp.valid) {
       foot = dp.foot;
       have = true;

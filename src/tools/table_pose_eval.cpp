@@ -2,7 +2,7 @@
 // where on the table the recognised objects are, as the robot's arm would reach for them.
 //
 //   rosrun neurodyn table_pose_eval --dataset DIR --results results.csv [--catalogue FILE]
-//                                   [--pos-tol-mm MM] [--angle-tol DEG] [--out rows.csv]
+//                                   [--pos-tol-mm MM] [--angle-tol DEG] [--out rows.csv] [--config FILE]
 //
 // DIR holds render_dataset's manifest.csv, table.csv (each object's foot [m] and yaw [deg]),
 // camera.yaml and depth/; results.csv is evaluate's --out on that manifest (camera or table view).
@@ -10,9 +10,12 @@
 // it); every recognised test object is then put on the table three ways:
 //   table   where the viewing ray of its recognised pixel meets the table (no height, no depth);
 //   height  the point of that ray at the learned height, dropped to the table (no depth at test);
-//   depth   its foot from the test image's depth, among the pixels near the height's estimate.
+//   depth   its foot from the test image's depth: the object pixels connected to the recognised centre
+//           within 1.5 times the learned footprint's radius (+1 cm) of the height's estimate (half the
+//           template's side, --config's, where none was learned), as the recogniser takes it.
 // Its yaw is the recognised angle carried onto the table. Angles compare modulo the object's turn
-// symmetry where the catalogue gives one (`symmetry`: n alike modulo 360 / n, 0 any angle).
+// symmetry: the manifest's `symmetry` column where it has one, else the catalogue's `symmetry` key
+// (n: alike modulo 360 / n, 0: any angle; default 1).
 // The last line of stdout is one JSON object: per way, the share of tests whose label is right and
 // whose pose is within both tolerances (default 10 mm, 15 deg), and the median errors.
 #include <algorithm>
@@ -30,6 +33,7 @@
 
 #include "neurodyn/core/error.h"
 #include "neurodyn/core/manifest.h"
+#include "neurodyn/core/params.h"
 #include "neurodyn/core/table_view.h"
 
 namespace {
@@ -38,8 +42,11 @@ using neurodyn::Error;
 
 struct Options {
   std::string dataset, results, catalogue = NEURODYN_SOURCE_DIR "/config/objects.yaml", out;
+  std::string config;  // the recogniser's parameters (the template's size); default Params()
   double pos_tol_mm = 10, angle_tol = 15;
 };
+
+constexpr double kRadiusFactor = 1.5, kRadiusMargin = 0.01;  // the learned footprint's reach [1], [m]
 
 struct Truth {
   double x, y, yaw;
@@ -118,11 +125,20 @@ int run(const Options& o) {
     return std::atan2(d.y(), d.x()) * 180 / M_PI;
   };
 
-  // Symmetry per object kind, where the catalogue states it.
+  // Symmetry per label: the manifest's optional symmetry column, else the catalogue's `symmetry`.
   std::map<std::string, int> symmetry;
   const YAML::Node cat = YAML::LoadFile(o.catalogue);
   for (const auto& obj : cat["objects"])
-    symmetry[obj["name"].as<std::string>()] = obj["symmetry"] ? obj["symmetry"].as<int>() : 1;
+    if (obj["symmetry"]) symmetry[obj["name"].as<std::string>()] = obj["symmetry"].as<int>();
+  {
+    const auto rows = readCsv(o.dataset + "/manifest.csv");
+    const auto& hd = rows.front();
+    if (std::find(hd.begin(), hd.end(), "symmetry") != hd.end()) {
+      const std::size_t c_label = column(hd, "label", "manifest.csv"), c_sym = column(hd, "symmetry", "manifest.csv");
+      for (std::size_t i = 1; i < rows.size(); ++i)
+        if (rows[i].size() > c_sym && !rows[i][c_sym].empty()) symmetry[rows[i][c_label]] = std::stoi(rows[i][c_sym]);
+    }
+  }
 
   // Ground truth on the table, by image and label.
   const auto truth_rows = readCsv(o.dataset + "/table.csv");
@@ -135,6 +151,9 @@ int run(const Options& o) {
 
   // The learned views' heights (from their depth) and footprints.
   const neurodyn::Manifest manifest = neurodyn::readManifest(o.dataset + "/manifest.csv");
+  const neurodyn::Params params = o.config.empty() ? neurodyn::Params() : neurodyn::loadParams(o.config);
+  const double template_px =
+      double(params.histograms.shape_cells) * params.histograms.grid_step * params.features.downsample;
   std::map<std::string, double> height, radius, height_err;
   for (const auto& r : manifest.train()) {
     const cv::Mat depth = readDepth(depthPath(o.dataset, r.image));
@@ -177,11 +196,14 @@ int run(const Options& o) {
     est[0] = view.toTable(*at);
     est[1] = view.footAt(*at, hl);
     est[2] = est[1];
+    // As the recogniser does: near the estimate without depth, within the learned footprint's reach
+    // (half the template's side where none was learned).
     neurodyn::DepthPointParams dpp;
-    if (std::isfinite(radius[label])) {
-      dpp.near = est[1];
-      dpp.within_m = 1.5 * radius[label] + 0.01;
-    }
+    dpp.near = est[1];
+    const double mpp = table_view ? view.metresPerPixel()
+                                  : (table_T_camera.inverse() * Eigen::Vector3d(est[1].x(), est[1].y(), 0)).z() / K(0, 0);
+    dpp.within_m = std::isfinite(radius[label]) ? kRadiusFactor * radius[label] + kRadiusMargin
+                                                : 0.5 * template_px * mpp;
     const neurodyn::DepthPoint dp =
         neurodyn::depthPoint(readDepth(depthPath(o.dataset, r[c_img])), K, table_T_camera, cameraPx(p), cv::Mat(), 8, dpp);
     if (dp.valid) est[2] = dp.foot;
@@ -224,7 +246,7 @@ int main(int argc, char** argv) {
       const std::string a = argv[i];
       if (a == "-h" || a == "--help") {
         std::cout << "usage: table_pose_eval --dataset DIR --results results.csv [--catalogue FILE]\n"
-                     "                       [--pos-tol-mm MM] [--angle-tol DEG] [--out rows.csv]\n";
+                     "                       [--pos-tol-mm MM] [--angle-tol DEG] [--out rows.csv] [--config FILE]\n";
         return 0;
       }
       if (i + 1 >= argc) throw Error("option " + a + " needs a value (or is unknown)");
@@ -235,6 +257,7 @@ int main(int argc, char** argv) {
       else if (a == "--pos-tol-mm") o.pos_tol_mm = std::stod(v);
       else if (a == "--angle-tol") o.angle_tol = std::stod(v);
       else if (a == "--out") o.out = v;
+      else if (a == "--config") o.config = v;
       else throw Error("unknown option " + a);
     }
     if (o.dataset.empty() || o.results.empty()) throw Error("--dataset and --results are required");

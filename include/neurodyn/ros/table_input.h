@@ -6,8 +6,8 @@
 //   scale around the table point on the optical axis, recomputed every frame from tf as the head
 //   moves); learning and recognising both happen there, positions are mapped back to camera pixels
 //   for the recognition message, the overlay and the gaze.
-// The object's pose on the table: its foot from the depth of its back-projected region where depth
-// comes; else the point seen at the height its view was learned at, dropped to the table; else
+// The object's pose on the table: its foot from the depth of its region (the object pixels around
+// the recognised centre) where depth comes; else the point seen at the height its view was learned at, dropped to the table; else
 // (height unknown) where the viewing ray meets the table.
 //
 // Parameters (private): view (camera|table, default camera), table_view/metres_per_pixel (0.002 m),
@@ -15,10 +15,13 @@
 //   whose x axis points up in the view; "" for the camera's heading at each frame), depth (false: set
 //   it to subscribe depth/image_raw, 32FC1 in m or 16UC1 in mm, registered to the colour image),
 //   depth_for_pose (true; false uses depth only to learn heights), depth_max_offset (0.05 s between the
-//   colour image's stamp and the depth image's).
+//   colour image's stamp and the depth image's), depth_wait (0.1 s: how long a colour frame waits for
+//   the depth image of its own stamp when that has not come yet; then the nearest within the offset).
 // Subscribes (public, when depth): depth/image_raw.
 #pragma once
+#include <condition_variable>
 #include <deque>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -68,7 +71,8 @@ public:
   cv::Mat1b maskToCamera(const cv::Mat1b& input_mask) const;
 
   /// The height [m] above the table of the learned centre (input pixels) from depth; NaN without.
-  double learnedHeight(cv::Point2d input_px, std::string* how = nullptr) const;
+  /// Also keeps the object's footprint radius from depth for `label` (see pose()).
+  double learnedHeight(cv::Point2d input_px, const std::string& label, std::string* how = nullptr);
 
   struct Pose {
     bool valid = false;
@@ -77,16 +81,21 @@ public:
     double yaw = 0;            ///< about the table's normal [rad]
     std::string source;        ///< "depth", "height" (learned), or "table" (the viewing ray on the table)
   };
-  /// The object of estimate `e` (input pixels) on the table: from depth in its back-projected region
-  /// `mask` (the recogniser's, input resolution or any size; empty: none), else at `height_m` (its
-  /// view's, NaN unknown).
-  Pose pose(const Estimate& e, double height_m, const cv::Mat1b& mask) const;
+  /// The object of estimate `e` (input pixels) on the table: from depth, among the object pixels
+  /// connected to its centre whose table points lie within 1.5 times its footprint radius learned
+  /// with depth (+1 cm; while this node runs: the radius is not in the memory file) of the estimate
+  /// without depth, else within half the template's side (`template_px` input pixels); else at
+  /// `height_m` (its view's, NaN unknown) dropped to the table; else where its ray meets the table.
+  Pose pose(const Estimate& e, double height_m, double template_px);
 
   const std::optional<TableView>& view() const { return view_; }
   bool haveDepth() const { return !depth_.empty(); }
 
 private:
   void depthCallback(const sensor_msgs::ImageConstPtr& msg);
+  /// depth_ from the queue: the image of this frame's stamp (waiting up to wait_s for it), else the
+  /// nearest within depth_max_offset.
+  void findDepth(double wait_s);
 
   tf2_ros::Buffer& tf_;
   std::string workspace_frame_, up_frame_;
@@ -96,6 +105,8 @@ private:
   TableViewParams params_;
   image_transport::Subscriber depth_sub_;
   std::mutex depth_mutex_;
+  std::condition_variable depth_cv_;
+  double depth_wait_ = 0.1;
   std::deque<sensor_msgs::ImageConstPtr> depth_msgs_;
   bool warned_distortion_ = false;
 
@@ -107,6 +118,8 @@ private:
   std::optional<Eigen::Isometry3d> workspace_T_camera_;
   std::optional<TableView> view_;
   cv::Mat1f depth_;
+  ros::Time stamp_;
+  std::map<std::string, double> radius_;  // footprint radius learned with depth, by label [m]
   cv::Mat view_image_;
 };
 
