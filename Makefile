@@ -151,3 +151,20 @@ soak: build
 
 clean:
 	rm -rf $(BUILD) $(DEVEL)
+
+# --- The table-rectified view and depth -------------------------------------------------------------
+.PHONY: eval-table bench-table
+# robot9 and pairs rendered in both views (camera, table), evaluated, and their recognised poses put on
+# the table without height, with the learned height and with depth (table_pose_eval); in $(OUT)/table/.
+eval-table: build
+	@set -o pipefail; for v in camera table; do for p in robot9 pairs; do d=$(OUT)/table/$$v/$$p; \
+	  $(DEVEL)/lib/neurodyn/render_dataset --protocol $$p --view $$v --out $$d > /dev/null || exit 1; \
+	  echo "$$v $$p evaluate:"; $(DEVEL)/lib/neurodyn/evaluate --manifest $$d/manifest.csv --mode dynamic \
+	    --out $$d/results.csv 2> /dev/null | tail -1 | tee $$d/summary.json || exit 1; \
+	  echo "$$v $$p on the table:"; $(DEVEL)/lib/neurodyn/table_pose_eval --dataset $$d --results $$d/results.csv \
+	    --out $$d/table_rows.csv | tee $$d/table_summary.json || exit 1; done; done
+
+# The rectification's cost per 640 x 480 frame against a copy and a resize (printed, one core).
+bench-table: build
+	taskset -c 0 $(DEVEL)/lib/neurodyn/bench_table_view
+# --- End of the table-rectified view ----------------------------------------------------------------
