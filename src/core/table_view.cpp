@@ -24,6 +24,11 @@ void validate(const TableViewParams& p) {
 
 TableView TableView::make(const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera, Eigen::Vector2d up,
                           const TableViewParams& params) {
+  return make(K, table_T_camera, up, params, Eigen::Vector2d(std::nan(""), std::nan("")));
+}
+
+TableView TableView::make(const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera, Eigen::Vector2d up,
+                          const TableViewParams& params, const Eigen::Vector2d& centre) {
   validate(params);
   for (int i = 0; i < 9; ++i)
     if (!std::isfinite(K.val[i])) throw Error("table view: the camera matrix K is not finite");
@@ -42,7 +47,8 @@ TableView TableView::make(const cv::Matx33d& K, const Eigen::Isometry3d& table_T
   v.mpp_ = params.metres_per_pixel;
   v.size_ = cv::Size(int(std::lround(params.width_m / v.mpp_)), int(std::lround(params.height_m / v.mpp_)));
   v.table_T_camera_ = table_T_camera;
-  v.centre_ = (c + axis * (-c.z() / axis.z())).head<2>();
+  v.gaze_ = (c + axis * (-c.z() / axis.z())).head<2>();
+  v.centre_ = centre.allFinite() ? centre : v.gaze_;
   v.up_ = up.normalized();
   v.right_ = Eigen::Vector2d(v.up_.y(), -v.up_.x());  // clockwise from up, seen from above
   // View pixel -> table point (homogeneous in the plane): A.

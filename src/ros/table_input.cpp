@@ -32,6 +32,7 @@ TableInput::TableInput(ros::NodeHandle nh, ros::NodeHandle pnh, tf2_ros::Buffer&
   params_.width_m = pnh.param("table_view/width", params_.width_m);
   params_.height_m = pnh.param("table_view/height", params_.height_m);
   up_frame_ = pnh.param<std::string>("table_view/up_frame", "base_link");
+  recentre_ = std::max(0.0, pnh.param("table_view/recentre", recentre_));
   validate(params_);
   if (table_view_ && workspace_frame_.empty())
     throw Error("view table needs workspace_frame (the frame of the table plane)");
@@ -118,6 +119,13 @@ std::string TableInput::prepare(const std_msgs::Header& header, const sensor_msg
         }
       }
       view_ = TableView::make(K_, table_T_camera, up, params_);
+      // While the head turns a little the view stays put on the table, so that the object stays put
+      // in it; it is centred again on the gaze point when that has gone far from its centre.
+      const double reach = recentre_ * 0.5 * std::min(params_.width_m, params_.height_m);
+      if (table_view_ && centre_ && (view_->gaze() - *centre_).norm() <= reach)
+        view_ = TableView::make(K_, table_T_camera, up, params_, *centre_);
+      else
+        centre_ = view_->gaze();
     } catch (const tf2::TransformException& e) {
       why = e.what();
     } catch (const Error& e) {

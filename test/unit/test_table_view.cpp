@@ -67,6 +67,19 @@ TEST(TableView, SizeCentreAndAxes) {
   EXPECT_NEAR(std::remainder(v.yaw(180) - M_PI / 2, 2 * M_PI), 0, 1e-12);
 }
 
+TEST(TableView, CentredOnAGivenTablePoint) {
+  const Eigen::Isometry3d cam = oblique();
+  const TableView v = TableView::make(kK, cam, {1, 0}, TableViewParams(), Eigen::Vector2d(0.2, -0.05));
+  const Eigen::Vector2d c = v.toTable({(v.size().width - 1) / 2.0, (v.size().height - 1) / 2.0});
+  EXPECT_NEAR(c.x(), 0.2, 1e-12);
+  EXPECT_NEAR(c.y(), -0.05, 1e-12);
+  EXPECT_NEAR(v.gaze().x(), 0.10, 1e-9);  // still where the optical axis meets the table
+  const cv::Point2d direct = project(cam, {0.25, 0.1, 0.0});
+  const cv::Point2d via = v.toCamera(v.fromTable({0.25, 0.1}));
+  EXPECT_NEAR(via.x, direct.x, 1e-6);
+  EXPECT_NEAR(via.y, direct.y, 1e-6);
+}
+
 TEST(TableView, HomographyAgreesWithProjection) {
   const Eigen::Isometry3d cam = oblique();
   const TableView v = TableView::make(kK, cam, {1, 0.3});

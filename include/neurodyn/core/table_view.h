@@ -37,6 +37,12 @@ public:
   /// not above the table, `up` is (near) zero, or the optical axis does not meet the table ahead.
   static TableView make(const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera, Eigen::Vector2d up,
                         const TableViewParams& params = TableViewParams());
+  /// The same with the view's centre at a given table point [m] instead of the optical axis'.
+  static TableView make(const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera, Eigen::Vector2d up,
+                        const TableViewParams& params, const Eigen::Vector2d& centre);
+  /// The table point on the optical axis [m]: where make() centres the view.
+  const Eigen::Vector2d& gaze() const { return gaze_; }
+  const Eigen::Vector2d& centre() const { return centre_; }
 
   cv::Size size() const { return size_; }
   double metresPerPixel() const { return mpp_; }
@@ -75,7 +81,7 @@ public:
 private:
   cv::Size size_;
   double mpp_ = 0;
-  Eigen::Vector2d centre_, up_, right_;
+  Eigen::Vector2d centre_, gaze_, up_, right_;
   Eigen::Isometry3d table_T_camera_;
   cv::Matx33d view_to_camera_, camera_to_view_;
 };

@@ -11,7 +11,9 @@
 // (height unknown) where the viewing ray meets the table.
 //
 // Parameters (private): view (camera|table, default camera), table_view/metres_per_pixel (0.002 m),
-//   table_view/width (0.96 m), table_view/height (0.72 m), table_view/up_frame (base_link: the frame
+//   table_view/width (0.96 m), table_view/height (0.72 m), table_view/recentre (0.5: the view stays
+//   put on the table while the gaze point is within this share of its half-size of the view's centre,
+//   and is centred on it again when it goes farther; 0: centred every frame), table_view/up_frame (base_link: the frame
 //   whose x axis points up in the view; "" for the camera's heading at each frame), depth (false: set
 //   it to subscribe depth/image_raw, 32FC1 in m or 16UC1 in mm, registered to the colour image),
 //   depth_for_pose (true; false uses depth only to learn heights), depth_max_offset (0.05 s between the
@@ -117,6 +119,8 @@ private:
   cv::Matx33d K_;
   std::optional<Eigen::Isometry3d> workspace_T_camera_;
   std::optional<TableView> view_;
+  double recentre_ = 0.5;
+  std::optional<Eigen::Vector2d> centre_;  // the view's centre on the table while it stays put
   cv::Mat1f depth_;
   ros::Time stamp_;
   std::map<std::string, double> radius_;  // footprint radius learned with depth, by label [m]
