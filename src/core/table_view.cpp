@@ -41,13 +41,16 @@ TableView TableView::make(const cv::Matx33d& K, const Eigen::Isometry3d& table_T
   const Eigen::Matrix3d R = table_T_camera.linear();
   // The optical axis through the principal point.
   const Eigen::Vector3d axis = R.col(2);
-  if (!(axis.z() < -1e-6)) throw Error("table view: the camera's optical axis does not meet the table ahead");
+  const bool meets = axis.z() < -1e-6;
+  if (!meets && !centre.allFinite())
+    throw Error("table view: the camera's optical axis does not meet the table ahead");
 
   TableView v;
   v.mpp_ = params.metres_per_pixel;
   v.size_ = cv::Size(int(std::lround(params.width_m / v.mpp_)), int(std::lround(params.height_m / v.mpp_)));
   v.table_T_camera_ = table_T_camera;
-  v.gaze_ = (c + axis * (-c.z() / axis.z())).head<2>();
+  v.gaze_ = meets ? Eigen::Vector2d((c + axis * (-c.z() / axis.z())).head<2>())
+                 : Eigen::Vector2d(std::nan(""), std::nan(""));
   v.centre_ = centre.allFinite() ? centre : v.gaze_;
   v.up_ = up.normalized();
   v.right_ = Eigen::Vector2d(v.up_.y(), -v.up_.x());  // clockwise from up, seen from above

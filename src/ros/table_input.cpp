@@ -108,7 +108,9 @@ std::string TableInput::prepare(const std_msgs::Header& header, const sensor_msg
       }
       workspace_T_camera_ = tf2::transformToEigen(t);
       const Eigen::Isometry3d table_T_camera = Eigen::Translation3d(0, 0, -table_z_) * *workspace_T_camera_;
-      Eigen::Vector2d up = table_T_camera.linear().col(2).head<2>();  // the camera's heading
+      // The camera's heading: its optical axis and its picture's up on the table (the second for a
+      // camera looking straight down).
+      Eigen::Vector2d up = table_T_camera.linear().col(2).head<2>() - table_T_camera.linear().col(1).head<2>();
       if (!up_frame_.empty()) {
         try {
           const Eigen::Isometry3d w_T_up = tf2::transformToEigen(tf_.lookupTransform(workspace_frame_, up_frame_, ros::Time(0)));
@@ -118,7 +120,11 @@ std::string TableInput::prepare(const std_msgs::Header& header, const sensor_msg
                             up_frame_.c_str(), e.what());
         }
       }
-      view_ = TableView::make(K_, table_T_camera, up, params_);
+      if (!table_view_ && !(table_T_camera.linear()(2, 2) < -1e-6))
+        // The camera view needs the geometry only: any centre does when the optical axis misses the table.
+        view_ = TableView::make(K_, table_T_camera, up, params_, table_T_camera.translation().head<2>());
+      else
+        view_ = TableView::make(K_, table_T_camera, up, params_);
       // While the head turns a little the view stays put on the table, so that the object stays put
       // in it; it is centred again on the gaze point when that has gone far from its centre.
       const double reach = recentre_ * 0.5 * std::min(params_.width_m, params_.height_m);

@@ -181,6 +181,9 @@ TEST(TableView, BadInputIsRefused) {
   EXPECT_THROW(TableView::make(kK, oblique(), {0, 0}, TableViewParams()), Error);
   EXPECT_THROW(TableView::make(kK, lookAt({0, 0, -0.2}, {0.5, 0, -0.5}), {1, 0}), Error);  // under the table
   EXPECT_THROW(TableView::make(kK, lookAt({0, 0, 0.5}, {1, 0, 0.8}), {1, 0}), Error);      // looking up
+  // Given a centre, the optical axis need not meet the table (the geometry still holds).
+  const TableView up = TableView::make(kK, lookAt({0, 0, 0.5}, {1, 0, 0.8}), {1, 0}, TableViewParams(), {1.0, 0.0});
+  EXPECT_FALSE(std::isfinite(up.gaze().x()));
   cv::Matx33d k = kK;
   k(0, 0) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(TableView::make(k, oblique(), {1, 0}), Error);

@@ -37,7 +37,8 @@ public:
   /// not above the table, `up` is (near) zero, or the optical axis does not meet the table ahead.
   static TableView make(const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera, Eigen::Vector2d up,
                         const TableViewParams& params = TableViewParams());
-  /// The same with the view's centre at a given table point [m] instead of the optical axis'.
+  /// The same with the view's centre at a given table point [m] instead of the optical axis' (which
+  /// then need not meet the table: gaze() is NaN).
   static TableView make(const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera, Eigen::Vector2d up,
                         const TableViewParams& params, const Eigen::Vector2d& centre);
   /// The table point on the optical axis [m]: where make() centres the view.
