@@ -19,6 +19,8 @@
   <arg name="start_manager" default="true" />
   <arg name="calibration" default="$(find neurodyn)/config/calibration.yaml" />
   <arg name="robot" default="true" />
+  <!-- camera/depth/image_raw: 32FC1 (m) or 16UC1 (mm) -->
+  <arg name="depth_encoding" default="32FC1" />
 
   <include if="$(arg robot)" file="$(find neurodyn)/launch/robot.launch">
     <arg name="calibration" value="$(arg calibration)" />
@@ -33,5 +35,6 @@
     <param name="rate" value="$(arg rate)" />
     <param name="width" value="$(arg width)" />
     <param name="height" value="$(arg height)" />
+    <param name="depth_encoding" value="$(arg depth_encoding)" />
   </node>
 </launch>
