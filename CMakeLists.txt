@@ -391,3 +391,28 @@ endif()
 # ===========================================================================
 # End of issue 8's block.
 # ===========================================================================
+
+# ===========================================================================
+# rviz markers of the recognised object (src/ros/markers.cpp: at the object's metric pose on the
+# table, or in the image's frame when there is none), their unit tests and their rostest against
+# the simulation's ground truth.
+# ===========================================================================
+target_sources(neurodyn_ros PRIVATE src/ros/markers.cpp)
+if(CATKIN_ENABLE_TESTING)
+  target_sources(test_edge PRIVATE test/unit/test_markers.cpp)
+  add_rostest_gtest(test_markers_node test/ros/markers.test test/ros/test_markers_node.cpp)
+  target_include_directories(test_markers_node PRIVATE ${catkin_INCLUDE_DIRS}
+    ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+  target_link_libraries(test_markers_node ${catkin_LIBRARIES} ${OpenCV_LIBS})
+  add_dependencies(test_markers_node ${PROJECT_NAME}_generate_messages_cpp)
+endif()
+# Under the sanitizers the rostest above runs as the others do (ASan preloaded into ROS's executables).
+if(NEURODYN_SANITIZE AND CATKIN_ENABLE_TESTING)
+  get_property(neurodyn_marker_tests DIRECTORY PROPERTY TESTS)
+  foreach(t ${neurodyn_marker_tests})
+    if(t MATCHES "rostest" AND t MATCHES "markers")
+      set_tests_properties(${t} PROPERTIES ENVIRONMENT
+        "LD_PRELOAD=${NEURODYN_LIBASAN};ASAN_OPTIONS=halt_on_error=1:detect_leaks=0;${NEURODYN_UBSAN_OPTIONS}")
+    endif()
+  endforeach()
+endif()

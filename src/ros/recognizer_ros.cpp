@@ -18,6 +18,7 @@
 
 #include "neurodyn/core/error.h"
 #include "neurodyn/core/visualize.h"
+#include "neurodyn/ros/markers.h"
 #include "neurodyn/ros/master_watch.h"
 #include "neurodyn/ros/memory_folder.h"
 #include "neurodyn/ros/table_geometry.h"
@@ -357,6 +358,8 @@ void RecognizerRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status
   if (f.frames == 0) status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no images");
   else if (f.dropped > 0) status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "images dropped");
   else if (memory_.empty()) status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "nothing learned yet");
+  else if (!workspace_frame_.empty() && !markers_where_.empty() && markers_where_.rfind("on the table", 0) != 0)
+    status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "markers in the image's frame: no metric pose");
   else status.summary(diagnostic_msgs::DiagnosticStatus::OK, stateName(tracker_.state()));
   status.add("input rate [Hz]", f.frames / seconds);
   status.add("frames dropped", f.dropped);
@@ -367,6 +370,7 @@ void RecognizerRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status
   status.add("views", memory_.size());
   status.add("objects", memory_.labels().size());
   status.add("state", stateName(tracker_.state()));
+  status.add("markers", markers_where_.empty() ? std::string("none sent (no subscriber or nothing seen)") : markers_where_);
   status.add("label", tracker_.state() == RecognitionState::kLost ? tracker_.lastDecision().label
                                                                  : last_estimate_.label);
   figures_ = Figures();
@@ -393,10 +397,18 @@ void RecognizerRos::publish(const std_msgs::Header& header, RecognitionState sta
   if (msg->activations.size() != msg->labels.size()) msg->activations.assign(msg->labels.size(), 0.0);
   recognition_pub_.publish(msg);
 
+  // The metric pose, once per frame, for ~object_pose and its tf frame (while recognised) and for the
+  // markers (while recognised or deciding).
+  const bool markers = markers_pub_.getNumSubscribers() > 0;
+  const bool placed = state == RecognitionState::kRecognized || state == RecognitionState::kDeciding;
+  geometry_msgs::PoseStamped pose;
+  Eigen::Isometry3d w_M_c;
+  std::string why = "no workspace_frame set";
+  bool metric = false;
+  if (!workspace_frame_.empty() && ((tf_broadcaster_ && state == RecognitionState::kRecognized) || (markers && placed)))
+    metric = objectPose(header, e, pose, why, &w_M_c);
   if (tf_broadcaster_ && state == RecognitionState::kRecognized) {
-    geometry_msgs::PoseStamped pose;
-    std::string why;
-    if (objectPose(header, e, pose, why)) {
+    if (metric) {
       pose_pub_.publish(pose);
       geometry_msgs::TransformStamped t;
       t.header = pose.header;
@@ -410,41 +422,54 @@ void RecognizerRos::publish(const std_msgs::Header& header, RecognitionState sta
       ROS_WARN_THROTTLE(10.0, "neurodyn recogniser: no object_pose: %s", why.c_str());
     }
   }
+  if (markers) publishMarkers(header, state, e, metric ? &pose : nullptr, metric ? &w_M_c : nullptr, why);
+}
 
-  if (markers_pub_.getNumSubscribers() == 0) return;
-  // Markers in the image's frame, 1 px = 1 mm, z = 0 (a picture of the estimate until the camera
-  // model and the table plane give a metric pose).
-  visualization_msgs::MarkerArray markers;
-  visualization_msgs::Marker arrow;
-  arrow.header = header;
-  arrow.ns = "neurodyn";
-  arrow.id = 0;
-  arrow.type = visualization_msgs::Marker::ARROW;
-  arrow.action = (state == RecognitionState::kRecognized) ? visualization_msgs::Marker::ADD
-                                                           : visualization_msgs::Marker::DELETE;
-  arrow.pose.position.x = e.position.x * 1e-3;
-  arrow.pose.position.y = e.position.y * 1e-3;
-  // Counter-clockwise as displayed is clockwise about the optical axis in image coordinates (y down).
-  arrow.pose.orientation.z = std::sin(-msg->angle / 2);
-  arrow.pose.orientation.w = std::cos(-msg->angle / 2);
-  arrow.scale.x = 0.05;
-  arrow.scale.y = arrow.scale.z = 0.005;
-  arrow.color.g = 1.0;
-  arrow.color.a = 1.0;
-  visualization_msgs::Marker text = arrow;
-  text.id = 1;
-  text.type = visualization_msgs::Marker::TEXT_VIEW_FACING;
-  text.text = e.label;
-  text.pose.orientation = geometry_msgs::Quaternion();
-  text.pose.orientation.w = 1.0;
-  text.scale.z = 0.02;
-  text.color.r = text.color.b = 1.0;
-  markers.markers = {arrow, text};
-  markers_pub_.publish(markers);
+void RecognizerRos::publishMarkers(const std_msgs::Header& header, RecognitionState state, const Estimate& e,
+                                   const geometry_msgs::PoseStamped* pose, const Eigen::Isometry3d* w_M_c,
+                                   const std::string& why) {
+  const View* view = e.view >= 0 && e.view < static_cast<int>(memory_.size()) ? &memory_.views()[e.view] : nullptr;
+  if (state == RecognitionState::kSearching || e.label.empty()) {
+    last_placement_.reset();
+    markers_pub_.publish(ros_edge::deleteMarkers(header));
+    return;
+  }
+  if (state == RecognitionState::kLost && last_placement_) {  // where it was last recognised
+    ros_edge::ObjectPlacement where = *last_placement_;
+    where.header.stamp = header.stamp;
+    markers_pub_.publish(ros_edge::objectMarkers(state, e.label, 0.0, where, ros_edge::labelHeight(view)));
+    return;
+  }
+  image_geometry::PinholeCameraModel camera;
+  const bool have_camera = camera_info_ && camera.fromCameraInfo(camera_info_) && camera.fx() > 0;
+  ros_edge::PlacementInput in;
+  in.image_header = header;
+  in.view = view;
+  in.cell_px = params_.histograms.grid_step * params_.features.downsample;
+  if (state == RecognitionState::kRecognized && !recognizer_.mask().empty() && !last_image_.empty()) {
+    in.mask = recognizer_.mask();
+    in.mask_scale_x = last_image_.cols / static_cast<double>(in.mask.cols);
+    in.mask_scale_y = last_image_.rows / static_cast<double>(in.mask.rows);
+  }
+  in.camera = have_camera ? &camera : nullptr;
+  Eigen::Isometry3d w_M_o;
+  if (pose) {
+    tf2::fromMsg(pose->pose, w_M_o);
+    in.workspace_T_object = &w_M_o;
+    in.workspace_T_camera = w_M_c;
+  }
+  in.workspace_frame = workspace_frame_;
+  in.table_z = table_z_;
+  const ros_edge::ObjectPlacement where = ros_edge::placeObject(e, in);
+  markers_where_ = where.metric ? "on the table in " + workspace_frame_
+                                : "the image's frame " + where.header.frame_id + " (" +
+                                      (have_camera ? "1 m along the viewing ray" : "1 px = 1 mm") + "): " + why;
+  if (state == RecognitionState::kRecognized) last_placement_ = where;
+  markers_pub_.publish(ros_edge::objectMarkers(state, e.label, e.confidence, where, ros_edge::labelHeight(view)));
 }
 
 bool RecognizerRos::objectPose(const std_msgs::Header& header, const Estimate& e, geometry_msgs::PoseStamped& pose,
-                               std::string& why) {
+                               std::string& why, Eigen::Isometry3d* workspace_T_camera) {
   if (!camera_info_) {
     why = "no camera_info yet";
     return false;
@@ -482,6 +507,7 @@ bool RecognizerRos::objectPose(const std_msgs::Header& header, const Estimate& e
   pose.pose.position.y = p.y();
   pose.pose.position.z = p.z();
   pose.pose.orientation = tf2::toMsg(yaw);
+  if (workspace_T_camera) *workspace_T_camera = w_M_c;
   return true;
 }
 

@@ -28,6 +28,13 @@ std::optional<Eigen::Vector3d> pixelOnTable(const image_geometry::PinholeCameraM
 
 }  // namespace
 
+std::optional<Eigen::Vector3d> pixelToTable(const image_geometry::PinholeCameraModel& camera,
+                                            const Eigen::Isometry3d& workspace_T_camera, cv::Point2d px,
+                                            double height, bool rectified) {
+  if (!camera.initialized() || !std::isfinite(px.x) || !std::isfinite(px.y)) return std::nullopt;
+  return pixelOnTable(camera, workspace_T_camera, px, height, rectified);
+}
+
 TablePose imageToTable(const image_geometry::PinholeCameraModel& camera, const Eigen::Isometry3d& workspace_T_camera,
                        cv::Point2d px, double angle_rad, double table_height, bool rectified, double probe_px) {
   TablePose pose;

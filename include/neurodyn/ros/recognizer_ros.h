@@ -8,7 +8,9 @@
 //        (geometry_msgs/PointStamped, rviz's Publish Point: projected into the image through tf2 and
 //        camera_info, then learned as ~teach_label if that parameter is set, else by the next learn
 //        call that gives neither region nor point)
-//   out  recognition (neurodyn/Recognition), markers (visualization_msgs/MarkerArray),
+//   out  recognition (neurodyn/Recognition), markers (visualization_msgs/MarkerArray for rviz, while
+//        subscribed: an arrow at the object's pose along its yaw, its label, its outline, coloured by
+//        state; at ~object_pose's pose when there is one, else in the image's frame: markers.h),
 //        object_pose (geometry_msgs/PoseStamped in workspace_frame, and a tf frame
 //        "neurodyn_<label>", while recognised, when workspace_frame is set, camera_info has come and tf2
 //        knows the camera in the workspace: the viewing ray of (x, y) on the plane z = table_z),
@@ -31,6 +33,7 @@
 #include <optional>
 #include <string>
 
+#include <Eigen/Geometry>
 #include <cv_bridge/cv_bridge.h>
 #include <boost/thread/recursive_mutex.hpp>
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -56,6 +59,7 @@
 #include "neurodyn/core/memory.h"
 #include "neurodyn/core/params.h"
 #include "neurodyn/core/recognizer.h"
+#include "neurodyn/ros/markers.h"
 #include "neurodyn/ros/recognition_state.h"
 
 namespace neurodyn {
@@ -105,7 +109,12 @@ private:
   void publish(const std_msgs::Header& header, RecognitionState state, const Estimate& estimate);
   /// The recognised object on the table plane; false (and why) when it cannot be had.
   bool objectPose(const std_msgs::Header& header, const Estimate& estimate, geometry_msgs::PoseStamped& pose,
-                  std::string& why);
+                  std::string& why, Eigen::Isometry3d* workspace_T_camera = nullptr);
+  /// ~markers for this frame (src/ros/markers.cpp): at `pose` when given, else in the image's frame
+  /// (`why` says why, in the diagnostics).
+  void publishMarkers(const std_msgs::Header& header, RecognitionState state, const Estimate& estimate,
+                      const geometry_msgs::PoseStamped* pose, const Eigen::Isometry3d* workspace_T_camera,
+                      const std::string& why);
   void publishDebug(const std_msgs::Header& header, const cv::Mat& image, const Estimate& estimate);
 
   ros::NodeHandle nh_, pnh_;
@@ -144,6 +153,8 @@ private:
   Estimate last_estimate_;
   std::optional<cv::Point2d> pending_click_;  // a clicked point waiting for the next learn call [px]
   sensor_msgs::CameraInfoConstPtr camera_info_;
+  std::optional<ros_edge::ObjectPlacement> last_placement_;  // the markers' last RECOGNIZED place (for LOST)
+  std::string markers_where_;  // the frame the last markers went out in, and why (diagnostics)
   // Figures since the last diagnostics report.
   struct Figures {
     int frames = 0, dropped = 0, iterations = 0;

@@ -21,6 +21,12 @@ namespace ros_edge {
 std::optional<Eigen::Vector3d> intersectTable(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
                                               double height);
 
+/// The table point seen at pixel `px` (the viewing ray on the plane z = height of the workspace frame),
+/// or nothing when the ray does not meet it in front of the camera.
+std::optional<Eigen::Vector3d> pixelToTable(const image_geometry::PinholeCameraModel& camera,
+                                            const Eigen::Isometry3d& workspace_T_camera, cv::Point2d px,
+                                            double height, bool rectified = false);
+
 struct TablePose {
   bool valid = false;
   std::string error;             ///< why not, when !valid
