@@ -98,8 +98,7 @@ add_dependencies(bench_node_latency ${PROJECT_NAME}_generate_messages_cpp)
 
 
 # ===========================================================================
-# Issue 5: the simulation (renderer, robot kinematics, synthetic camera nodelet, datasets).
-# Kept in this one block so that merges with other branches touch few lines above.
+# The simulation (renderer, robot kinematics, synthetic camera nodelet, datasets).
 # ===========================================================================
 find_package(sensor_msgs REQUIRED)
 find_library(OSMESA_LIBRARY OSMesa REQUIRED)
@@ -160,7 +159,7 @@ install(TARGETS render_scene render_dataset RUNTIME DESTINATION ${CATKIN_PACKAGE
 install(FILES sim_nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(DIRECTORY urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # ===========================================================================
-# End of issue 5's block.
+# End of the simulation.
 # ===========================================================================
 
 install(TARGETS neurodyn_core neurodyn_ros neurodyn_nodelets
@@ -216,7 +215,7 @@ if(CATKIN_ENABLE_TESTING)
             $<TARGET_FILE:evaluate> $<TARGET_FILE:coil_manifest> ${NEURODYN_COIL_DIR})
   add_dependencies(tests evaluate coil_manifest)
 
-  # Issue 5: the simulation's units (renderer against image_geometry, determinism, masks).
+  # The simulation's units (renderer against image_geometry, determinism, masks).
   find_package(image_geometry REQUIRED)
   catkin_add_gtest(test_sim
     test/unit/main.cpp
@@ -227,7 +226,7 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_sim neurodyn_sim neurodyn_sim_robot ${image_geometry_LIBRARIES})
   target_compile_definitions(test_sim PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
-  # Issue 5's rostest: the nodelet's image, camera_info and tf agree (own master on a free port).
+  # The simulation's rostest: the nodelet's image, camera_info and tf agree (own master on a free port).
   find_package(rostest REQUIRED)
   add_rostest_gtest(test_sim_camera test/ros/sim_camera.test test/ros/test_sim_camera.cpp)
   target_include_directories(test_sim_camera PRIVATE ${roscpp_INCLUDE_DIRS} ${tf2_ros_INCLUDE_DIRS}
@@ -241,8 +240,8 @@ if(CATKIN_ENABLE_TESTING)
 endif()
 
 # ===========================================================================
-# Issue 6: servo (ViSP control laws, KDL chains; ROS-free), the GazeController and GraspApproach
-# nodelets, their tests. Kept in this one block so that merges touch few lines above.
+# Servo (ViSP control laws, KDL chains; ROS-free), the GazeController and GraspApproach nodelets,
+# their tests.
 # ===========================================================================
 find_package(VISP REQUIRED COMPONENTS visp_core visp_vs visp_visual_features)
 # Layer 2 of the architecture: ViSP and KDL, no ROS header (kdl_parser only parses URDF text).
@@ -309,12 +308,11 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_calibration_tf ${catkin_LIBRARIES} ${OpenCV_LIBS} yaml-cpp Eigen3::Eigen)
 endif()
 # ===========================================================================
-# End of issue 6's block.
+# End of servo.
 # ===========================================================================
 
 # ===========================================================================
-# Issue 8: reliability (fuzzing, sanitizers, faults). Kept in this one block so that merges with
-# other branches touch few lines above.
+# Reliability (fuzzing, sanitizers, faults).
 # ===========================================================================
 # The image message check and conversion, ROS-free so that it is fuzzed without a message type.
 target_sources(neurodyn_ros PRIVATE src/ros/image_input.cpp)
@@ -389,7 +387,7 @@ if(NEURODYN_SANITIZE AND CATKIN_ENABLE_TESTING)
   endforeach()
 endif()
 # ===========================================================================
-# End of issue 8's block.
+# End of reliability.
 # ===========================================================================
 
 # ===========================================================================
@@ -405,6 +403,12 @@ if(CATKIN_ENABLE_TESTING)
     ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
   target_link_libraries(test_markers_node ${catkin_LIBRARIES} ${OpenCV_LIBS})
   add_dependencies(test_markers_node ${PROJECT_NAME}_generate_messages_cpp)
+endif()
+# rosrun finds one executable of each tool, the main devel space's, with the sanitizer and fuzz builds
+# where the Makefile puts them (stand-ins in a scratch copy of the package; no build needed).
+if(CATKIN_ENABLE_TESTING)
+  add_test(NAME cli_rosrun_one COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/test_rosrun_one.sh
+           ${CMAKE_CURRENT_SOURCE_DIR})
 endif()
 # Under the sanitizers the rostest above runs as the others do (ASan preloaded into ROS's executables).
 if(NEURODYN_SANITIZE AND CATKIN_ENABLE_TESTING)

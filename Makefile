@@ -37,7 +37,7 @@ test: build
 	$(MAKE) -C $(BUILD) -j$(JOBS) tests
 	cd $(BUILD) && ctest --output-on-failure
 
-# The closed-loop demo on the synthetic camera (issue 7): scripts/demo.sh runs launch/demo.launch on a
+# The closed-loop demo on the synthetic camera: scripts/demo.sh runs launch/demo.launch on a
 # master of its own and drives it with scripts/demo.py (config/demo.yaml); writes $(OUT)/demo/.
 # DEMO_ARGS="--no-rviz" leaves out rviz and its captures.
 demo: build
@@ -69,7 +69,7 @@ bench-node: build
 	source $(DEVEL)/setup.bash && port=$$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("", 0)); print(s.getsockname()[1])') && \
 	  ROS_MASTER_URI=http://localhost:$$port roslaunch -p $$port bench/node_latency.launch coil:=$(COIL) $(BENCH_ARGS)
 
-# --- Issue 5: the simulation -----------------------------------------------------------------------
+# --- The simulation: rendered datasets and the synthetic camera's frame rate -----------------------
 .PHONY: eval-sim bench-sim
 # Renders robot9 and pairs into $(OUT)/sim/ and evaluates both (the closing note's figures).
 eval-sim: build
@@ -83,11 +83,16 @@ eval-sim: build
 bench-sim: build
 	taskset -c 1 $(DEVEL)/lib/neurodyn/bench_sim
 	taskset -c 1 $(DEVEL)/lib/neurodyn/bench_sim --ids
-# --- End of issue 5 --------------------------------------------------------------------------------
+# ---------------------------------------------------------------------------------------------------
 
-# --- Issue 8: reliability (fuzzing, sanitizers, faults, soak) -----------------------------------
+# --- Reliability: fuzzing, sanitizers, soak ---------------------------------------------------------
 .PHONY: fuzz fuzz-build
-FUZZ_BUILD ?= build-fuzz
+# The fuzz and sanitizer builds live under build/, which rosrun does not search (it skips every file
+# under <package>/build/; roslaunch and the tests find their executables through the devel space's
+# environment): `rosrun neurodyn evaluate` finds the one of devel/ only (test/cli/test_rosrun_one.sh).
+# build/ holds catkin's CATKIN_IGNORE, so package crawlers (catkin_pkg, rospack) skip them too.
+FUZZ_BUILD ?= build/fuzz
+FUZZ_DEVEL ?= $(CURDIR)/$(FUZZ_BUILD)/devel
 FUZZ_TIME ?= 60
 FUZZ_TARGETS ?= memory manifest params scenario image
 FUZZ_FLAGS := -O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all \
@@ -97,7 +102,7 @@ fuzz-build: deps
 	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=None -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
 	  "-DCMAKE_C_FLAGS=$(FUZZ_FLAGS)" "-DCMAKE_CXX_FLAGS=$(FUZZ_FLAGS)" \
 	  -DPYTHON_EXECUTABLE=/usr/bin/python3 -DPython3_EXECUTABLE=/usr/bin/python3 \
-	  -DCATKIN_ENABLE_TESTING=OFF -DNEURODYN_FUZZ=ON -DCATKIN_DEVEL_PREFIX=$(CURDIR)/$(FUZZ_BUILD)/devel
+	  -DCATKIN_ENABLE_TESTING=OFF -DNEURODYN_FUZZ=ON -DCATKIN_DEVEL_PREFIX=$(FUZZ_DEVEL)
 	$(MAKE) -C $(FUZZ_BUILD) -j$(JOBS) fuzz_targets
 # Each target runs FUZZ_TIME seconds from its committed seeds (test/fuzz/<target>/, read only; what
 # the fuzzer finds goes to $(FUZZ_BUILD)/corpus/<target>/); the last lines carry cov: and exec counts,
@@ -106,16 +111,16 @@ fuzz: fuzz-build
 	@set -e; for t in $(FUZZ_TARGETS); do mkdir -p $(FUZZ_BUILD)/corpus/$$t; \
 	  echo "== fuzz_$$t for $(FUZZ_TIME) s"; \
 	  ASAN_OPTIONS=detect_leaks=1:halt_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-	  $(FUZZ_BUILD)/devel/lib/neurodyn/fuzz_$$t -max_total_time=$(FUZZ_TIME) -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
+	  $(FUZZ_DEVEL)/lib/neurodyn/fuzz_$$t -max_total_time=$(FUZZ_TIME) -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
 	    -artifact_prefix=$(FUZZ_BUILD)/ $(FUZZ_BUILD)/corpus/$$t test/fuzz/$$t \
 	    > $(FUZZ_BUILD)/$$t.log 2>&1 || { tail -40 $(FUZZ_BUILD)/$$t.log; exit 1; }; \
 	  grep -E '^#[0-9]+.*(DONE|cov:)' $(FUZZ_BUILD)/$$t.log | tail -1; \
 	  grep -E 'stat::number_of_executed_units' $(FUZZ_BUILD)/$$t.log; done
 # The whole suite (gtests, rostests, command-line tests) under AddressSanitizer and UBSan, in its own
-# build and devel folders, through CTest (environment per test: see CMakeLists.txt, issue 8's block).
+# build and devel folders, through CTest (environment per test: see CMakeLists.txt, NEURODYN_SANITIZE).
 .PHONY: test-sanitize
-ASAN_BUILD ?= build-asan
-ASAN_DEVEL ?= $(CURDIR)/devel-asan
+ASAN_BUILD ?= build/sanitize
+ASAN_DEVEL ?= $(CURDIR)/$(ASAN_BUILD)/devel
 # EIGEN_MALLOC_ALREADY_ALIGNED=1: under AddressSanitizer Eigen switches to its own aligned allocator
 # (it stores an offset before each block), while Debian's KDL and ViSP, built without it, export an
 # out-of-line Eigen::internal::aligned_malloc that is plain malloc. The dynamic linker binds every
@@ -147,7 +152,7 @@ soak: build
 	source $(DEVEL)/setup.bash && port=$$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("", 0)); print(s.getsockname()[1])') && \
 	  ROS_MASTER_URI=http://localhost:$$port roslaunch -p $$port test/soak/soak.launch \
 	    duration:=$(DURATION) window:=$(WINDOW) out:=$(abspath $(OUT))/soak.json soak_args:="$(SOAK_ARGS)"
-# --- End of issue 8 --------------------------------------------------------------------------------
+# ---------------------------------------------------------------------------------------------------
 
 clean:
 	rm -rf $(BUILD) $(DEVEL)

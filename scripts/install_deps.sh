@@ -13,18 +13,20 @@ PACKAGES=(
   libopencv-dev libeigen3-dev libyaml-cpp-dev zlib1g-dev
   googletest libgtest-dev python3-rostest librostest-dev
   imagemagick libbenchmark-dev python3-matplotlib
-  # issue 5: the simulation (OSMesa renderer, URDF/KDL robot, SyntheticCamera nodelet, sim.launch)
+  # the simulation (OSMesa renderer, URDF/KDL robot, SyntheticCamera nodelet, sim.launch)
   libosmesa6-dev libassimp-dev liburdf-dev libkdl-parser-dev liborocos-kdl-dev
   libnodeletlib-dev libnodelet-dev libnodeletlib-tools pluginlib-dev libimage-transport-dev
   libsensor-msgs-dev libstd-msgs-dev libgeometry-msgs-dev libtf2-ros-dev libimage-geometry-dev
   libroslib-dev ros-robot-state-publisher python3-roslaunch rosbash
-  # issue 6: servo (ViSP control laws, KDL chains), GazeController and GraspApproach nodelets
+  # servo (ViSP control laws, KDL chains), GazeController and GraspApproach nodelets
   libvisp-dev liborocos-kdl-dev libkdl-parser-dev libtf2-ros-dev libimage-geometry-dev
-  # issue 8: make fuzz (clang with libFuzzer, which Debian 12 ships in libclang-rt-dev)
-  clang libclang-rt-dev
-  # issue 8: make soak (scripts/soak.py reads the recogniser's diagnostics and roscpp's topic statistics)
+  # make fuzz: clang with libFuzzer (Debian 12 ships it in libclang-rt-dev) and clang's OpenMP
+  # headers (libomp-dev: ViSP's CMake configuration adds -fopenmp, so Eigen includes omp.h, which
+  # g++ brings and clang does not); each names the default clang's version (clang-14 on Debian 12)
+  clang libclang-rt-dev libomp-dev
+  # make soak (scripts/soak.py reads the recogniser's diagnostics and roscpp's topic statistics)
   python3-diagnostic-msgs python3-rosgraph-msgs
-  # issue 7: make demo (scripts/demo.py: rospy, tf2, numpy, PIL for the GIF; rosbag; rviz under Xvfb,
+  # make demo (scripts/demo.py: rospy, tf2, numpy, PIL for the GIF; rosbag; rviz under Xvfb,
   # captured with ImageMagick's import)
   python3-rospy python3-rospkg python3-yaml python3-numpy python3-pil python3-tf2-ros python3-rosbag
   python3-visualization-msgs python3-sensor-msgs python3-geometry-msgs python3-std-srvs
