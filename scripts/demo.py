@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The closed-loop demo (issue 7), run by `make demo` through scripts/demo.sh beside launch/demo.launch.
+"""The closed-loop demo, run by `make demo` through scripts/demo.sh beside launch/demo.launch.
 
 A person shows the robot three objects one at a time and names each; the demo teaches the recogniser
 each from that one view, at the object's ground-truth pixel (as a person clicking it in rviz would).
@@ -741,7 +741,9 @@ class Demo:
             if "grasp" in path or "table" in path:
                 img = PilImage.open(path).convert("RGB")
                 img = img.resize((750, 750 * img.height // img.width), PilImage.LANCZOS)
-                img.quantize(colors=256).save(os.path.join(d, "demo_" + os.path.basename(path)[5:]), optimize=True)
+                # rviz_2_table.png -> demo_table.png: the names the README shows
+                name = "demo_" + os.path.basename(path)[len("rviz_"):].split("_", 1)[1]
+                img.quantize(colors=256).save(os.path.join(d, name), optimize=True)
         if self.overlays:
             tiles = [PilImage.open(p).convert("RGB").resize((320, 240), PilImage.LANCZOS) for p in self.overlays[:4]]
             strip = PilImage.new("RGB", (320 * len(tiles) + 4 * (len(tiles) - 1), 240), (255, 255, 255))

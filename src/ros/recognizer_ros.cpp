@@ -124,7 +124,7 @@ RecognizerRos::RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
            memory_.size(), memory_.labels().size(), iterations_per_frame_, memory_dir_.c_str());
 }
 
-// Issue 8: the master restarts. The watch registers the whole process (topics, services, the private
+// When the master restarts, the watch registers the whole process (topics, services, the private
 // parameters it copied) with a new master; this puts the nodelet's own values, the ones in use, back
 // on the parameter server and on parameter_updates. The memory is untouched throughout.
 void RecognizerRos::watchMaster() {

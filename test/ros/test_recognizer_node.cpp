@@ -342,9 +342,11 @@ TEST_F(RecognizerNode, PublishesDebugImagesToSubscribers) {
         std::string("/recognizer/debug/") + topic, 1,
         [&got, topic](const sensor_msgs::Image::ConstPtr& m) { got[topic] = *m; }));
   bool markers = false;
+  visualization_msgs::MarkerArray last_markers;
   subs.push_back(nh_->subscribe<visualization_msgs::MarkerArray>(
-      "/recognizer/markers", 1, [&markers](const visualization_msgs::MarkerArray::ConstPtr& m) {
+      "/recognizer/markers", 1, [&](const visualization_msgs::MarkerArray::ConstPtr& m) {
         markers = !m->markers.empty();
+        last_markers = *m;
       }));
   ASSERT_TRUE(waitFor([&] { return std::all_of(subs.begin(), subs.end(), [](const ros::Subscriber& s) {
                               return s.getNumPublishers() > 0; }); }, 10));
@@ -360,6 +362,23 @@ TEST_F(RecognizerNode, PublishesDebugImagesToSubscribers) {
   // The overlay and the back-projection are drawn on the input, in its size.
   EXPECT_EQ(got["overlay"].width, static_cast<uint32_t>(kCanvas.width));
   EXPECT_EQ(got["backprojection"].height, static_cast<uint32_t>(kCanvas.height));
+  // No camera_info nor tf yet: no metric pose, so the markers are in the image's frame, and the
+  // diagnostics say so (workspace_frame is set: a warning).
+  ASSERT_FALSE(last_markers.markers.empty());
+  EXPECT_EQ(last_markers.markers[0].header.frame_id, "camera");
+  EXPECT_EQ(last_markers.markers[0].action, visualization_msgs::Marker::ADD);
+  std::string where, summary;
+  subs.push_back(nh_->subscribe<diagnostic_msgs::DiagnosticArray>(
+      "/diagnostics", 5, [&](const diagnostic_msgs::DiagnosticArray::ConstPtr& m) {
+        for (const auto& st : m->status)
+          if (st.name.find("recognizer") != std::string::npos)
+            for (const auto& kv : st.values)
+              if (kv.key == "markers") where = kv.value, summary = st.message;
+      }));
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(5);
+  while (where.empty() && ros::WallTime::now() < deadline) ASSERT_TRUE(sendObject(0, at));
+  EXPECT_EQ(where.rfind("the image's frame camera", 0), 0u) << where;
+  EXPECT_EQ(summary, "markers in the image's frame: no metric pose");
 }
 
 // Once a second, /diagnostics says how the recogniser runs: rate, time per iteration, views, state.
