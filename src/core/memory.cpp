@@ -348,7 +348,9 @@ void Memory::loadBytes(const std::vector<char>& buf, const std::string& path) {
   const std::uint32_t count = r.get<std::uint32_t>("the view count");
   if (count > kMaxViews) throw Error(path + ": memory file announces too many views");
   std::vector<View> views;
-  views.reserve(count);
+  // Not more than the payload can hold: a corrupt count must not allocate gigabytes before the
+  // reader finds the file too short (each view takes at least its label length and one byte).
+  views.reserve(std::min<std::size_t>(count, payload_bytes / 5));
   for (std::uint32_t i = 0; i < count; ++i) {
     View v;
     const std::uint32_t n = r.get<std::uint32_t>("a label");
