@@ -91,6 +91,8 @@ public:
   Pose pose(const Estimate& e, double height_m, double template_px);
 
   const std::optional<TableView>& view() const { return view_; }
+  /// The camera's pose in the workspace frame at the last frame (from tf), once known.
+  const std::optional<Eigen::Isometry3d>& workspaceTCamera() const { return workspace_T_camera_; }
   bool haveDepth() const { return !depth_.empty(); }
 
 private:
