@@ -391,3 +391,14 @@ endif()
 # ===========================================================================
 # End of issue 8's block.
 # ===========================================================================
+
+# ---------------------------------------------------------------------------
+# The scene inventory: sequential attention with inhibition of return (core),
+# its messages, and its unit tests.
+# ---------------------------------------------------------------------------
+target_sources(neurodyn_core PRIVATE src/core/scene.cpp)
+if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_scene test/unit/main.cpp test/unit/test_scene.cpp)
+  target_link_libraries(test_scene neurodyn_core)
+  target_compile_definitions(test_scene PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+endif()
