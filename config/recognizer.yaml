@@ -90,6 +90,10 @@ scene:                       # the scene inventory: sequential attention with in
   attraction_sigma_cells: 3.0  # ... with a Gaussian of this width [grid cells]
   revisit_period: 0.5        # every entry revisited at least this often [s]; the search runs in between
   search_iterations: 40      # a search attempt undecided after this many iterations ends
+  settle_iterations: 0       # a search's decision is taken once it has held this many iterations more
+  verify: true               # a search's proposal is named again on the input cut to its place
+  verify_iterations: 40      # ... within this many iterations, else nothing is listed
+  verify_radius_cells: 3.0   # the cut: the search's back-projection and a disc of this radius [grid cells]
   revisit_iterations: 20     # a revisit undecided after this many iterations is a miss
   lost_after: 1.0            # not confirmed for this long, and a revisit missed since: LOST [s]
   drop_after: 10.0           # not confirmed for this long: dropped [s]

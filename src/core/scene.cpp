@@ -14,13 +14,16 @@ namespace neurodyn {
 
 const char* entryStateName(EntryState s) { return s == EntryState::kTracked ? "tracked" : "lost"; }
 
-SceneTracker::SceneTracker(const Params& params) : params_(params), scene_(params.scene), recognizer_(params) {
+SceneTracker::SceneTracker(const Params& params)
+    : params_(params), scene_(params.scene), recognizer_(params), verifier_(params) {
   validateScene(scene_);
 }
 
 void SceneTracker::reset() {
   recognizer_.setShiftBias(cv::Mat1f());
   recognizer_.reset();
+  verifier_.reset();
+  verify_maps_ = FeatureMaps();
   inhibition_.reset();
   bias_.release();
   entries_.clear();
@@ -28,6 +31,7 @@ void SceneTracker::reset() {
   activity_ = SceneStep::Activity::kSearch;
   attended_ = -1;
   attempt_iterations_ = 0;
+  last_was_attempt_ = false;
   fruitless_searches_ = 0;
   iterations_ = 0;
   clock_ = 0;
@@ -132,10 +136,14 @@ void SceneTracker::confirm(SceneEntry& e, const Estimate& est, const FeatureMaps
 }
 
 void SceneTracker::startAttempt(const Memory& memory) {
-  // The entry whose last visit is the oldest, if it is due; else the search.
+  // The entry whose last visit is the oldest, if it is due; else the search. A revisit is followed by
+  // a search attempt even when more are due, so that the search is never starved: every entry is
+  // visited within max(revisit_period, entries x (revisit_iterations + search_iterations) iterations).
   SceneEntry* due = nullptr;
-  for (SceneEntry& e : entries_)
-    if (clock_ - e.last_visit >= scene_.revisit_period && (!due || e.last_visit < due->last_visit)) due = &e;
+  if (activity_ != SceneStep::Activity::kRevisit || !last_was_attempt_)
+    for (SceneEntry& e : entries_)
+      if (clock_ - e.last_visit >= scene_.revisit_period && (!due || e.last_visit < due->last_visit)) due = &e;
+  last_was_attempt_ = true;
   if (due) {
     activity_ = SceneStep::Activity::kRevisit;
     attended_ = due->id;
@@ -146,6 +154,7 @@ void SceneTracker::startAttempt(const Memory& memory) {
     recognizer_.setTarget("", memory);
   }
   attempt_iterations_ = 0;
+  decided_iterations_ = 0;
   in_attempt_ = true;
 }
 
@@ -171,43 +180,88 @@ void SceneTracker::endAttempt(const SceneStep& s, const FeatureMaps& maps, const
     }
     return;
   }
-  bool listed = false;
-  if (s.decided) {
-    // The same object again (its label near an entry of that label; lost entries are revived there).
-    SceneEntry* same = nullptr;
-    double nearest = scene_.same_place_cells;
-    for (SceneEntry& e : entries_) {
-      if (e.label != est.label) continue;
-      const double d = cellsApart(e.position, est.position, maps);
-      if (d <= nearest) nearest = d, same = &e;
-    }
-    if (same) {
-      const bool revived = same->state == EntryState::kLost;
-      confirm(*same, est, maps, memory);
-      listed = revived;
-    } else {
-      // On another entry's footprint: that object seen again, under another label.
-      const cv::Point2d g = toGrid(est.position, maps);
-      const int c = cvRound(g.x), r = cvRound(g.y);
-      bool covered = false;
-      for (const SceneEntry& e : entries_)
-        if (e.state == EntryState::kTracked && !e.footprint.empty() && r >= 0 && c >= 0 && r < e.footprint.rows &&
-            c < e.footprint.cols && e.footprint(r, c) > scene_.footprint_overlap)
-          covered = true;
-      if (!covered && static_cast<int>(entries_.size()) < scene_.max_entries) {
-        SceneEntry e;
-        e.id = next_id_++;
-        e.label = est.label;
-        e.instance = freeInstance(est.label);
-        e.first_seen = clock_;
-        e.found_iterations = attempt_iterations_;
-        confirm(e, est, maps, memory);
-        entries_.push_back(std::move(e));
-        listed = true;
-      }
-    }
+  if (activity_ == SceneStep::Activity::kSearch && s.decided && scene_.verify) {
+    verify_rounds_ = 0;
+    proposal_label_ = est.label;
+    startVerification(est, maps, recognizer_.mask());
+    return;
   }
+  // A verification that names another object than it was cut for: cut again by its own
+  // back-projection and name once more, until the name and the cut agree (at most three rounds).
+  if (activity_ == SceneStep::Activity::kVerify && s.decided && est.label != proposal_label_ && ++verify_rounds_ < 3) {
+    proposal_label_ = est.label;
+    const cv::Mat1b mask = verifier_.mask().clone();
+    startVerification(est, maps, mask);
+    return;
+  }
+  const bool listed = s.decided && list(est, maps, memory);
   fruitless_searches_ = listed ? 0 : fruitless_searches_ + 1;
+}
+
+// Lists a decision: the entry of its label at that place is confirmed (a lost one revived), else a new
+// entry is made unless the place is another entry's. True when the inventory gained an object.
+bool SceneTracker::list(const Estimate& est, const FeatureMaps& maps, const Memory& memory) {
+  SceneEntry* same = nullptr;
+  double nearest = scene_.same_place_cells;
+  for (SceneEntry& e : entries_) {
+    if (e.label != est.label) continue;
+    const double d = cellsApart(e.position, est.position, maps);
+    if (d <= nearest) nearest = d, same = &e;
+  }
+  if (same) {
+    const bool revived = same->state == EntryState::kLost;
+    confirm(*same, est, maps, memory);
+    return revived;
+  }
+  // On another entry's footprint: that object seen again, under another label.
+  const cv::Point2d g = toGrid(est.position, maps);
+  const int c = cvRound(g.x), r = cvRound(g.y);
+  for (const SceneEntry& e : entries_)
+    if (e.state == EntryState::kTracked && !e.footprint.empty() && r >= 0 && c >= 0 && r < e.footprint.rows &&
+        c < e.footprint.cols && e.footprint(r, c) > scene_.footprint_overlap)
+      return false;
+  if (static_cast<int>(entries_.size()) >= scene_.max_entries) return false;
+  SceneEntry e;
+  e.id = next_id_++;
+  e.label = est.label;
+  e.instance = freeInstance(est.label);
+  e.first_seen = clock_;
+  e.found_iterations = attempt_iterations_;
+  confirm(e, est, maps, memory);
+  entries_.push_back(std::move(e));
+  return true;
+}
+
+// The input cut to the proposal's place: its back-projection and a disc around it keep their features,
+// the rest has none. The cut maps are kept for the verification's iterations.
+void SceneTracker::startVerification(const Estimate& proposal, const FeatureMaps& maps, const cv::Mat1b& bp) {
+  cv::Mat1b keep(maps.size(), uchar(0));
+  if (!bp.empty() && bp.size() == keep.size()) bp.copyTo(keep);
+  const cv::Point2d c = maps.toMap(proposal.position);
+  const int radius = cvRound(scene_.verify_radius_cells * params_.histograms.grid_step);
+  cv::circle(keep, cv::Point(cvRound(c.x), cvRound(c.y)), radius, cv::Scalar(255), cv::FILLED);
+  const cv::Mat1b outside = keep == 0;
+  FeatureMaps cut = maps;
+  auto blank = [&](const cv::Mat1f& m, float value) {
+    if (m.empty() || m.size() != outside.size()) return m;
+    cv::Mat1f out = m.clone();
+    out.setTo(value, outside);
+    return out;
+  };
+  cut.hue = blank(maps.hue, kNoFeature);
+  for (int k = 0; k < 3; ++k) {
+    cut.orientation[k] = blank(maps.orientation[k], kNoFeature);
+    cut.magnitude[k] = blank(maps.magnitude[k], 0.0f);
+  }
+  cut.shape = blank(maps.shape, 0.0f);
+  cut.id = 0;  // not the frame's: the verifier starts from rest on it and keeps it while it runs
+  verify_maps_ = std::move(cut);
+  verifier_.setShiftBias(cv::Mat1f());
+  verifier_.reset();
+  activity_ = SceneStep::Activity::kVerify;
+  attempt_iterations_ = 0;
+  decided_iterations_ = 0;
+  in_attempt_ = true;
 }
 
 void SceneTracker::updateStates() {
@@ -276,11 +330,20 @@ SceneStep SceneTracker::step(const FeatureMaps& maps, const Memory& memory, doub
 
   s.activity = activity_;
   s.attended = attended_;
-  s.estimate = recognizer_.step(maps, memory, dt);
+  const bool verifying = activity_ == SceneStep::Activity::kVerify;
+  s.estimate = verifying ? verifier_.step(verify_maps_, memory, dt) : recognizer_.step(maps, memory, dt);
   ++iterations_;
   ++attempt_iterations_;
-  const int budget = activity_ == SceneStep::Activity::kRevisit ? scene_.revisit_iterations : scene_.search_iterations;
-  if (s.estimate.decided || attempt_iterations_ >= budget) {
+  const int budget = activity_ == SceneStep::Activity::kRevisit ? scene_.revisit_iterations
+                     : verifying                                ? scene_.verify_iterations
+                                                                : scene_.search_iterations;
+  // A search's decision is taken once it has held for settle_iterations more: the back-projection
+  // has then cut the object out of its surround, and the pattern neurons have compared that alone.
+  if (s.estimate.decided) ++decided_iterations_;
+  else decided_iterations_ = 0;
+  const bool settled = s.estimate.decided &&
+                       (activity_ != SceneStep::Activity::kSearch || decided_iterations_ > scene_.settle_iterations);
+  if (settled || attempt_iterations_ >= budget + (decided_iterations_ > 0 ? scene_.settle_iterations : 0)) {
     s.decided = s.estimate.decided;
     const std::size_t before = entries_.size();
     std::vector<int> confirmations;

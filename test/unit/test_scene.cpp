@@ -24,6 +24,9 @@ Memory learnAll(const Params& p) {
 
 struct Placed { int object; cv::Point2d at; double angle; };
 
+// The scene clock of a 30 Hz camera with three loop iterations per frame, as the nodelet runs it.
+constexpr double kClockDt = 1.0 / 90;
+
 cv::Mat scene(const std::vector<Placed>& objects, cv::Size size = {384, 384}) {
   cv::Mat out(size, CV_8UC3, cv::Scalar::all(0));
   for (const Placed& p : objects) {
@@ -35,11 +38,11 @@ cv::Mat scene(const std::vector<Placed>& objects, cv::Size size = {384, 384}) {
 
 // Steps until the still image is exhausted (two fruitless searches) or the budget is spent.
 void runStill(SceneTracker& t, const FeatureMaps& maps, const Memory& m, int budget, double dt) {
-  for (int i = 0; i < budget && t.fruitlessSearches() < 2; ++i) t.step(maps, m, dt);
+  for (int i = 0; i < budget && t.fruitlessSearches() < 2; ++i) t.step(maps, m, dt, kClockDt);
 }
 
 void runFor(SceneTracker& t, const FeatureMaps& maps, const Memory& m, int iterations, double dt) {
-  for (int i = 0; i < iterations; ++i) t.step(maps, m, dt);
+  for (int i = 0; i < iterations; ++i) t.step(maps, m, dt, kClockDt);
 }
 
 const SceneEntry* findLabel(const SceneTracker& t, const std::string& label) {
@@ -60,7 +63,7 @@ TEST(Scene, SecondObjectFoundAfterTheFirst) {
   const FeatureMaps maps = computeFeatures(scene(placed), p.features);
   std::vector<int> created_at;
   for (int i = 0; i < 600 && t.fruitlessSearches() < 2; ++i) {
-    const SceneStep s = t.step(maps, memory, p.dynamics.dt);
+    const SceneStep s = t.step(maps, memory, p.dynamics.dt, kClockDt);
     if (s.created >= 0) created_at.push_back(i);
   }
   ASSERT_EQ(t.entries().size(), 2u);
@@ -93,7 +96,8 @@ TEST(Scene, NoEntryTwice) {
   SceneTracker t(p);
   const FeatureMaps maps = computeFeatures(scene({{2, {200, 180}, 10}}), p.features);
   int revisits = 0;
-  for (int i = 0; i < 500; ++i) revisits += t.step(maps, memory, p.dynamics.dt).activity == SceneStep::Activity::kRevisit;
+  for (int i = 0; i < 500; ++i)
+    revisits += t.step(maps, memory, p.dynamics.dt, kClockDt).activity == SceneStep::Activity::kRevisit;
   ASSERT_EQ(t.entries().size(), 1u);
   EXPECT_EQ(t.entries()[0].label, "yellow-triangle");
   EXPECT_GT(t.entries()[0].confirmations, 3) << "revisited and confirmed";
@@ -123,18 +127,19 @@ TEST(Scene, GoneObjectIsLostTraceDecaysThenDropped) {
   const double gone_at = t.clock();
   double lost_at = -1, decayed_at = -1;
   while (t.clock() - gone_at < 3.0) {
-    t.step(empty, memory, dt);
+    t.step(empty, memory, dt, kClockDt);
     const SceneEntry* e = t.entry(id);
     ASSERT_NE(e, nullptr) << "at " << t.clock() - gone_at << " s, " << t.entries().size() << " entries";
     if (lost_at < 0 && e->state == EntryState::kLost) lost_at = t.clock() - gone_at;
     if (decayed_at < 0 && t.inhibition()->output()(cell) < 0.5f) decayed_at = t.clock() - gone_at;
   }
-  EXPECT_GT(lost_at, 0.5) << "not before lost_after since its last confirmation";
+  EXPECT_GE(gone_at + lost_at - t.entry(id)->last_confirmed, p.scene.lost_after - 1e-9)
+      << "not before lost_after since its last confirmation";
   EXPECT_LT(lost_at, 2.0);
   ASSERT_GT(decayed_at, 0) << "the trace decays once nothing is there";
   EXPECT_GT(decayed_at, lost_at) << "it decays after the entry stopped feeding it";
   EXPECT_LT(decayed_at - lost_at, 3 * p.scene.inhibition.tau);
-  runFor(t, empty, memory, static_cast<int>(2.0 / dt), dt);
+  runFor(t, empty, memory, static_cast<int>(2.0 / kClockDt), dt);
   EXPECT_EQ(t.entry(id), nullptr) << "dropped after drop_after";
   EXPECT_TRUE(t.entries().empty());
   runFor(t, with, memory, 150, dt);

@@ -220,6 +220,16 @@ struct SceneParams {
   double revisit_period = 0.5;
   /// A search attempt that has not decided after this many iterations ends (and the next begins).
   int search_iterations = 40;
+  /// A search's decision is taken once it has held for this many iterations more (the back-projection
+  /// has then cut the object out of its surround for the pattern neurons).
+  int settle_iterations = 0;
+  /// A search's proposal is named by a verification on the input cut to its place (true), or listed
+  /// as the search decided it (false).
+  bool verify = true;
+  /// A verification that has not decided after this many iterations lists nothing.
+  int verify_iterations = 40;
+  /// The cut: the search's back-projection, and a disc of this many grid cells around the proposal.
+  double verify_radius_cells = 3.0;
   /// A revisit that has not decided after this many iterations is a miss.
   int revisit_iterations = 20;
   /// An entry not confirmed for this long, with a revisit missed since, is LOST [s].

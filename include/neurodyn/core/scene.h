@@ -9,8 +9,17 @@
 //            (a Gaussian bump on the shift input), the other entries' places are inhibited. A decision
 //            confirms the entry at the pose found (a moved object's entry follows it); an attempt that
 //            ends undecided is a miss.
+// A search's decision is a proposal: where an object is. A verification attempt (a recogniser of its
+// own, from rest, any object) then names it on the input cut to that place (the search's
+// back-projection and a disc of the shape template's reach around it, everything else no feature),
+// so that the surround, a texture or the neighbours, no longer takes part. A verification that names
+// another object than the cut was made for cuts again by its own back-projection and names once more,
+// until name and cut agree (three rounds at most); that decision is listed.
+//
 // Entries are revisited in turn, the oldest visit first, whenever one is older than revisit_period;
-// the search runs between revisits, so a newly put down object is found.
+// a search attempt follows every revisit, so a newly put down object is found while the entries are
+// kept current. An entry is thus visited at least every max(revisit_period, entries x (revisit +
+// search attempt)).
 //
 // The inhibition of return is a field of its own (dynamics.h's Field, on the shift field's grid) with
 // its own time scale: its input is the back-projected shape of every tracked entry at its last
@@ -65,7 +74,7 @@ struct SceneEntry {
 
 /// What one iteration did.
 struct SceneStep {
-  enum class Activity { kSearch, kRevisit };
+  enum class Activity { kSearch, kVerify, kRevisit };
   Activity activity = Activity::kSearch;
   int attended = -1;         ///< id of the entry revisited (-1 while searching)
   Estimate estimate;         ///< the recogniser's read-out of this iteration (the object attended)
@@ -111,6 +120,8 @@ public:
 
 private:
   void startAttempt(const Memory& memory);
+  void startVerification(const Estimate& proposal, const FeatureMaps& maps, const cv::Mat1b& cut);
+  bool list(const Estimate& est, const FeatureMaps& maps, const Memory& memory);
   void endAttempt(const SceneStep& s, const FeatureMaps& maps, const Memory& memory);
   void confirm(SceneEntry& e, const Estimate& est, const FeatureMaps& maps, const Memory& memory);
   cv::Mat1f footprintOf(const Estimate& est, const FeatureMaps& maps, const Memory& memory) const;
@@ -122,6 +133,10 @@ private:
   Params params_;
   SceneParams scene_;
   Recognizer recognizer_;
+  Recognizer verifier_;      // names a search's proposal on the input cut to its place
+  FeatureMaps verify_maps_;
+  std::string proposal_label_;  // what the cut being verified was made for
+  int verify_rounds_ = 0;
   std::unique_ptr<Field> inhibition_;
   cv::Mat1f bias_;
   std::vector<SceneEntry> entries_;
@@ -130,6 +145,8 @@ private:
   SceneStep::Activity activity_ = SceneStep::Activity::kSearch;
   int attended_ = -1;
   int attempt_iterations_ = 0;
+  int decided_iterations_ = 0;
+  bool last_was_attempt_ = false;  // an attempt has run since reset (activity_ says which)  // iterations in a row the attempt has been decided
   int fruitless_searches_ = 0;
   long iterations_ = 0;
   double clock_ = 0;
