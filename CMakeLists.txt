@@ -19,6 +19,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(ZLIB REQUIRED)
 
 add_message_files(FILES Recognition.msg)
+# The scene inventory's messages (~objects).
+add_message_files(FILES SceneObject.msg SceneObjects.msg)
 add_service_files(FILES Learn.srv Forget.srv List.srv SaveLoad.srv Find.srv)
 generate_messages(DEPENDENCIES std_msgs sensor_msgs geometry_msgs)
 generate_dynamic_reconfigure_options(cfg/Recognizer.cfg)

@@ -1,6 +1,7 @@
 #include "neurodyn/ros/recognizer_ros.h"
 #include "neurodyn/ros/image_input.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -76,6 +77,8 @@ RecognizerRos::RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   if (memory_dir_.empty()) memory_dir_ = defaultMemoryDir();
   pnh_.param<std::string>("workspace_frame", workspace_frame_, "");
   pnh_.param("table_z", table_z_, 0.0);
+  pnh_.param("scene", scene_enabled_, false);
+  scene_ = std::make_unique<SceneTracker>(params_);
   std::error_code ec;
   std::filesystem::create_directories(memory_dir_, ec);
   if (ec) ROS_ERROR("neurodyn recogniser: cannot create memory_dir %s: %s", memory_dir_.c_str(), ec.message().c_str());
@@ -84,9 +87,11 @@ RecognizerRos::RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   image_transport::ImageTransport pit(pnh_);
   recognition_pub_ = pnh_.advertise<Recognition>("recognition", 10);
   markers_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("markers", 1);
+  objects_pub_ = pnh_.advertise<SceneObjects>("objects", 10);
+  objects_markers_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("objects_markers", 1);
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_, nh_, false);  // no thread of its own
   if (!workspace_frame_.empty()) {
-    pose_pub_ = pnh_.advertise<geometry_msgs::PoseStamped>("object_pose", 10);
+    pose_pub_ = pnh_.advertise<geometry_msgs::PoseStamped>("object_pose", 10);  // the scene's too
     tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
   }
   click_sub_ = nh_.subscribe("/clicked_point", 1, &RecognizerRos::clickedPointCallback, this);
@@ -243,7 +248,9 @@ void RecognizerRos::processImage(const sensor_msgs::ImageConstPtr& msg) {
   if (!memory_.empty()) {
     const FeatureMaps maps = computeFeatures(last_image_, params_.features);
     const Clock::time_point t1 = Clock::now();
-    for (int i = 0; i < iterations_per_frame_; ++i) estimate = recognizer_.step(maps, memory_, params_.dynamics.dt);
+    if (scene_enabled_) estimate = stepScene(maps, msg->header.stamp);
+    else
+      for (int i = 0; i < iterations_per_frame_; ++i) estimate = recognizer_.step(maps, memory_, params_.dynamics.dt);
     figures_.iterations += iterations_per_frame_;
     figures_.iteration_ms += std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
   }
@@ -252,7 +259,137 @@ void RecognizerRos::processImage(const sensor_msgs::ImageConstPtr& msg) {
   last_estimate_ = estimate;
   const RecognitionState state = tracker_.update(estimate);
   publish(msg->header, state, estimate);
+  if (scene_enabled_) {
+    if (memory_.empty()) scene_->reset();  // nothing learned: an empty scene
+    publishScene(msg->header);
+  }
   publishDebug(msg->header, last_image_, estimate);
+}
+
+Estimate RecognizerRos::stepScene(const FeatureMaps& maps, const ros::Time& stamp) {
+  // The scene clock follows the image stamps: the frame interval, shared among its iterations (the
+  // fields step by the core's dt, as without the scene). A first frame, a stamp that goes back or a
+  // gap over a second counts as a frame at the core's rate.
+  double interval = 0;
+  if (!scene_last_stamp_.isZero() && stamp > scene_last_stamp_) interval = (stamp - scene_last_stamp_).toSec();
+  scene_last_stamp_ = stamp;
+  if (!(interval > 0) || interval > 1.0) interval = params_.dynamics.dt * iterations_per_frame_;
+  const double clock_dt = interval / iterations_per_frame_;
+  Estimate e;
+  for (int i = 0; i < iterations_per_frame_; ++i) e = scene_->step(maps, memory_, params_.dynamics.dt, clock_dt).estimate;
+  return e;
+}
+
+void RecognizerRos::publishScene(const std_msgs::Header& header) {
+  auto msg = boost::make_shared<SceneObjects>();
+  msg->header = header;
+  const bool markers_wanted = objects_markers_pub_.getNumSubscribers() > 0;
+  visualization_msgs::MarkerArray markers;
+  if (markers_wanted) {
+    visualization_msgs::Marker clear;
+    clear.header = header;
+    clear.ns = "neurodyn_scene";
+    clear.action = visualization_msgs::Marker::DELETEALL;
+    markers.markers.push_back(clear);
+  }
+  // Scene clock [s] to the image stamps: the last frame's stamp is the clock's now.
+  auto stampOf = [&](double t) {
+    const double back = std::max(0.0, scene_->clock() - t);
+    return header.stamp.toSec() > back ? header.stamp - ros::Duration(back) : ros::Time(0);
+  };
+  const cv::Point2d centre(last_image_.empty() ? 0.0 : (last_image_.cols - 1) / 2.0,
+                           last_image_.empty() ? 0.0 : (last_image_.rows - 1) / 2.0);
+  const SceneEntry* followed = scene_->pick(scene_follow_, centre);
+  int id = 0;
+  for (const SceneEntry& e : scene_->entries()) {
+    SceneObject o;
+    o.label = e.label;
+    o.instance = e.instance;
+    o.id = e.id;
+    o.state = e.state == EntryState::kTracked ? SceneObject::TRACKED : SceneObject::LOST;
+    o.confidence = e.confidence;
+    o.x = e.position.x;
+    o.y = e.position.y;
+    o.angle = e.angle_deg * M_PI / 180.0;
+    o.scale = e.scale;
+    o.first_seen = stampOf(e.first_seen);
+    o.last_confirmed = stampOf(e.last_confirmed);
+    if (!workspace_frame_.empty()) {
+      Estimate at;
+      at.position = e.position;
+      at.angle_deg = e.angle_deg;
+      std_msgs::Header when = header;
+      when.stamp = o.last_confirmed;
+      std::string why;
+      o.pose_valid = objectPose(when, at, o.pose, why);
+      if (!o.pose_valid) ROS_WARN_THROTTLE(10.0, "neurodyn recogniser: no pose for the scene's objects: %s", why.c_str());
+    }
+    const bool tracked = e.state == EntryState::kTracked;
+    if (tf_broadcaster_ && tracked && o.pose_valid) {
+      geometry_msgs::TransformStamped t;
+      t.header = o.pose.header;
+      t.header.stamp = header.stamp;  // still there now
+      t.child_frame_id = "neurodyn_" + e.label + "_" + std::to_string(e.instance);
+      t.transform.translation.x = o.pose.pose.position.x;
+      t.transform.translation.y = o.pose.pose.position.y;
+      t.transform.translation.z = o.pose.pose.position.z;
+      t.transform.rotation = o.pose.pose.orientation;
+      tf_broadcaster_->sendTransform(t);
+      if (&e == followed) {
+        // ~find's object drives object_pose and neurodyn_<label>, as the single-object loop does.
+        geometry_msgs::PoseStamped pose = o.pose;
+        pose.header.stamp = header.stamp;
+        pose_pub_.publish(pose);
+        t.child_frame_id = "neurodyn_" + e.label;
+        tf_broadcaster_->sendTransform(t);
+      }
+    }
+    if (markers_wanted) {
+      // On the table where the pose is known; else in the image's frame, 1 px = 1 mm.
+      visualization_msgs::Marker m;
+      m.ns = "neurodyn_scene";
+      m.action = visualization_msgs::Marker::ADD;
+      if (o.pose_valid) {
+        m.header = o.pose.header;
+        m.header.stamp = ros::Time(0);  // the latest: the marker stays while the object does
+        m.pose = o.pose.pose;
+      } else {
+        m.header = header;
+        m.pose.position.x = e.position.x * 1e-3;
+        m.pose.position.y = e.position.y * 1e-3;
+        m.pose.orientation.z = std::sin(-o.angle / 2);
+        m.pose.orientation.w = std::cos(-o.angle / 2);
+      }
+      const double metric = o.pose_valid ? 1.0 : 0.5;
+      m.id = id++;
+      m.type = visualization_msgs::Marker::ARROW;
+      m.scale.x = 0.08 * metric;
+      m.scale.y = m.scale.z = 0.01 * metric;
+      m.color.r = tracked ? 0.1 : 0.6;
+      m.color.g = tracked ? 0.9 : 0.6;
+      m.color.b = tracked ? 0.2 : 0.6;
+      m.color.a = 1.0;
+      markers.markers.push_back(m);
+      visualization_msgs::Marker text = m;
+      text.id = id++;
+      text.type = visualization_msgs::Marker::TEXT_VIEW_FACING;
+      char caption[160];
+      std::snprintf(caption, sizeof caption, "%s #%d %.2f%s", e.label.c_str(), e.instance, e.confidence,
+                    tracked ? "" : " LOST");
+      text.text = caption;
+      text.pose.orientation = geometry_msgs::Quaternion();
+      text.pose.orientation.w = 1.0;
+      if (o.pose_valid) text.pose.position.z += 0.15;
+      else text.pose.position.y -= 0.04;
+      text.scale.x = text.scale.y = 0;
+      text.scale.z = 0.04 * metric;
+      text.color.r = text.color.g = text.color.b = 1.0;
+      markers.markers.push_back(text);
+    }
+    msg->objects.push_back(std::move(o));
+  }
+  objects_pub_.publish(msg);
+  if (markers_wanted) objects_markers_pub_.publish(markers);
 }
 
 void RecognizerRos::timeoutCallback(const ros::WallTimerEvent&) {
@@ -307,6 +444,13 @@ template <class P, class C> void mirror(P& p, C& c, bool to_config) {
   link(d.rotation.layer2.tau, c.rotation_tau2);
   link(d.pattern.tau1, c.neuron_tau1);
   link(d.pattern.tau2, c.neuron_tau2);
+  auto& s = p.scene;
+  link(s.max_entries, c.scene_max_entries);
+  link(s.inhibition_strength, c.scene_inhibition_strength);
+  link(s.inhibition.tau, c.scene_inhibition_tau);
+  link(s.revisit_period, c.scene_revisit_period);
+  link(s.lost_after, c.scene_lost_after);
+  link(s.drop_after, c.scene_drop_after);
 }
 
 }  // namespace
@@ -317,6 +461,7 @@ RecognizerConfig RecognizerRos::currentConfig() const {
   mirror(p, c, true);
   c.iterations_per_frame = iterations_per_frame_;
   c.lost_after_frames = lost_after_frames_;
+  c.scene = scene_enabled_;
   return c;
 }
 
@@ -327,6 +472,27 @@ void RecognizerRos::reconfigure(RecognizerConfig& config, uint32_t level) {
   tracker_.setLostAfterFrames(lost_after_frames_);
   Params p = params_;
   mirror(p, config, false);
+  if (config.scene != scene_enabled_) {
+    // The loop changes hands: the scene's tracker or the single-object recogniser, each from rest.
+    scene_enabled_ = config.scene;
+    scene_->reset();
+    recognizer_.reset();
+    tracker_.reset();
+    last_estimate_ = Estimate();
+    ROS_INFO("neurodyn recogniser: the scene inventory is %s", scene_enabled_ ? "on" : "off");
+  }
+  // The scene's own parameters go to its tracker at once; its entries stay.
+  Params only_scene = params_;
+  only_scene.scene = p.scene;
+  if (toYaml(only_scene) != toYaml(params_)) {
+    try {
+      scene_->setParams(p.scene);
+      params_.scene = p.scene;
+    } catch (const std::exception& e) {
+      ROS_ERROR("neurodyn recogniser: scene reconfiguration refused, the previous values stay: %s", e.what());
+      p.scene = params_.scene;
+    }
+  }
   if (toYaml(p) == toYaml(params_)) return;
   try {
     validate(p);
@@ -336,6 +502,7 @@ void RecognizerRos::reconfigure(RecognizerConfig& config, uint32_t level) {
     fresh.setTarget(recognizer_.target(), memory);  // still looking for the same object
     params_ = p;
     recognizer_ = std::move(fresh);
+    scene_ = std::make_unique<SceneTracker>(p);  // a fresh inventory with the new core
     memory_ = std::move(memory);
     tracker_.reset();
     last_estimate_ = Estimate();
@@ -364,6 +531,7 @@ void RecognizerRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status
   status.add("time per frame [ms]", f.frames ? f.frame_ms / f.frames : 0.0);
   status.add("time per iteration [ms]", f.iterations ? f.iteration_ms / f.iterations : 0.0);
   status.add("iterations per frame", iterations_per_frame_);
+  status.add("scene objects", scene_enabled_ ? std::to_string(scene_->entries().size()) : std::string("off"));
   status.add("views", memory_.size());
   status.add("objects", memory_.labels().size());
   status.add("state", stateName(tracker_.state()));
@@ -393,7 +561,7 @@ void RecognizerRos::publish(const std_msgs::Header& header, RecognitionState sta
   if (msg->activations.size() != msg->labels.size()) msg->activations.assign(msg->labels.size(), 0.0);
   recognition_pub_.publish(msg);
 
-  if (tf_broadcaster_ && state == RecognitionState::kRecognized) {
+  if (tf_broadcaster_ && state == RecognitionState::kRecognized && !scene_enabled_) {  // the scene: publishScene
     geometry_msgs::PoseStamped pose;
     std::string why;
     if (objectPose(header, e, pose, why)) {
@@ -493,13 +661,15 @@ void RecognizerRos::publishDebug(const std_msgs::Header& header, const cv::Mat& 
   const cv::Mat bgr = toBgr(image);
   if (fields && !memory_.empty())
     fields_pub_.publish(cv_bridge::CvImage(header, enc::BGR8,
-                                           drawRecognizerState(bgr, recognizer_, estimate, memory_)).toImageMsg());
+                                           drawRecognizerState(bgr, scene_enabled_ ? scene_->recognizer() : recognizer_,
+                                                               estimate, memory_)).toImageMsg());
   if (backprojection) {
     // The input where the mask lets it through, a quarter of it elsewhere (all of it while undecided).
     cv::Mat out = bgr.clone();
-    if (!recognizer_.mask().empty()) {
+    const Recognizer& in_use = scene_enabled_ ? scene_->recognizer() : recognizer_;
+    if (!in_use.mask().empty()) {
       cv::Mat mask;
-      cv::resize(recognizer_.mask(), mask, bgr.size(), 0, 0, cv::INTER_NEAREST);
+      cv::resize(in_use.mask(), mask, bgr.size(), 0, 0, cv::INTER_NEAREST);
       cv::Mat dim = bgr * 0.25;
       dim.copyTo(out, mask == 0);
     }
@@ -694,14 +864,20 @@ bool RecognizerRos::load(SaveLoad::Request& req, SaveLoad::Response& res) {
 bool RecognizerRos::reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
   std::lock_guard<std::mutex> lock(mutex_);
   recognizer_.reset();
+  scene_->reset();
   tracker_.reset();
   last_estimate_ = Estimate();
   res.success = true;
-  res.message = "fields at rest";
+  res.message = scene_enabled_ ? "fields at rest, the scene empty" : "fields at rest";
   return true;
 }
 
 std::string RecognizerRos::dropVanishedTarget() {
+  if (!scene_follow_.empty()) {
+    bool known = false;
+    for (const View& v : memory_.views()) known |= v.label == scene_follow_;
+    if (!known) scene_follow_.clear();
+  }
   const std::string target = recognizer_.target();
   if (target.empty()) return "";
   for (const View& v : memory_.views())
@@ -718,6 +894,21 @@ bool RecognizerRos::find(Find::Request& req, Find::Response& res) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!req.label.empty() && memory_.empty()) {
       res.message = "find: the memory is empty; learn '" + req.label + "' first";
+    } else if (scene_enabled_) {
+      // The scene keeps every object; find picks which one object_pose follows.
+      const auto labels = memory_.labels();
+      if (!req.label.empty() && std::find(labels.begin(), labels.end(), req.label) == labels.end()) {
+        res.message = "find: no object '" + req.label + "' in the memory (" + std::to_string(memory_.size()) + " views)";
+      } else {
+        scene_follow_ = req.label;
+        res.success = true;
+        const cv::Point2d centre(last_image_.empty() ? 0.0 : (last_image_.cols - 1) / 2.0,
+                                 last_image_.empty() ? 0.0 : (last_image_.rows - 1) / 2.0);
+        const SceneEntry* e = scene_->pick(req.label, centre);
+        res.message = (req.label.empty() ? std::string("following the most confident object of the scene")
+                                         : "following '" + req.label + "' in the scene") +
+                      (e ? "; now " + e->label + " #" + std::to_string(e->instance) : "; not in the scene yet");
+      }
     } else {
       recognizer_.setTarget(req.label, memory_);  // throws for an unknown label, changing nothing
       tracker_.reset();

@@ -24,6 +24,15 @@
 //   image_timeout (1.0 s; 0 turns the check off), workspace_frame ("": no pose), table_z (0 m),
 //   master_check_period (1.0 s between polls of the master, 0 turns it off: see master_watch.h; after
 //   the master restarts, the topics, services and private parameters are registered with the new one).
+// The scene inventory (~scene true, default false; dynamic_reconfigure too; core: scene.h): the loop
+//   attends to one learned object after another (inhibition of return) and keeps a list of them all.
+//   out  objects (neurodyn/SceneObjects, every frame), objects_markers (visualization_msgs/MarkerArray:
+//        a labelled marker per object, in workspace_frame where the pose is known, else in the image's
+//        frame at 1 px = 1 mm), a tf frame "neurodyn_<label>_<instance>" per tracked object with a pose.
+//   recognition is the object attended in this frame; find picks the object of that label ("" any) that
+//   is most confident (ties: nearest the image centre) and drives object_pose and "neurodyn_<label>"
+//   with it. The scene's parameters are config's scene section; the scene clock follows the image
+//   stamps (the frame interval shared among the frame's iterations).
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -53,9 +62,11 @@
 #include "neurodyn/Recognition.h"
 #include "neurodyn/RecognizerConfig.h"
 #include "neurodyn/SaveLoad.h"
+#include "neurodyn/SceneObjects.h"
 #include "neurodyn/core/memory.h"
 #include "neurodyn/core/params.h"
 #include "neurodyn/core/recognizer.h"
+#include "neurodyn/core/scene.h"
 #include "neurodyn/ros/recognition_state.h"
 
 namespace neurodyn {
@@ -107,6 +118,11 @@ private:
   bool objectPose(const std_msgs::Header& header, const Estimate& estimate, geometry_msgs::PoseStamped& pose,
                   std::string& why);
   void publishDebug(const std_msgs::Header& header, const cv::Mat& image, const Estimate& estimate);
+  /// The scene inventory: ~objects, its markers, a tf frame per object, and object_pose for the one
+  /// followed (~find). Under mutex_.
+  void publishScene(const std_msgs::Header& header);
+  /// Iterations of the scene on this frame; the attended object's estimate. Under mutex_.
+  Estimate stepScene(const FeatureMaps& maps, const ros::Time& stamp);
 
   ros::NodeHandle nh_, pnh_;
   image_transport::ImageTransport it_;
@@ -142,7 +158,14 @@ private:
   std_msgs::Header last_header_;
   ros::WallTime last_image_time_;
   Estimate last_estimate_;
-  std::optional<cv::Point2d> pending_click_;  // a clicked point waiting for the next learn call [px]
+  std::optional<cv::Point2d> pending_click_;
+  // The scene inventory (~scene): the tracker, when the last frame came, what ~find follows.
+  bool scene_enabled_ = false;
+  std::unique_ptr<SceneTracker> scene_;
+  ros::Publisher objects_pub_, objects_markers_pub_;
+  ros::Time scene_last_stamp_;
+  std::string scene_follow_;        // the label ~find asked for ("" any)
+  int scene_markers_published_ = 0; // markers of the last array, so that vanished ones are deleted  // a clicked point waiting for the next learn call [px]
   sensor_msgs::CameraInfoConstPtr camera_info_;
   // Figures since the last diagnostics report.
   struct Figures {
