@@ -16,6 +16,8 @@
   <!-- ~object_pose: the frame whose plane z = table_z the objects lie on ("" turns it off) -->
   <arg name="workspace_frame" default="" />
   <arg name="table_z" default="0.0" />
+  <!-- the scene inventory: ~objects, a tf frame per object (doc/scene.md) -->
+  <arg name="scene" default="false" />
   <arg name="manager" default="recognizer_manager" />
   <arg name="start_manager" default="true" />
 
@@ -32,5 +34,6 @@
     <param name="image_timeout" value="$(arg image_timeout)" />
     <param name="workspace_frame" value="$(arg workspace_frame)" />
     <param name="table_z" value="$(arg table_z)" />
+    <param name="scene" value="$(arg scene)" />
   </node>
 </launch>

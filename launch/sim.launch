@@ -16,6 +16,8 @@
   <arg name="manager" default="sim_manager" />
   <arg name="start_manager" default="true" />
   <arg name="calibration" default="$(find neurodyn)/config/calibration.yaml" />
+  <!-- the scenario's clock holds at this time [s] from the start ("": it runs) until scenario/hold_at -->
+  <arg name="hold_at" default="" />
 
   <include file="$(find neurodyn)/launch/robot.launch">
     <arg name="calibration" value="$(arg calibration)" />
@@ -30,5 +32,6 @@
     <param name="rate" value="$(arg rate)" />
     <param name="width" value="$(arg width)" />
     <param name="height" value="$(arg height)" />
+    <param if="$(eval arg('hold_at') != '')" name="hold_at" value="$(arg hold_at)" type="double" />
   </node>
 </launch>

@@ -154,11 +154,13 @@ void describe(Params& p, Visitor& v) {
   v.key("attraction", s.attraction);
   v.key("attraction_sigma_cells", s.attraction_sigma_cells);
   v.key("revisit_period", s.revisit_period);
+  v.key("search_by_label_max", s.search_by_label_max);
   v.key("search_iterations", s.search_iterations);
   v.key("settle_iterations", s.settle_iterations);
   v.key("verify", s.verify);
   v.key("verify_iterations", s.verify_iterations);
   v.key("verify_radius_cells", s.verify_radius_cells);
+  v.key("confirm_input", s.confirm_input);
   v.key("revisit_iterations", s.revisit_iterations);
   v.key("lost_after", s.lost_after);
   v.key("drop_after", s.drop_after);
@@ -260,10 +262,12 @@ void validateScene(const SceneParams& s) {
   require(s.attraction >= 0 && s.attraction <= 100, "scene.attraction in [0, 100]");
   require(s.attraction_sigma_cells > 0 && s.attraction_sigma_cells <= 64, "scene.attraction_sigma_cells in (0, 64]");
   require(s.revisit_period >= 0 && s.revisit_period <= 3600, "scene.revisit_period in [0, 3600] s");
+  require(s.search_by_label_max >= 0 && s.search_by_label_max <= 1000, "scene.search_by_label_max in 0..1000");
   require(s.search_iterations >= 1 && s.search_iterations <= 10000, "scene.search_iterations in 1..10000");
   require(s.settle_iterations >= 0 && s.settle_iterations <= 1000, "scene.settle_iterations in 0..1000");
   require(s.verify_iterations >= 1 && s.verify_iterations <= 10000, "scene.verify_iterations in 1..10000");
   require(s.verify_radius_cells > 0 && s.verify_radius_cells <= 64, "scene.verify_radius_cells in (0, 64]");
+  require(s.confirm_input >= -1 && s.confirm_input <= 1, "scene.confirm_input in [-1, 1]");
   require(s.revisit_iterations >= 1 && s.revisit_iterations <= 10000, "scene.revisit_iterations in 1..10000");
   require(s.lost_after >= 0 && s.lost_after <= 3600, "scene.lost_after in [0, 3600] s");
   require(s.drop_after >= s.lost_after && s.drop_after <= 86400, "scene.drop_after in [lost_after, 86400] s");

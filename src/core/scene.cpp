@@ -32,6 +32,7 @@ void SceneTracker::reset() {
   attended_ = -1;
   attempt_iterations_ = 0;
   last_was_attempt_ = false;
+  search_label_index_ = -1;
   fruitless_searches_ = 0;
   iterations_ = 0;
   clock_ = 0;
@@ -113,6 +114,18 @@ cv::Mat1f SceneTracker::footprintOf(const Estimate& est, const FeatureMaps& maps
   return out;
 }
 
+// The recogniser's shift input at the decided place without the scene's bias: what the image itself
+// says there (the normalised input, at most 1), so that the attraction of a revisit cannot confirm an
+// object that is gone.
+double SceneTracker::evidenceAt(const Estimate& est, const FeatureMaps& maps) const {
+  const cv::Mat1f& in = recognizer_.shiftInput();
+  if (in.empty()) return 0;
+  const cv::Point2d g = toGrid(est.position, maps);
+  const int c = std::clamp(cvRound(g.x), 0, in.cols - 1), r = std::clamp(cvRound(g.y), 0, in.rows - 1);
+  const float bias = bias_.size() == in.size() ? bias_(r, c) : 0.0f;
+  return in(r, c) - bias;
+}
+
 int SceneTracker::freeInstance(const std::string& label) const {
   for (int k = 0;; ++k) {
     bool used = false;
@@ -151,7 +164,16 @@ void SceneTracker::startAttempt(const Memory& memory) {
   } else {
     activity_ = SceneStep::Activity::kSearch;
     attended_ = -1;
-    recognizer_.setTarget("", memory);
+    // Few objects known: the search looks for one of them at a time, in turn (top-down: the backward
+    // pathway predicts it, and every turn is tried at every place, so that a round object decides
+    // too); many: for any of them at once.
+    const std::vector<std::string> labels = memory.labels();
+    if (static_cast<int>(labels.size()) <= scene_.search_by_label_max) {
+      search_label_index_ = (search_label_index_ + 1) % static_cast<int>(labels.size());
+      recognizer_.setTarget(labels[search_label_index_], memory);
+    } else {
+      recognizer_.setTarget("", memory);
+    }
   }
   attempt_iterations_ = 0;
   decided_iterations_ = 0;
@@ -166,7 +188,7 @@ void SceneTracker::endAttempt(const SceneStep& s, const FeatureMaps& maps, const
     for (SceneEntry& x : entries_)
       if (x.id == attended_) e = &x;
     if (!e) return;  // dropped meanwhile
-    bool found = s.decided && est.label == e->label;
+    bool found = s.decided && est.label == e->label && evidenceAt(est, maps) >= scene_.confirm_input;
     // Found another instance of its label: not this one.
     for (const SceneEntry& o : entries_)
       if (found && o.id != e->id && o.label == e->label &&
@@ -183,6 +205,7 @@ void SceneTracker::endAttempt(const SceneStep& s, const FeatureMaps& maps, const
   if (activity_ == SceneStep::Activity::kSearch && s.decided && scene_.verify) {
     verify_rounds_ = 0;
     proposal_label_ = est.label;
+    proposal_ = est;
     startVerification(est, maps, recognizer_.mask());
     return;
   }
@@ -194,7 +217,23 @@ void SceneTracker::endAttempt(const SceneStep& s, const FeatureMaps& maps, const
     startVerification(est, maps, mask);
     return;
   }
-  const bool listed = s.decided && list(est, maps, memory);
+  // A verification that ends undecided (a round object gives the rotation field no peak) still lists
+  // the proposal when its own strongest object is the one proposed, at the proposal's pose.
+  // A verification that agrees lists the proposal's pose (the search's precise read-out on the whole
+  // input), with the verification's confidence.
+  bool listed = false;
+  if (s.decided && activity_ == SceneStep::Activity::kVerify && est.label == proposal_.label) {
+    Estimate accepted = proposal_;
+    accepted.confidence = est.confidence;
+    listed = list(accepted, maps, memory);
+  } else if (s.decided) {
+    listed = list(est, maps, memory);
+  } else if (activity_ == SceneStep::Activity::kVerify && est.label == proposal_label_ && verify_rounds_ == 0 &&
+             proposal_.label == proposal_label_) {
+    Estimate accepted = proposal_;
+    accepted.confidence = est.confidence;
+    listed = list(accepted, maps, memory);
+  }
   fruitless_searches_ = listed ? 0 : fruitless_searches_ + 1;
 }
 

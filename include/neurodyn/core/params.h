@@ -213,11 +213,14 @@ struct SceneParams {
   /// scale of the recogniser's normalised shift input (|s| <= 1).
   double inhibition_strength = 1.5;
   /// A revisit draws on the entry's last place: a Gaussian bump of this height on the shift input ...
-  double attraction = 0.5;
+  double attraction = 0.3;
   /// ... and this width [grid cells].
   double attraction_sigma_cells = 3.0;
   /// Every entry is revisited at least this often, while the search runs between revisits [s].
   double revisit_period = 0.5;
+  /// With at most this many objects (labels) learned, each search attempt looks for one of them, in
+  /// turn (top-down, every turn at every place: round objects decide too); with more, for any at once.
+  int search_by_label_max = 8;
   /// A search attempt that has not decided after this many iterations ends (and the next begins).
   int search_iterations = 40;
   /// A search's decision is taken once it has held for this many iterations more (the back-projection
@@ -230,8 +233,11 @@ struct SceneParams {
   int verify_iterations = 40;
   /// The cut: the search's back-projection, and a disc of this many grid cells around the proposal.
   double verify_radius_cells = 3.0;
+  /// A revisit confirms its entry only where the shift input without the scene's bias is at least this
+  /// (normalised input, at most 1): the attraction alone confirms nothing.
+  double confirm_input = 0.5;
   /// A revisit that has not decided after this many iterations is a miss.
-  int revisit_iterations = 20;
+  int revisit_iterations = 30;
   /// An entry not confirmed for this long, with a revisit missed since, is LOST [s].
   double lost_after = 1.0;
   /// A LOST entry not confirmed for this long is dropped [s].

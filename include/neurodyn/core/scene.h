@@ -129,6 +129,7 @@ private:
   double cellsApart(cv::Point2d a_px, cv::Point2d b_px, const FeatureMaps& maps) const;
   void updateStates();
   int freeInstance(const std::string& label) const;
+  double evidenceAt(const Estimate& est, const FeatureMaps& maps) const;
 
   Params params_;
   SceneParams scene_;
@@ -136,6 +137,8 @@ private:
   Recognizer verifier_;      // names a search's proposal on the input cut to its place
   FeatureMaps verify_maps_;
   std::string proposal_label_;  // what the cut being verified was made for
+  Estimate proposal_;           // the search's decision that it was made from
+  int search_label_index_ = -1; // the label the last search by label looked for
   int verify_rounds_ = 0;
   std::unique_ptr<Field> inhibition_;
   cv::Mat1f bias_;
