@@ -95,7 +95,7 @@ scene:                       # the scene inventory: sequential attention with in
   verify: true               # a search's proposal is named again on the input cut to its place
   verify_iterations: 40      # ... within this many iterations, else nothing is listed
   verify_radius_cells: 3.0   # the cut: the search's back-projection and a disc of this radius [grid cells]
-  confirm_input: 0.5         # a revisit confirms only where the shift input without the bias is this high (max 1)
+  confirm_fit: 0.5           # a revisit confirms only where the shape template fits this well (correlation, -1..1)
   revisit_iterations: 30     # a revisit undecided after this many iterations is a miss
   lost_after: 1.0            # not confirmed for this long, and a revisit missed since: LOST [s]
   drop_after: 10.0           # not confirmed for this long: dropped [s]

@@ -160,7 +160,7 @@ void describe(Params& p, Visitor& v) {
   v.key("verify", s.verify);
   v.key("verify_iterations", s.verify_iterations);
   v.key("verify_radius_cells", s.verify_radius_cells);
-  v.key("confirm_input", s.confirm_input);
+  v.key("confirm_fit", s.confirm_fit);
   v.key("revisit_iterations", s.revisit_iterations);
   v.key("lost_after", s.lost_after);
   v.key("drop_after", s.drop_after);
@@ -267,7 +267,7 @@ void validateScene(const SceneParams& s) {
   require(s.settle_iterations >= 0 && s.settle_iterations <= 1000, "scene.settle_iterations in 0..1000");
   require(s.verify_iterations >= 1 && s.verify_iterations <= 10000, "scene.verify_iterations in 1..10000");
   require(s.verify_radius_cells > 0 && s.verify_radius_cells <= 64, "scene.verify_radius_cells in (0, 64]");
-  require(s.confirm_input >= -1 && s.confirm_input <= 1, "scene.confirm_input in [-1, 1]");
+  require(s.confirm_fit >= -1 && s.confirm_fit <= 1, "scene.confirm_fit in [-1, 1]");
   require(s.revisit_iterations >= 1 && s.revisit_iterations <= 10000, "scene.revisit_iterations in 1..10000");
   require(s.lost_after >= 0 && s.lost_after <= 3600, "scene.lost_after in [0, 3600] s");
   require(s.drop_after >= s.lost_after && s.drop_after <= 86400, "scene.drop_after in [lost_after, 86400] s");

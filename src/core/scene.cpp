@@ -9,6 +9,8 @@
 
 #include "neurodyn/core/error.h"
 #include "neurodyn/core/receptive_field.h"
+#include "neurodyn/core/refine.h"
+#include "neurodyn/core/shape.h"
 
 namespace neurodyn {
 
@@ -114,16 +116,20 @@ cv::Mat1f SceneTracker::footprintOf(const Estimate& est, const FeatureMaps& maps
   return out;
 }
 
-// The recogniser's shift input at the decided place without the scene's bias: what the image itself
-// says there (the normalised input, at most 1), so that the attraction of a revisit cannot confirm an
-// object that is gone.
-double SceneTracker::evidenceAt(const Estimate& est, const FeatureMaps& maps) const {
-  const cv::Mat1f& in = recognizer_.shiftInput();
-  if (in.empty()) return 0;
-  const cv::Point2d g = toGrid(est.position, maps);
-  const int c = std::clamp(cvRound(g.x), 0, in.cols - 1), r = std::clamp(cvRound(g.y), 0, in.rows - 1);
-  const float bias = bias_.size() == in.size() ? bias_(r, c) : 0.0f;
-  return in(r, c) - bias;
+// How well the decided view's shape template, turned as decided, fits the input's shape map there
+// (normalised correlation coefficient, -1..1, the best within a grid cell): an object that is there
+// fits (about 0.85 to 1 on the simulation), the table where it was does not (about 0.15), so that the
+// attraction of a revisit cannot confirm an object that is gone.
+double SceneTracker::shapeFit(const Estimate& est, const FeatureMaps& maps, const Memory& memory) const {
+  if (est.view < 0 || est.view >= static_cast<int>(memory.size())) return -1;
+  const View& v = memory.views()[est.view];
+  if (v.shape.empty()) return -1;
+  RefineParams rp = params_.refine;
+  rp.min_score = -1;
+  rp.search_cells = 1;
+  const Refinement r = refinePosition(maps.shape, rotateTemplate(v.shape, wrapDegrees(est.angle_deg - v.angle_deg)),
+                                      params_.histograms.grid_step, maps.toMap(est.position), rp);
+  return r.score;
 }
 
 int SceneTracker::freeInstance(const std::string& label) const {
@@ -188,7 +194,7 @@ void SceneTracker::endAttempt(const SceneStep& s, const FeatureMaps& maps, const
     for (SceneEntry& x : entries_)
       if (x.id == attended_) e = &x;
     if (!e) return;  // dropped meanwhile
-    bool found = s.decided && est.label == e->label && evidenceAt(est, maps) >= scene_.confirm_input;
+    bool found = s.decided && est.label == e->label && shapeFit(est, maps, memory) >= scene_.confirm_fit;
     // Found another instance of its label: not this one.
     for (const SceneEntry& o : entries_)
       if (found && o.id != e->id && o.label == e->label &&

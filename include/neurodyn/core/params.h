@@ -233,9 +233,10 @@ struct SceneParams {
   int verify_iterations = 40;
   /// The cut: the search's back-projection, and a disc of this many grid cells around the proposal.
   double verify_radius_cells = 3.0;
-  /// A revisit confirms its entry only where the shift input without the scene's bias is at least this
-  /// (normalised input, at most 1): the attraction alone confirms nothing.
-  double confirm_input = 0.5;
+  /// A revisit confirms its entry only where the view's shape template, turned as decided, fits the
+  /// input's shape map at least this well (normalised correlation coefficient, -1..1): the attraction
+  /// alone confirms nothing.
+  double confirm_fit = 0.5;
   /// A revisit that has not decided after this many iterations is a miss.
   int revisit_iterations = 30;
   /// An entry not confirmed for this long, with a revisit missed since, is LOST [s].

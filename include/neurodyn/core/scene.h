@@ -129,7 +129,7 @@ private:
   double cellsApart(cv::Point2d a_px, cv::Point2d b_px, const FeatureMaps& maps) const;
   void updateStates();
   int freeInstance(const std::string& label) const;
-  double evidenceAt(const Estimate& est, const FeatureMaps& maps) const;
+  double shapeFit(const Estimate& est, const FeatureMaps& maps, const Memory& memory) const;
 
   Params params_;
   SceneParams scene_;
