@@ -253,6 +253,16 @@ bool SceneTracker::list(const Estimate& est, const FeatureMaps& maps, const Memo
     const double d = cellsApart(e.position, est.position, maps);
     if (d <= nearest) nearest = d, same = &e;
   }
+  if (!same) {
+    // An entry of its label that its last revisit missed, or that is LOST: that object, moved (pushed,
+    // or taken away and put down elsewhere); the nearest of them follows it.
+    double best = 0;
+    for (SceneEntry& e : entries_) {
+      if (e.label != est.label || !(e.missed || e.state == EntryState::kLost)) continue;
+      const double d = cellsApart(e.position, est.position, maps);
+      if (!same || d < best) best = d, same = &e;
+    }
+  }
   if (same) {
     const bool revived = same->state == EntryState::kLost;
     confirm(*same, est, maps, memory);

@@ -141,10 +141,11 @@ TEST(Scene, ListsEveryObjectFollowsLosesAndFindsThemAgain) {
       if (o.label == "book") return o.state;
     return -1;  // dropped
   };
-  const bool lost = waitFor([&] { return bookState() != neurodyn::SceneObject::TRACKED; }, 30);
+  int book_state = neurodyn::SceneObject::TRACKED;
+  const bool lost = waitFor([&] { return (book_state = bookState()) != neurodyn::SceneObject::TRACKED; }, 30);
   const double lost_s = (ros::WallTime::now() - gone).toSec();
   std::printf("[ figures  ] scene: book taken away: %s %.2f s after it left the picture (target 2 s)\n",
-              bookState() == neurodyn::SceneObject::LOST ? "LOST" : "dropped", lost_s);
+              book_state == neurodyn::SceneObject::LOST ? "LOST" : book_state < 0 ? "dropped" : "tracked", lost_s);
   EXPECT_TRUE(lost);
   ASSERT_TRUE(waitFor([&] { return scenario_time >= 8.06; }, 120)) << "scenario time " << scenario_time;
   const ros::WallTime back = ros::WallTime::now();

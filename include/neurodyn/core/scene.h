@@ -28,6 +28,9 @@
 // inhibition_strength, is subtracted from the recogniser's normalised shift input
 // (Recognizer::setShiftBias).
 //
+// A search that finds an object of a label whose entry was missed by its last revisit, or is LOST,
+// gives that entry the new place (the object was moved) instead of making a new one.
+//
 // An entry not confirmed for lost_after seconds, with a revisit missed since, is LOST; LOST for
 // drop_after seconds it is dropped. Two instances of one label are two entries (instance 0, 1, ...).
 //
