@@ -200,6 +200,15 @@ void SceneTracker::endAttempt(const SceneStep& s, const FeatureMaps& maps, const
       if (found && o.id != e->id && o.label == e->label &&
           cellsApart(o.position, est.position, maps) <= scene_.same_place_cells && o.state == EntryState::kTracked)
         found = false;
+    // Found on another entry's object (a look-alike of another label): not this one either.
+    if (found) {
+      const cv::Point2d g = toGrid(est.position, maps);
+      const int c = cvRound(g.x), r = cvRound(g.y);
+      for (const SceneEntry& o : entries_)
+        if (o.id != e->id && o.state == EntryState::kTracked && !o.footprint.empty() && r >= 0 && c >= 0 &&
+            r < o.footprint.rows && c < o.footprint.cols && o.footprint(r, c) > scene_.footprint_overlap)
+          found = false;
+    }
     if (found) {
       confirm(*e, est, maps, memory);
     } else {
