@@ -160,7 +160,7 @@ TEST(Scene, ListsEveryObjectFollowsLosesAndFindsThemAgain) {
                 std::hypot(o->pose.pose.position.x - gt.x(), o->pose.pose.position.y - gt.y()) * 1000);
   }
 
-  // The hand pushes the mug 12 cm (15.09 .. 16.59 s) and has lifted by 20.84 s.
+  // The hand pushes the mug 12 cm (15.09 .. 16.59 s), has lifted by 20.84 s and is off the mug by 30 s.
   bool mug_lost = false;
   std::set<int> mug_ids;
   ASSERT_TRUE(waitFor([&] {
@@ -169,7 +169,7 @@ TEST(Scene, ListsEveryObjectFollowsLosesAndFindsThemAgain) {
         mug_ids.insert(o.id);
         mug_lost |= o.state == neurodyn::SceneObject::LOST;
       }
-    return scenario_time >= 22.0;
+    return scenario_time >= 30.0;
   }, 240)) << "scenario time " << scenario_time;
   const bool mug_back = waitFor([&] { return tracked("mug") != nullptr; }, 30);
   ASSERT_TRUE(mug_back) << "the mug is listed after the push";
