@@ -40,7 +40,7 @@
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
 
-  <!-- Issue 5: the simulation (OSMesa renderer, robot model, SyntheticCamera nodelet). -->
+  <!-- The simulation (OSMesa renderer, robot model, SyntheticCamera nodelet). -->
   <depend>libosmesa6-dev</depend>
   <depend>assimp</depend>
   <depend>urdf</depend>
@@ -48,11 +48,11 @@
   <depend>orocos_kdl</depend>
   <depend>pluginlib</depend>
   <exec_depend>robot_state_publisher</exec_depend>
-  <!-- End of issue 5's dependencies. -->
+  <!-- End of the simulation's dependencies. -->
 
-  <!-- Issue 6: servo (ViSP control laws), GazeController and GraspApproach nodelets. -->
+  <!-- Servo (ViSP control laws), GazeController and GraspApproach nodelets. -->
   <depend>libvisp-dev</depend>
-  <!-- End of issue 6's dependencies. -->
+  <!-- End of the servo's dependencies. -->
 
   <export>
     <nodelet plugin="${prefix}/nodelet_plugins.xml" />

@@ -1,4 +1,4 @@
-<!-- Issue 6: the controllers (pluginlib's multi-library form, like sim_nodelets.xml). -->
+<!-- The controllers (pluginlib's multi-library form, like sim_nodelets.xml). -->
 <class_libraries>
   <library path="lib/libneurodyn_servo_nodelets">
     <class name="neurodyn/GazeController" type="neurodyn::GazeController" base_class_type="nodelet::Nodelet">

@@ -1,4 +1,4 @@
-# Written by `rosrun neurodyn calibrate` (issue 6): the robot in the workspace, from a chessboard
+# Written by `rosrun neurodyn calibrate`: the robot in the workspace, from a chessboard
 # at the workspace's origin seen from 5 head poses.
 parent_frame: workspace
 child_frame: base_link

@@ -1,4 +1,4 @@
-# Issue 7: the demo's script (scripts/demo.py, make demo), on scenario config/scenarios/demo.yaml.
+# The demo's script (scripts/demo.py, make demo), on scenario config/scenarios/demo.yaml.
 # Cue times are the scenario's [s] (its clock is held at each cue while the robot works); they must
 # agree with the timeline in the scenario's header. Deadlines are wall-clock seconds: a phase that
 # misses one is reported and the demo goes on; one that cannot start (no camera, no service) ends it.

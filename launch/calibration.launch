@@ -1,4 +1,4 @@
-<!-- Issue 6: where the robot stands in the workspace, from the calibration file, as a static tf2
+<!-- Where the robot stands in the workspace, from the calibration file, as a static tf2
      transform workspace -> base_link (scripts/publish_calibration.py), so that the table plane is known
      in the camera frame at every head pose (tf chains it with the head's joints).
        roslaunch neurodyn calibration.launch calibration:=/path/to/calibration.yaml

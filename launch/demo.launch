@@ -1,4 +1,4 @@
-<!-- Issue 7: the demo's nodes (make demo starts this, then scripts/demo.py drives it; scripts/demo.sh).
+<!-- The demo's nodes (make demo starts this, then scripts/demo.py drives it; scripts/demo.sh).
        roslaunch neurodyn demo.launch out:=DIR
      The synthetic camera on scenario demo, held at scenario time 0 until the driver lets it run
      (scenario/hold_at); the recogniser with a fresh memory in DIR/memory and the pose on the table;

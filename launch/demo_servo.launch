@@ -1,4 +1,4 @@
-<!-- Issue 7: launch/servo.launch for the demo (scripts/demo.py starts it per phase), with the head's
+<!-- launch/servo.launch for the demo (scripts/demo.py starts it per phase), with the head's
      speed limit of config/demo.yaml (gaze_max_velocity, rad/s): the recogniser follows an object over
      a few pixels a frame, and at servo.yaml's 1 rad/s the head's turn moves the picture by tens. -->
 <launch>

@@ -1,4 +1,4 @@
-<!-- Issue 6: the robot's tf, for the simulation and for a real robot alike: its URDF (rooted at
+<!-- The robot's tf, for the simulation and for a real robot alike: its URDF (rooted at
      base_link) as robot_description, robot_state_publisher turning joint_states into the links' tf,
      and the calibration (launch/calibration.launch) placing base_link in the workspace.
        roslaunch neurodyn robot.launch [urdf:=FILE] [calibration:=FILE]

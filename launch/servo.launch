@@ -1,4 +1,4 @@
-<!-- Issue 6: the controllers under a nodelet manager.
+<!-- The controllers under a nodelet manager.
        roslaunch neurodyn servo.launch recognition:=/recognizer/recognition object_pose:=/recognizer/object_pose
      GazeController: recognition + camera_info + joint_states + tf -> head/joint_velocity.
      GraspApproach: object_pose (+ recognition) + joint_states + tf -> /grasp_approach/grasp_target,

@@ -28,7 +28,7 @@ PAPER = {
     "pairs (sim)": {"recognized": 0.76, "pose_ok": 0.72},
     "pairs": {"recognized": 0.76, "pose_ok": 0.72},
 }
-TARGETS = {  # issue 3's targets for the loop on COIL
+TARGETS = {  # the loop's targets on COIL
     "clean2": {"recognized": 0.97},
     "clean4": {"recognized": 0.99},
     "placed": {"recognized": 0.99, "pose_ok": 0.95},

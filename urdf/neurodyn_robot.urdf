@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- The simulated assistant robot of issue 5: a stationary base at the table's edge, a pan-tilt camera
+<!-- The simulated assistant robot: a stationary base at the table's edge, a pan-tilt camera
      head on a mast above the table, and a 7-joint arm with a gripper frame. The root is base_link, on
      the floor plane of the table's top (z up, x towards the table). Where it stands in the table's
      `workspace` frame is not in this file: tf gets workspace -> base_link from the calibration

@@ -1,4 +1,4 @@
-# Issue 6: the chessboard for `calibrate`, centred on the workspace origin, its axes along the
+# The chessboard for `calibrate`, centred on the workspace origin, its axes along the
 # workspace's (load with catalogue config/calibration_catalogue.yaml).
 description: a chessboard on the table at the workspace origin
 head: {look_at: [0.0, 0.0, 0.0]}

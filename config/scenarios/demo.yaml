@@ -1,4 +1,4 @@
-# Issue 7: the demo's workspace (make demo: scripts/demo.py with config/demo.yaml). Times [s], lengths
+# The demo's workspace (make demo: scripts/demo.py with config/demo.yaml). Times [s], lengths
 # [m]. Three other objects stand on the table from the start. A person shows the robot three objects
 # one at a time: each comes in from the far end of the table (x = 0.85, out of view) to the show spot
 # S = (0.10, 0) under the head's initial line of sight, stays there 2 s (the demo learns it there,

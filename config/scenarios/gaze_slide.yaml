@@ -1,4 +1,4 @@
-# Issue 6: the box of scenario gaze, which after 25 s slides 25 cm across the table at 5 cm/s, and a
+# The box of scenario gaze, which after 25 s slides 25 cm across the table at 5 cm/s, and a
 # hand that then hovers over part of it for 1 s (test/ros/servo_gaze.test: centring, recognition lost,
 # following a sliding object, an occluding distractor).
 description: one cereal box off-centre that slides at 5 cm/s from t = 25 s; a hand hovers over it at 41 s

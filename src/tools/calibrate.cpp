@@ -1,6 +1,6 @@
 // rosrun neurodyn calibrate _output:=config/calibration.yaml
 //
-// Issue 6: where the robot stands in the workspace, from a chessboard lying on the table with its
+// Where the robot stands in the workspace, from a chessboard lying on the table with its
 // centre at the workspace's origin and its axes along the workspace's (scenario calibration in the
 // simulation). The head is driven to each of ~poses ([pan, tilt] pairs, rad) through
 // head/joint_velocity; at each, the board's inner corners (OpenCV findChessboardCornersSB) and
@@ -182,7 +182,7 @@ int main(int argc, char** argv) {
   qm.coeffs() = qsum.normalized();
   std::ofstream f(output);
   f.precision(9);
-  f << "# Written by `rosrun neurodyn calibrate` (issue 6): the robot in the workspace, from a chessboard\n"
+  f << "# Written by `rosrun neurodyn calibrate`: the robot in the workspace, from a chessboard\n"
     << "# at the workspace's origin seen from " << estimates.size() << " head poses.\n"
     << "parent_frame: " << workspace_frame << "\nchild_frame: " << robot_frame << "\n"
     << "translation: [" << t.x() << ", " << t.y() << ", " << t.z() << "]   # [m]\n"

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Issue 8's master restart probe: publishes a 128 x 128 mono8 image on /image at 10 Hz and counts
+"""The master restart probe: publishes a 128 x 128 mono8 image on /image at 10 Hz and counts
 /recognizer/recognition messages, printing "received N" every 0.5 s, until killed."""
 import sys
 import rospy

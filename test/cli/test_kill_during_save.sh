@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 8: the process is killed (kill -9) at random moments while it learns and saves, ROUNDS times.
+# The process is killed (kill -9) at random moments while it learns and saves, ROUNDS times.
 # After each kill the memory file must load and hold at least every view whose save had returned
 # ("saved N" printed), at most one more (a save that completed before it could print), and at most
 # the one temporary of the save in flight may be left over.

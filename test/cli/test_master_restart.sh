@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 8: the ROS master stops and a new one starts on the same port while the recogniser runs.
+# The ROS master stops and a new one starts on the same port while the recogniser runs.
 # The node must keep running; the connections made before (image in, recognition out, both peer to
 # peer) must keep carrying frames through the outage and after it; and once the new master is up the
 # node must be known to it again (include/neurodyn/ros/master_watch.h): its services answer, with the

@@ -1,4 +1,4 @@
-// Issue 8's kill -9 test helper (test/cli/test_kill_during_save.sh):
+// The kill -9 test helper (test/cli/test_kill_during_save.sh):
 //   memory_writer FILE learn   loads FILE when it exists, then learns and saves one view after
 //                              another, printing "saved N" (N views in the file) after each save
 //                              returned; runs until killed

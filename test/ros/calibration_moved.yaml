@@ -1,4 +1,4 @@
-# Issue 6, test/ros/calibration.test and calibration_tf.test: the chessboard of
+# For test/ros/calibration.test and calibration_tf.test: the chessboard of
 # config/scenarios/calibration.yaml, with the robot standing 12 mm further back, 11 mm to the left and
 # turned by 1.2 degrees from where config/calibration.yaml puts it: the simulation's own truth, which
 # calibrate must recover from the board and the head's kinematics alone (tf's workspace -> base_link

@@ -1,4 +1,4 @@
-# Issue 6, test/ros/calibration.test and calibration_tf.test: a calibration deliberately off from the
+# For test/ros/calibration.test and calibration_tf.test: a calibration deliberately off from the
 # simulation's truth (test/ros/calibration_moved.yaml: the robot at -0.462, 0.011, 0 m, yaw 1.2 deg):
 # 3.2 cm and 3.2 degrees from it. The launch files must publish exactly this as workspace -> base_link;
 # the picture and the gt/ frames must not move with it, and calibrate must not use it.

@@ -1,4 +1,4 @@
-// Issue 6 (test/ros/calibration_tf.test): the launch files publish the calibration file as tf's
+// test/ros/calibration_tf.test: the launch files publish the calibration file as tf's
 // workspace -> base_link, and the simulation keeps its own truth of where the robot stands. With a
 // calibration deliberately off (test/ros/calibration_offset.yaml) and the robot moved in the scenario
 // (test/ros/calibration_moved.yaml, the chessboard at the workspace origin):

@@ -521,7 +521,7 @@ TEST_F(RecognizerNode, ReportsLostWhenImagesStop) {
   EXPECT_EQ(lost.label, kObjects[1].label);
   EXPECT_NEAR(lost.x, seen.x, 10);
 
-  // Issue 8: the camera comes back (no reset in between): the same object is recognised again.
+  // The camera comes back (no reset in between): the same object is recognised again.
   Recognition r;
   bool back = false;
   for (int f = 0; f < kMaxFramesToRecognize && !back; ++f) {

@@ -1,4 +1,4 @@
-// Issue 6 (test/ros/servo_grasp_recognized.test): the grasp approach driven by the recogniser's own
+// test/ros/servo_grasp_recognized.test: the grasp approach driven by the recogniser's own
 // ~object_pose, not by the ground truth. The box of scenario gaze is learned at the pixel where its
 // ground-truth frame (gt/box, on the table under the box's middle) appears; GraspApproach then takes
 // /recognizer/object_pose and /recognizer/recognition and drives the simulated arm. Once ~state says

@@ -1,4 +1,4 @@
-// Issue 6's closed loops on the synthetic camera (test/ros/servo_gaze.test, servo_grasp.test). Every
+// The closed loops on the synthetic camera (test/ros/servo_gaze.test, servo_grasp.test). Every
 // wait is a condition with a deadline; simulated time is counted in camera frames (1 / rate each).
 //
 // ServoGaze (scenario gaze_slide): the box, about 90 px right of and above the image centre, is learned

@@ -1,4 +1,4 @@
-// Issue 8: the parsers of outside data on the inputs fuzzing found wrong (test/fuzz/), and the image
+// The parsers of outside data on the inputs fuzzing found wrong (test/fuzz/), and the image
 // message conversion that was factored out of the node to be fuzzed.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Issue 8: a save that fails part-way (disk full, folder not writable) leaves the previous memory
+// A save that fails part-way (disk full, folder not writable) leaves the previous memory
 // file intact and loadable, and no temporary file behind. The failing save runs in a forked child
 // (a file size limit, or another user), so the limit never touches the test process itself.
 #include <gtest/gtest.h>
