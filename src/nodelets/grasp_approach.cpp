@@ -267,8 +267,14 @@ void GraspApproach::tick(const ros::TimerEvent&) {
     if (require_recognition_ && !(have_recognition_ && recognized_)) return hold("recognition is not RECOGNIZED");
     if (!std::all_of(have_q_.begin(), have_q_.end(), [](bool b) { return b; }))
       return hold("no joint_states yet");
-    const Eigen::Isometry3d w_M_b =
-        tf2::transformToEigen(tf_->lookupTransform(workspace_frame_, base_link_, ros::Time(0)));
+    // Where the robot stands comes from tf (the calibration's static transform): until it is there,
+    // the approach waits; a lookup that fails is no reason to give the target up.
+    Eigen::Isometry3d w_M_b;
+    try {
+      w_M_b = tf2::transformToEigen(tf_->lookupTransform(workspace_frame_, base_link_, ros::Time(0)));
+    } catch (const tf2::TransformException& e) {
+      return hold("no transform " + workspace_frame_ + " -> " + base_link_ + " yet (" + e.what() + ")");
+    }
     const bool stale = servo::isStale(now, pose_stamp_.toSec(), max_age_);
     // The latch outlives short gaps in the poses (the arm hides the object, a loaded recogniser
     // flickers): only an object gone for latch_release_after starts afresh.
