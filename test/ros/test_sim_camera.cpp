@@ -3,6 +3,7 @@
 // object's pixels in camera/object_ids; image and camera_info share stamp, frame and size.
 // ScenarioClockHoldsAtHoldAt: scenario/hold_at stops scenario/time at the last frame not after it while
 // frames go on coming, and NaN lets it run again (the demo's cues, scripts/demo.py).
+#include <algorithm>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
@@ -46,7 +47,13 @@ TEST(SimCamera, GroundTruthFramesProjectOntoTheirMasks) {
   ASSERT_EQ(ids->encoding, "mono16");
   // tf's buffer holds data only from when its listener started: take a frame stamped after now, so
   // that the frame's stamp is never older than the buffer's first transform (it was, once, under ASan).
-  const ros::Time tf_ready = ros::Time::now();
+  // The listener's first data can come later than now (its connection takes a while): wait for it and
+  // take frames stamped after the newest transform it holds as well.
+  const std::string first_gt = std::string("gt/") + kNames[0];
+  std::string wait_err;
+  ASSERT_TRUE(tf.canTransform("camera_optical_frame", first_gt, ros::Time(0), ros::Duration(20), &wait_err)) << wait_err;
+  const ros::Time tf_ready =
+      std::max(ros::Time::now(), tf.lookupTransform("camera_optical_frame", first_gt, ros::Time(0)).header.stamp);
   while (ids->header.stamp <= tf_ready && ros::WallTime::now() < deadline) {
     ros::spinOnce();
     ros::WallDuration(0.02).sleep();
