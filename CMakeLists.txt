@@ -483,11 +483,12 @@ if(CATKIN_ENABLE_TESTING)
   add_test(NAME cli_rosrun_one COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/test_rosrun_one.sh
            ${CMAKE_CURRENT_SOURCE_DIR})
 endif()
-# Under the sanitizers the rostest above runs as the others do (ASan preloaded into ROS's executables).
+# Under the sanitizers the rostests registered after the main block (the markers', the grasp reach's)
+# run as the others do (ASan preloaded into ROS's executables).
 if(NEURODYN_SANITIZE AND CATKIN_ENABLE_TESTING)
   get_property(neurodyn_marker_tests DIRECTORY PROPERTY TESTS)
   foreach(t ${neurodyn_marker_tests})
-    if(t MATCHES "rostest" AND t MATCHES "markers")
+    if(t MATCHES "rostest" AND (t MATCHES "markers" OR t MATCHES "servo_grasp_reach"))
       set_tests_properties(${t} PROPERTIES ENVIRONMENT
         "LD_PRELOAD=${NEURODYN_LIBASAN};ASAN_OPTIONS=halt_on_error=1:detect_leaks=0;${NEURODYN_UBSAN_OPTIONS}")
     endif()

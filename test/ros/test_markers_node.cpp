@@ -106,7 +106,13 @@ TEST(MarkersNode, MarkersStandWhereTheObjectIs) {
   learn.request.use_point = true;
   learn.request.point.x = at.x;
   learn.request.point.y = at.y;
-  ASSERT_TRUE(ros::service::call("/recognizer/learn", learn));
+  // The recogniser may not have had its first image yet when the tf is there: ask again until it has.
+  const ros::WallTime learn_deadline = ros::WallTime::now() + ros::WallDuration(20.0);
+  do {
+    ASSERT_TRUE(ros::service::call("/recognizer/learn", learn));
+    if (learn.response.success || learn.response.message.find("no image received yet") == std::string::npos) break;
+    ros::WallDuration(0.1).sleep();
+  } while (ros::WallTime::now() < learn_deadline);
   ASSERT_TRUE(learn.response.success) << learn.response.message;
 
   // 30 marker arrays with the arrow added in green (RECOGNIZED), after the first.
