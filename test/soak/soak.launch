@@ -5,7 +5,7 @@
      counters (diagnostics); roscpp's topic statistics stay off (enable_statistics): with them on,
      roscpp deadlocked the camera's manager within minutes (a bond heartbeat's publish and a statistics
      publish inside a subscription take the topic manager's and the subscription's locks in opposite
-     order; ros_comm issue 1329). -->
+     order: a lock-order inversion in roscpp). -->
 <launch>
   <arg name="duration" default="600" />
   <arg name="window" default="60" />
