@@ -1,4 +1,5 @@
 #include "neurodyn/core/memory.h"
+#include "neurodyn/core/symmetry.h"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -35,7 +36,6 @@ constexpr std::size_t kHeaderBytes = 8 + 4 + 8;
 constexpr std::uint32_t kMaxLabelBytes = 4096;
 constexpr std::uint32_t kMaxViews = 10000000;
 constexpr std::uint32_t kMaxExtents = 8;
-constexpr std::int32_t kMaxSymmetry = 360;
 
 static_assert(sizeof(float) == 4 && sizeof(double) == 8, "IEEE types expected");
 
@@ -215,8 +215,8 @@ const View& Memory::add(View v) {
   const int k = params_.histograms.shape_cells;
   if (v.shape.rows != k || v.shape.cols != k)
     throw Error("memory: view '" + v.label + "' has a shape template of another size");
-  if (v.symmetry < 0 || v.symmetry > kMaxSymmetry)
-    throw Error("memory: view '" + v.label + "' has a symmetry order outside 0.." + std::to_string(kMaxSymmetry));
+  if (v.symmetry < 0 || v.symmetry > kMaxSymmetryOrder)
+    throw Error("memory: view '" + v.label + "' has a symmetry order outside 0.." + std::to_string(kMaxSymmetryOrder));
   if (std::isinf(v.height_m)) throw Error("memory: view '" + v.label + "' has an infinite height");
   if (!v.extent.empty() && (v.extent.rows != k || v.extent.cols != k))
     throw Error("memory: view '" + v.label + "' has an extent of another size than its shape template");
@@ -378,7 +378,7 @@ void Memory::loadBytes(const std::vector<char>& buf, const std::string& path) {
     r.bytes(v.shape.ptr<float>(), v.shape.total() * sizeof(float), "a shape template");
     if (version >= 2) {
       v.symmetry = r.get<std::int32_t>("a view's symmetry");
-      if (v.symmetry < 0 || v.symmetry > kMaxSymmetry) throw Error(path + ": memory file has a bad symmetry order");
+      if (v.symmetry < 0 || v.symmetry > kMaxSymmetryOrder) throw Error(path + ": memory file has a bad symmetry order");
       v.height_m = r.get<double>("a view's height");
       if (std::isinf(v.height_m)) throw Error(path + ": memory file has an infinite height");
       const std::uint32_t has_extent = r.get<std::uint32_t>("a view's extent");

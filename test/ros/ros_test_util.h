@@ -1,0 +1,26 @@
+// Helpers shared by the rostests' nodes (test/ros/test_*.cpp).
+#pragma once
+#include <string>
+
+#include <ros/ros.h>
+
+#include "neurodyn/Learn.h"
+
+namespace neurodyn_test {
+
+/// Calls /recognizer/learn with `learn`'s request until it succeeds, fails for another reason than the
+/// recogniser's missing first image (it may start before the camera's first frame reaches it), or
+/// wall_s seconds have passed. False when the service call itself fails; the response holds the last
+/// answer.
+inline bool learnOnceAnImageIsThere(neurodyn::Learn& learn, double wall_s = 20.0) {
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(wall_s);
+  for (;;) {
+    if (!ros::service::call("/recognizer/learn", learn)) return false;
+    if (learn.response.success || learn.response.message.find("no image received yet") == std::string::npos ||
+        ros::WallTime::now() >= deadline)
+      return true;
+    ros::WallDuration(0.1).sleep();
+  }
+}
+
+}  // namespace neurodyn_test
