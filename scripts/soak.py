@@ -156,7 +156,9 @@ def main():
         now = rospy.Time.now()
         with lock:
             k = m.header.stamp.to_nsec()
-            if k in frames and k not in answers:
+            # Kept whether or not the frame's camera_info has been seen yet: the two topics come over
+            # separate connections, and an answer may overtake its frame's camera_info here.
+            if k not in answers:
                 answers[k] = (now - m.header.stamp).to_sec()
                 answers_state[k] = m.state
                 last['answer'] = time.time()
