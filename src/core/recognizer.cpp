@@ -227,7 +227,6 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     const int stride = per_view ? std::max(1, std::min(rot, dyn_.view_search_stride)) : 1;
     const int turns = (rot + stride - 1) / stride;
     auto turned = [&](const RowMatrix& mat, int l) { return mat(Eigen::all, Eigen::seqN(l * rot, turns, stride)); };
-    auto turnedRow = [&](const Eigen::RowVectorXf& v, int l) { return v(Eigen::seqN(l * rot, turns, stride)); };
     if (target_cache_serial_ != grid_serial_ || target_cache_revision_ != memory_revision_ ||
         target_cache_label_ != target_ || target_cache_stride_ != stride) {
       target_corr_.assign(n, Eigen::MatrixXf());
@@ -237,11 +236,17 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
         Eigen::MatrixXf corr = Eigen::MatrixXf::Zero(cells, turns);
         for (int c = 0; c < 3; ++c)
           if (gs[kY + c] != 0) corr.noalias() += static_cast<float>(gs[kY + c]) * (in.hist[kY + c] * RowMatrix(turned(m.orient[c], l)));
-        if (gs[kShape] != 0) corr.noalias() += static_cast<float>(gs[kShape] / cells2) * (in.patches * RowMatrix(turned(m.templates, l)));
+        if (gs[kShape] != 0) {
+          // The shape's part of -e |h - m(r)|^2 on the view's own cells only (its extent, turned with
+          // it): what lies around the object at a place neither helps nor hurts there. The input's
+          // energy on those cells, e sum_i E_i h_i^2, is the view's and the turn's own.
+          corr.noalias() += static_cast<float>(gs[kShape] / cells2) *
+                            (in.patches * RowMatrix(turned(m.templates, l)) -
+                             e * (in.patches_sq * RowMatrix(turned(m.extents, l))));
+        }
         target_corr_[l] = std::move(corr);
       }
       for (int c = 0; c < 3; ++c) target_input_energy_ += static_cast<float>(gs[kY + c]) * in.hist_norm2[kY + c];
-      target_input_energy_ += static_cast<float>(gs[kShape]) * in.patch_norm2;
       target_cache_serial_ = grid_serial_;
       target_cache_revision_ = memory_revision_;
       target_cache_label_ = target_;
@@ -360,27 +365,22 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   if (dyn_.rotation_after_shift) s_rot *= static_cast<float>(shift_->peakOutput());
   s_rot *= evidence;
 
-  // Size (the cascade: shift, then size, then rotation): the attended input brought to the learned
-  // size for every size tried, compared with the prediction b (the memories turned by the rotation
-  // read-out and weighted by the neurons) on the object's cells.
+  // Size (the cascade: shift, then size, then rotation): the attended input compared with the
+  // prediction b (the memories turned by the rotation read-out and weighted by the neurons) brought
+  // to every size tried.
   Eigen::VectorXf s_size = Eigen::VectorXf::Zero(std::max(sizes, 1));
   if (sizes > 1) {
+    // A matched filter on one fixed region, the attended input's whole window at the input's size:
+    // s(k) = f . b_k / |b_k| with b_k the prediction brought to size k. The input's energy is the same
+    // for every size, so a size too small leaves the object's outer cells unexplained and a size too
+    // large spreads the prediction where the object is not; by Cauchy-Schwarz the true size scores
+    // highest. (Comparing each size on its own extent instead favours small sizes: a smaller region
+    // holds only the object's self-similar middle.)
     const Eigen::VectorXf b = m.templates * omega;
-    const Eigen::VectorXf b_extent = m.extents * omega;
-    // Always the larger of the two is brought down to the other's size (resampling down averages,
-    // up interpolates: comparing an interpolated, smoother pattern with the blended prediction would
-    // favour that size for its smoothness alone); compared by the cosine on the object's cells.
     for (int k = 0; k < sizes; ++k) {
-      Eigen::VectorXf fk, bk;
-      if (m.scales[k] <= 1.0) {  // the object is smaller than learned: the prediction shrinks
-        bk = m.to_size[k] * b;
-        fk = fshape_input.cwiseProduct(m.to_size[k] * b_extent);
-      } else {                   // larger: the input shrinks to the learned size
-        bk = b;
-        fk = (m.to_learned[k] * fshape_input).cwiseProduct(b_extent);
-      }
-      const float fn = fk.norm(), bn = bk.norm();
-      s_size(k) = fn > 1e-12f && bn > 1e-12f ? fk.dot(bk) / (fn * bn) : 0.0f;
+      const Eigen::VectorXf bk = m.to_size[k] * b;
+      const float bn = bk.norm();
+      s_size(k) = bn > 1e-12f ? fshape_input.dot(bk) / bn : 0.0f;
     }
     meanFreeNormalised(s_size);
     if (dyn_.rotation_after_shift) s_size *= static_cast<float>(shift_->peakOutput());
@@ -488,7 +488,9 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   } else {
     if (maps.id == 0 || refined_.maps != maps.id || refined_.view != winner ||
         std::abs(wrapDegrees(angle_ - refined_.angle)) > dyn_.backprojection_turn_deg) {
-      const cv::Mat1f t = rotateTemplate(memory.views()[winner].shape, angle_);
+      // The winner's template at the estimated turn and size (the size read-out is 1 without the
+      // size field).
+      const cv::Mat1f t = scaleTemplate(rotateTemplate(memory.views()[winner].shape, angle_), scale_est_);
       const int step = params_.histograms.grid_step;
       const double reach = params_.refine.max_offset_cells * step;
       const bool track = refined_.result.valid && refined_.view == winner;
@@ -501,7 +503,7 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
       // is kept, so that the position stays the learned point's.
       double angle = angle_;
       if (track && std::abs(wrapDegrees(angle_ - refined_.angle)) > 90.0) {
-        const Refinement kept = refinePosition(maps.shape, rotateTemplate(memory.views()[winner].shape, refined_.angle),
+        const Refinement kept = refinePosition(maps.shape, scaleTemplate(rotateTemplate(memory.views()[winner].shape, refined_.angle), scale_est_),
                                                step, refined_.result.map_px, params_.refine);
         if (kept.valid && cv::norm(kept.map_px - map_pt) <= reach && (!r.valid || kept.score >= r.score - params_.refine.twin_margin))
           r = kept, angle = refined_.angle;

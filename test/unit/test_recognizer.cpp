@@ -191,3 +191,23 @@ TEST(Recognizer, OneObjectLearnedOffItsCentreComesBackAtTheLearnedPoint) {
   EXPECT_LT(std::abs(e.angle_deg), 5.0);
 }
 
+
+// With the size field on, an object shown smaller or larger than it was learned is read out at its
+// size (within 10 %), and the learned size at 1.
+TEST(Recognizer, SizeFieldReadsTheObjectsSize) {
+  Params p;
+  p.match.scale_steps = 9;
+  const Memory memory = learnAll(p);
+  Recognizer rec(p);
+  for (const double size : {0.75, 1.0, 1.3}) {
+    for (int object = 0; object < 3; ++object) {
+      const Obj& o = kObjects[object];
+      const cv::Mat img = neurodyn_test::syntheticObject({256, 256}, {130, 124}, 20, o.a, o.b, o.variant, size);
+      rec.reset();
+      const Estimate e = runToDecision(rec, computeFeatures(img, p.features), memory);
+      ASSERT_TRUE(e.decided) << o.label << " at size " << size;
+      EXPECT_EQ(e.label, o.label) << "at size " << size;
+      EXPECT_NEAR(e.scale / size, 1.0, 0.1) << o.label << " at size " << size << " read as " << e.scale;
+    }
+  }
+}

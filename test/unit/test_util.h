@@ -25,9 +25,9 @@ inline void drawSilhouette(cv::Mat& img, int variant, cv::Scalar a, cv::Scalar b
 }
 
 /// An asymmetric, striped, coloured object on a black canvas, its centre at `centre`, turned by
-/// angle_deg (ccw as displayed, as cv::getRotationMatrix2D).
+/// angle_deg (ccw as displayed, as cv::getRotationMatrix2D) and drawn `scale` times its size.
 inline cv::Mat syntheticObject(cv::Size canvas, cv::Point2d centre, double angle_deg,
-                               cv::Scalar colour_a, cv::Scalar colour_b, int variant = 0) {
+                               cv::Scalar colour_a, cv::Scalar colour_b, int variant = 0, double scale = 1.0) {
   const int s = 160;
   const int c = s / 2;
   cv::Mat patch(s, s, CV_8UC3, cv::Scalar::all(0));
@@ -39,8 +39,8 @@ inline cv::Mat syntheticObject(cv::Size canvas, cv::Point2d centre, double angle
   cv::Mat object(s, s, CV_8UC3, cv::Scalar::all(0));
   patch.copyTo(object, mask);
 
-  // Turn about the patch centre and translate it onto `centre` in one affine warp.
-  cv::Mat m = cv::getRotationMatrix2D(cv::Point2f((s - 1) / 2.0f, (s - 1) / 2.0f), angle_deg, 1.0);
+  // Turn and scale about the patch centre and translate it onto `centre` in one affine warp.
+  cv::Mat m = cv::getRotationMatrix2D(cv::Point2f((s - 1) / 2.0f, (s - 1) / 2.0f), angle_deg, scale);
   m.at<double>(0, 2) += centre.x - (s - 1) / 2.0;
   m.at<double>(1, 2) += centre.y - (s - 1) / 2.0;
   cv::Mat out;
