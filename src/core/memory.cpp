@@ -183,7 +183,7 @@ Memory::Memory(const Params& params) : params_(params), layout_(MemoryLayout::of
 }
 
 const View& Memory::learn(const cv::Mat& image, const std::string& label, cv::Point2d centre_px,
-                          double angle_deg) {
+                          double angle_deg, int symmetry, double height_m) {
   if (label.empty()) throw Error("learn: the label is empty");
   if (!std::isfinite(centre_px.x) || !std::isfinite(centre_px.y) || !std::isfinite(angle_deg))
     throw Error("learn: the centre and angle must be finite numbers");
@@ -194,7 +194,10 @@ const View& Memory::learn(const cv::Mat& image, const std::string& label, cv::Po
                 std::to_string(centre_px.y) + ") lies outside the " + std::to_string(image.cols) +
                 " x " + std::to_string(image.rows) + " image");
   const FeatureMaps maps = computeFeatures(image, params_.features);
-  return add(extractView(maps, label, centre_px, angle_deg, params_.histograms));
+  View view = extractView(maps, label, centre_px, angle_deg, params_.histograms);
+  view.symmetry = symmetry;
+  view.height_m = height_m;
+  return add(std::move(view));  // add() checks the symmetry order and the height
 }
 
 void Memory::setHeight(std::size_t index, double height_m) {

@@ -197,17 +197,12 @@ int run(const Options& o) {
   }
 
   neurodyn::Memory memory(params);
-  // Each view is learned as the memory learns it, then given its row's turn symmetry.
-  neurodyn::Memory one_view(params);
   Progress learn_bar(train.size(), "learn");
   for (std::size_t i = 0; i < train.size(); ++i) {
     const auto& r = train[i];
     const cv::Mat img = readImage(r.path, r.line, o.manifest);
     try {
-      one_view.clear();
-      neurodyn::View view = one_view.learn(img, r.label, {r.x, r.y}, r.angle);
-      view.symmetry = r.symmetry;
-      memory.add(std::move(view));
+      memory.learn(img, r.label, {r.x, r.y}, r.angle, r.symmetry);
     } catch (const Error& e) {
       throw Error(o.manifest + ":" + std::to_string(r.line) + ": " + e.what());
     }

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -174,6 +175,29 @@ TEST(Memory, LearnValidatesItsArguments) {
   EXPECT_THROW(m.learn(cv::Mat(), "x", {0, 0}), Error);
   EXPECT_THROW(m.learn(cv::Mat(64, 64, CV_16UC1, cv::Scalar(0)), "x", {3, 3}), Error);
   EXPECT_TRUE(m.empty());
+}
+
+TEST(Memory, LearnKeepsTheSymmetryAndHeightItIsGiven) {
+  Memory m;
+  const cv::Mat img = neurodyn_test::syntheticObject({128, 128}, {63.5, 63.5}, 0, {40, 60, 220}, {200, 160, 30});
+  const View& plain = m.learn(img, "box", {63.5, 63.5});
+  EXPECT_EQ(plain.symmetry, 1);
+  EXPECT_TRUE(std::isnan(plain.height_m));
+  const View& can = m.learn(img, "can", {63.5, 63.5}, 10.0, 0, 0.06);
+  EXPECT_EQ(can.symmetry, 0);
+  EXPECT_DOUBLE_EQ(can.height_m, 0.06);
+  EXPECT_DOUBLE_EQ(can.angle_deg, 10.0);
+  // Learned in one call or learned and then set: the same view.
+  Memory two;
+  two.learn(img, "can", {63.5, 63.5}, 10.0);
+  View set = two.views()[0];
+  set.symmetry = 0;
+  set.height_m = 0.06;
+  EXPECT_EQ(cv::norm(set.shape, m.views()[1].shape, cv::NORM_INF), 0.0);
+  EXPECT_EQ(set.hist[kHue], m.views()[1].hist[kHue]);
+  EXPECT_THROW(m.learn(img, "x", {63.5, 63.5}, 0.0, -1), Error);
+  EXPECT_THROW(m.learn(img, "x", {63.5, 63.5}, 0.0, 1, INFINITY), Error);
+  EXPECT_EQ(m.size(), 2u);
 }
 
 TEST(Memory, SeveralViewsPerObjectAndForget) {

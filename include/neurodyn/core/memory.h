@@ -51,10 +51,14 @@ public:
 
   explicit Memory(const Params& params = Params());
 
-  /// Learns one view of `label` from an 8-bit BGR or mono image, the object centred at centre_px.
-  /// Throws neurodyn::Error for a bad image, an empty label, or a centre outside the image.
+  /// Learns one view of `label` from an 8-bit BGR or mono image, the object centred at centre_px,
+  /// with the object's turn symmetry order (View::symmetry) and the height of its centre above the
+  /// table (View::height_m, NaN: unknown). Throws neurodyn::Error for a bad image, an empty label, a
+  /// centre outside the image, a symmetry order out of range or an infinite height; then nothing is
+  /// learned.
   const View& learn(const cv::Mat& image, const std::string& label, cv::Point2d centre_px,
-                    double angle_deg = 0.0);
+                    double angle_deg = 0.0, int symmetry = 1,
+                    double height_m = std::numeric_limits<double>::quiet_NaN());
   /// Adds a view computed elsewhere; checks its sizes against this memory's layout.
   const View& add(View view);
   /// Sets the height above the table of view `index` (NaN: unknown); throws neurodyn::Error for an
