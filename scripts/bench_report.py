@@ -50,6 +50,12 @@ def pct(v):
     return "" if v is None else f"{100 * v:.1f} %"
 
 
+def table(header, rows):
+    """A Markdown table: the header's cells, then one line per row of cells."""
+    return ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] + \
+        ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+
+
 def evaluations(out):
     """[(set name, {mode: summary})] for the COIL protocols and the rendered sets."""
     rows = []
@@ -151,8 +157,7 @@ def main():
     rows = evaluations(out)
     lines += ["## Recognition", ""]
     if rows:
-        lines += ["| set | mode | tests | recognised | pose right | median iterations | ms per image | paper | target |",
-                  "|---|---|---|---|---|---|---|---|---|"]
+        cells = []
         for name, found in rows:
             for mode in MODES:
                 d = found.get(mode)
@@ -160,9 +165,11 @@ def main():
                     continue
                 paper = ", ".join(f"{k.replace('_ok', '')} {pct(v)}" for k, v in PAPER.get(name, {}).items())
                 target = ", ".join(f"{k.replace('_ok', '')} {pct(v)}" for k, v in TARGETS.get(name, {}).items())
-                lines.append(f"| {name} | {mode} | {d['tests']} | {pct(d['recognized'])} | {pct(d['pose_ok'])} | "
-                             f"{d['median_iterations']:.0f} | {d['ms_per_image']:.1f} | "
-                             f"{paper if mode == 'dynamic' else ''} | {target if mode == 'dynamic' else ''} |")
+                cells.append([name, mode, d['tests'], pct(d['recognized']), pct(d['pose_ok']),
+                              f"{d['median_iterations']:.0f}", f"{d['ms_per_image']:.1f}",
+                              paper if mode == 'dynamic' else '', target if mode == 'dynamic' else ''])
+        lines += table(["set", "mode", "tests", "recognised", "pose right", "median iterations", "ms per image",
+                        "paper", "target"], cells)
         plot_recognition(rows, report / "recognition.png")
         lines += ["", "![recognition](recognition.png)", ""]
     else:
@@ -171,8 +178,7 @@ def main():
     bench = benchmarks(out)
     lines += ["## The core on one core (Google Benchmark, 640 x 480 frames)", ""]
     if bench:
-        lines += ["| benchmark | ms |", "|---|---|"]
-        lines += [f"| {name} | {ms:.2f} |" for name, ms in bench.items()]
+        lines += table(["benchmark", "ms"], [[name, f"{ms:.2f}"] for name, ms in bench.items()])
         if plot_views(bench, report / "views.png"):
             lines += ["", "![time per iteration against learned views](views.png)", ""]
         lines += ["Targets: features within 5 ms, one iteration within 3 ms at 30 views, growing no faster than",
@@ -184,8 +190,9 @@ def main():
     latency = node_latency(out)
     lines += ["## Node latency (image message to recognition message, 640 x 480, 30 views)", ""]
     if latency:
-        lines += ["| iterations per frame | median ms | p99 ms | frames/s |", "|---|---|---|---|"]
-        lines += [f"| {r['iterations']} | {r['median']:.1f} | {r['p99']:.1f} | {r['fps'] or 0:.1f} |" for r in latency]
+        lines += table(["iterations per frame", "median ms", "p99 ms", "frames/s"],
+                       [[r['iterations'], f"{r['median']:.1f}", f"{r['p99']:.1f}", f"{r['fps'] or 0:.1f}"]
+                        for r in latency])
         lines += ["", "Target: median under 10 ms on one core.", ""]
     else:
         lines += ["(no bench_node_*.txt found)", ""]

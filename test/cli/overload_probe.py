@@ -19,37 +19,21 @@ coming to the end; the recogniser's services are still known to the master at th
 Prints "[ figures ]" lines and "overload: N failures"; exit status 0 only without failures."""
 import argparse
 import sys
-import threading
 import time
 
 import numpy as np
 import rosgraph
 import rospy
 from PIL import Image as PilImage
-from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import Image
 
 from neurodyn.msg import Recognition
 from neurodyn.srv import Learn
+from probe_util import Probe as NodeProbe, check, failures, pct
 
-failures = []
-
-
-def check(ok, what):
-    print(('ok: ' if ok else 'FAILED: ') + what, flush=True)
-    if not ok:
-        failures.append(what)
-
-
-def pct(values, q):
-    if not values:
-        return float('nan')
-    v = sorted(values)
-    return v[min(len(v) - 1, int(q / 100.0 * len(v)))]
-
-
-class Probe:
+class Probe(NodeProbe):
     def __init__(self, image_path):
+        NodeProbe.__init__(self, 'overload_probe')
         rgb = np.asarray(PilImage.open(image_path).convert('RGB'))
         self.msg = Image(height=rgb.shape[0], width=rgb.shape[1], encoding='bgr8', step=rgb.shape[1] * 3,
                          data=np.ascontiguousarray(rgb[:, :, ::-1]).tobytes())
@@ -60,26 +44,16 @@ class Probe:
         self.small = Image(height=48, width=64, encoding='bgr8', step=64 * 3,
                            data=np.ascontiguousarray(small[:, :, ::-1]).tobytes())
         self.small.header.frame_id = self.msg.header.frame_id
-        self.lock = threading.Lock()
         self.sent = []      # (stamp ns, wall time published)
         self.answers = []   # (stamp ns, wall time arrived, state, label)
-        self.diag = []      # (wall time, {key: value})
-        rospy.init_node('overload_probe', disable_signals=True)
         # queue_size: the recogniser's own queue must do the dropping, not this publisher's
         self.pub = rospy.Publisher('/overload/image', Image, queue_size=20)
         rospy.Subscriber('/recognizer/recognition', Recognition, self.on_rec, queue_size=1000)
-        rospy.Subscriber('/diagnostics', DiagnosticArray, self.on_diag, queue_size=100)
 
     def on_rec(self, m):
         now = time.time()
         with self.lock:
             self.answers.append((m.header.stamp.to_nsec(), now, m.state, m.label))
-
-    def on_diag(self, m):
-        for st in m.status:
-            if st.name.endswith('recognizer'):
-                with self.lock:
-                    self.diag.append((time.time(), {kv.key: kv.value for kv in st.values}))
 
     def send(self, small=False):
         m = self.small if small else self.msg
@@ -103,10 +77,6 @@ class Probe:
         with self.lock:
             return [float(d['time per frame [ms]']) for t, d in self.diag
                     if t >= since and (until is None or t < until) and float(d.get('input rate [Hz]', 0)) > 0]
-
-    def last_diag(self):
-        with self.lock:
-            return dict(self.diag[-1][1]) if self.diag else {}
 
 
 def main():

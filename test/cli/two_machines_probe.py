@@ -21,47 +21,31 @@ import argparse
 import math
 import subprocess
 import sys
-import threading
 import time
 
 import numpy as np
 import rosgraph
 import rospy
 import xmlrpc.client
-from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import CameraInfo, Image, JointState
 from std_msgs.msg import Float64MultiArray, String
 
 from neurodyn.msg import Recognition
 from neurodyn.srv import Find, Learn, LearnRequest
+from probe_util import Probe as NodeProbe, check, failures, pct
 
-failures = []
 T0 = time.time()
-
-
-def check(ok, what):
-    print(('ok: ' if ok else 'FAILED: ') + what, flush=True)
-    if not ok:
-        failures.append(what)
-    return ok
 
 
 def log(msg):
     print('[%6.1f s] %s' % (time.time() - T0, msg), flush=True)
 
 
-def pct(values, q):
-    if not values:
-        return float('nan')
-    v = sorted(values)
-    return v[min(len(v) - 1, int(q / 100.0 * len(v)))]
-
-
-class Probe:
+class Probe(NodeProbe):
     def __init__(self, args):
+        NodeProbe.__init__(self, 'two_machines_probe')
         self.args = args
-        self.lock = threading.Lock()
         self.recs = []    # (arrival wall time, Recognition)
         self.head = []    # (arrival, [rad/s])
         self.arm = []
@@ -73,8 +57,6 @@ class Probe:
         self.info = None
         self.n_info = 0
         self.ids = None
-        self.diag = {}
-        rospy.init_node('two_machines_probe', disable_signals=True)
         rospy.Subscriber('/recognizer/recognition', Recognition, self.on_rec, queue_size=1000)
         rospy.Subscriber('/head/joint_velocity', Float64MultiArray,
                          lambda m: self.add(self.head, list(m.data)), queue_size=1000)
@@ -90,11 +72,6 @@ class Probe:
         rospy.Subscriber('/recognizer/object_pose', PoseStamped, lambda m: self.add(self.poses, m), queue_size=1000)
         rospy.Subscriber('/grasp_approach/grasp_target', PoseStamped, lambda m: self.add(self.targets, m),
                          queue_size=1000)
-        rospy.Subscriber('/diagnostics', DiagnosticArray, self.on_diag, queue_size=100)
-
-    def add(self, where, value):
-        with self.lock:
-            where.append((time.time(), value))
 
     def on_rec(self, m):
         self.add(self.recs, m)
@@ -107,12 +84,6 @@ class Probe:
     def on_ids(self, m):
         with self.lock:
             self.ids = np.frombuffer(m.data, dtype='<u2').reshape(m.height, m.width)
-
-    def on_diag(self, m):
-        for st in m.status:
-            if st.name.endswith('recognizer'):
-                with self.lock:
-                    self.diag = {kv.key: kv.value for kv in st.values}
 
     def wait(self, pred, seconds):
         end = time.time() + seconds
@@ -190,7 +161,7 @@ class Probe:
         a = self.args
         max_age_gaze = rospy.get_param('/gaze_controller/max_age', 0.5)
         max_age_grasp = rospy.get_param('/grasp_approach/max_age', 1.0)
-        diag_before = dict(self.diag)
+        diag_before = self.last_diag()
         t_down = time.time()
         check(self.link(False), '%s: the link is down (ip link set down on both ends)' % phase)
         time.sleep(a.outage)
@@ -259,7 +230,7 @@ class Probe:
                                                                             settled[0]) if settled else ''))
         time.sleep(1.5)  # a diagnostics report after the recovery
         n0 = int(diag_before.get('images received since start', '0'))
-        n1 = int(self.diag.get('images received since start', '0'))
+        n1 = int(self.last_diag().get('images received since start', '0'))
         check(n1 > n0 > 0, '%s: the recogniser\'s counters went on (not reloaded): %d images received before the '
               'outage, %d after' % (phase, n0, n1))
 

@@ -24,19 +24,10 @@
 #include "ros_test_util.h"
 #include "neurodyn/Recognition.h"
 
-namespace {
+using neurodyn_test::spinFor;
+using neurodyn_test::waitFor;
 
-template <class Pred>
-bool waitFor(Pred pred, double wall_s) {
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(wall_s);
-  while (ros::ok() && ros::WallTime::now() < deadline) {
-    ros::spinOnce();
-    if (pred()) return true;
-    ros::WallDuration(0.002).sleep();
-  }
-  ros::spinOnce();
-  return pred();
-}
+namespace {
 
 const visualization_msgs::Marker* byId(const visualization_msgs::MarkerArray& a, int id) {
   for (const auto& m : a.markers)

@@ -39,9 +39,13 @@
 #include "neurodyn/Recognition.h"
 #include "neurodyn/Find.h"
 #include "neurodyn/SaveLoad.h"
+#include "ros_test_util.h"
 
 namespace fs = std::filesystem;
 using neurodyn::Recognition;
+
+using neurodyn_test::spinFor;
+using neurodyn_test::waitFor;
 
 namespace {
 
@@ -55,17 +59,6 @@ const Object kObjects[] = {{"obj34__0.png", "green-dish", {90, 100}},
                            {"obj36__0.png", "blue-hook", {150, 120}},
                            {"obj52__0.png", "orange-toy", {128, 150}}};
 constexpr int kMaxFramesToRecognize = 60;
-
-bool waitFor(const std::function<bool()>& condition, double seconds) {
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::ok() && ros::WallTime::now() < deadline) {
-    ros::spinOnce();
-    if (condition()) return true;
-    ros::WallDuration(0.002).sleep();
-  }
-  ros::spinOnce();
-  return condition();
-}
 
 /// The object's picture pasted onto the black canvas so that its centre is at `centre`.
 cv::Mat compose(const cv::Mat& object, cv::Point centre) {

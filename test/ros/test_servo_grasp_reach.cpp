@@ -26,21 +26,14 @@
 
 #include "neurodyn/Recognition.h"
 #include "neurodyn/servo/kinematics.h"
+#include "ros_test_util.h"
+
+using neurodyn_test::spinFor;
+using neurodyn_test::waitFor;
 
 namespace {
 const double kRate = 30.0;  // the camera's, servo_grasp_reach.test
 
-template <class Pred>
-bool waitFor(Pred pred, double wall_s) {
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(wall_s);
-  while (ros::ok() && ros::WallTime::now() < deadline) {
-    ros::spinOnce();
-    if (pred()) return true;
-    ros::WallDuration(0.002).sleep();
-  }
-  ros::spinOnce();
-  return pred();
-}
 double deg(double r) { return r * 180 / M_PI; }
 
 struct Seeded {
@@ -176,7 +169,7 @@ TEST(ServoGraspReach, ReachesWhatItCanAndRefusesTheRestAtOnce) {
         }
       // No motion: the joints stay put for a second after the refusal.
       const ros::WallTime t_check = ros::WallTime::now();
-      waitFor([] { return false; }, 1.0);
+      spinFor(1.0);
       const bool moved = last_motion > t0;
       worst_refuse_s = std::max(worst_refuse_s, t_refused);
       std::printf("[ figures  ] %s: %s after %.3f s (wall)%s\n", where, outcome.c_str(), t_refused,
@@ -187,7 +180,7 @@ TEST(ServoGraspReach, ReachesWhatItCanAndRefusesTheRestAtOnce) {
       (void)t_check;
     } else if (outcome == "reached") {
       ++n_reachable;
-      waitFor([] { return false; }, 0.2);
+      spinFor(0.2);
       const Eigen::Isometry3d w_M_g = tf2::transformToEigen(tf.lookupTransform("workspace", "gripper_frame", ros::Time(0)));
       Eigen::Isometry3d w_M_t;
       tf2::fromMsg(target->pose, w_M_t);

@@ -33,19 +33,10 @@
 #include "ros_test_util.h"
 #include "neurodyn/Recognition.h"
 
-namespace {
+using neurodyn_test::spinFor;
+using neurodyn_test::waitFor;
 
-template <class Pred>
-bool waitFor(Pred pred, double wall_s) {
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(wall_s);
-  while (ros::ok() && ros::WallTime::now() < deadline) {
-    ros::spinOnce();
-    if (pred()) return true;
-    ros::WallDuration(0.002).sleep();
-  }
-  ros::spinOnce();
-  return pred();
-}
+namespace {
 
 double yawOf(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
 double deg(double rad) { return rad * 180 / M_PI; }
@@ -188,7 +179,7 @@ TEST(ServoGraspRecognized, ReachesThePreGraspPoseOfTheGroundTruthFromTheRecognis
   }
   ASSERT_TRUE(was_reached && state == "reached") << "state: " << state;
   // Hold for 2 s: the arm must stay there, with the recogniser watching it.
-  waitFor([] { return false; }, 2.0);
+  spinFor(2.0);
   const std::string state_after = state;
   int approaches = 0, lost = 0;
   for (const auto& s : states) approaches += s == "approaching", lost += s.find("recognition") != std::string::npos;
@@ -236,17 +227,15 @@ TEST(ServoGraspRecognized, ReachesThePreGraspPoseOfTheGroundTruthFromTheRecognis
   std::printf("[ figures  ] grasp from recognition: gripper (true pose) vs the ground truth's pre-grasp %.2f mm, "
               "%.3f deg (yaw %.3f deg); ~grasp_target vs it %.2f mm, yaw %.3f deg; gripper (tf) vs "
               "~grasp_target %.2f mm, %.3f deg\n", g.mm, g.deg_rot, g.deg_yaw, t.mm, t.deg_yaw, g_t_mm, g_t_deg);
-  // The controller: at its target within the 5 mm and 2 degrees, and still there 2 s later
+  // The controller: at its target within the target's 5 mm and 2 degrees, and still there 2 s later
   // although the recogniser's estimate, with the arm over the box, wanders (latch_target).
   EXPECT_LT(g_t_mm, 5.0);
   EXPECT_LT(g_t_deg, 2.0);
   EXPECT_EQ(state_after.rfind("reached", 0), 0u) << state_after;
-  // Against the ground truth: the rotation meets the 2 degrees (measured 1.44). The position
+  // Against the ground truth: the rotation meets the target's 2 degrees (measured 1.44). The position
   // does not meet its 5 mm: 8.9 to 9.1 mm measured, all of it the recogniser's estimate on the learned
   // view itself (4.9 px from the learned pixel: the first object pose is 8.7 mm from gt/box); asserted
-  // at what is measured, with room for its 2 to 3 px of jitter. (Before the one-object turn search
-  // the half-turn reading of the learned view gave 43 mm; before latch_release_after, the arm's
-  // dragging of the estimate 86 to 89 mm.)
+  // at what is measured, with room for its 2 to 3 px of jitter.
   EXPECT_LT(g.deg_rot, 2.0);
   EXPECT_LT(g.mm, 15.0);
 

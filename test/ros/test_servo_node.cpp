@@ -4,7 +4,7 @@
 // ServoGaze (scenario gaze_slide): the box, about 90 px right of and above the image centre, is learned
 // where it stands; from its first RECOGNIZED message the GazeController must bring the recognised
 // position to settle within 4 px of the centre (15 frames in a row) in at most 8 s of simulated time
-// (the 2 px / 2 s is reported, not asserted: see the README), and the ground truth must then
+// (the 2 px / 2 s target is reported, not asserted: see doc/servoing.md), and the ground truth must then
 // stay within 4 px for 2 s. The estimate itself, against the ground truth projected with tf at the
 // image's stamp, must be within 3 px on average while the head turns and 1.5 px while it holds (the
 // precise read-out, core/refine.h; the shift field's own read-out: 17 to 20 px and 2.8 px). Then
@@ -44,21 +44,13 @@
 
 #include "neurodyn/Learn.h"
 #include "neurodyn/Recognition.h"
+#include "ros_test_util.h"
+
+using neurodyn_test::spinFor;
+using neurodyn_test::waitFor;
 
 namespace {
 const double kRate = 30.0;  // the camera's, servo_*.test
-
-template <class Pred>
-bool waitFor(Pred pred, double wall_s) {
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(wall_s);
-  while (ros::ok() && ros::WallTime::now() < deadline) {
-    ros::spinOnce();
-    if (pred()) return true;
-    ros::WallDuration(0.002).sleep();
-  }
-  ros::spinOnce();
-  return pred();
-}
 
 bool allZero(const std::vector<double>& v) {
   for (double x : v)
@@ -169,7 +161,7 @@ TEST(ServoGaze, CentresTheLearnedObjectAndHoldsStillWhenRecognitionIsLost) {
     const auto& r = recs.back();
     return r.state == neurodyn::Recognition::RECOGNIZED ? std::hypot(r.x - centre.x, r.y - centre.y) : 1e9;
   };
-  // The target is 2 px within 2 s. Reached after 2.5 s here, with the recogniser answering one
+  // The target is 2 px within 2 s. Reached after 2.5 s here, with the recogniser answering one
   // camera frame in five to seven on the loaded machine; the head's speed is limited so that it keeps
   // up. Settled: 15 recognised frames in a row within 4 px; asserted within 8 s; the first crossings of
   // 4 and 2 px are reported.
@@ -309,7 +301,7 @@ TEST(ServoGaze, CentresTheLearnedObjectAndHoldsStillWhenRecognitionIsLost) {
               "frames (%d not recognised), the ground truth worst %.2f px; the estimate against the ground truth %s\n",
               worst_slide, n_slide ? sum_slide / n_slide : 0.0, n_slide, not_recognized, worst_gt_slide,
               err_sliding.str().c_str());
-  // The target is 10 px. With the filtered velocity fed forward the estimate stayed within 9.3
+  // The target is 10 px. With the filtered velocity fed forward the estimate stayed within 9.3
   // to 11.2 px while the recogniser answered 7 to 8 frames per second, 17 px at 2 per second (the load
   // of the shared machine); the ground truth is some 15 px farther (the rotation field settles on the
   // box's 180-degree twin after the reset, whose centre is mirrored: see the README). 35 px is asserted
@@ -405,7 +397,7 @@ TEST(ServoGrasp, ReachesThePreGraspPoseAndStopsThere) {
   ASSERT_TRUE(waitFor([&] { return bool(target); }, 60)) << "no ~grasp_target";
   // Recognition lost while approaching: zero at once, aborted, and the approach resumes after.
   ASSERT_TRUE(waitFor([&] { return state.rfind("approaching", 0) == 0; }, 30)) << "state: " << state;
-  waitFor([] { return false; }, 1.0);
+  spinFor(1.0);
   const ros::WallTime t_lost = ros::WallTime::now();
   const std::size_t seen_before = states.size();
   rec_state = neurodyn::Recognition::LOST;
@@ -417,7 +409,7 @@ TEST(ServoGrasp, ReachesThePreGraspPoseAndStopsThere) {
     return false;
   };
   ASSERT_TRUE(waitFor(saidLost, 5)) << state;
-  waitFor([] { return false; }, 0.5);
+  spinFor(0.5);
   double first_zero = -1;
   int late_nonzero = 0, n_window = 0;
   for (const auto& c : timed) {
@@ -521,7 +513,7 @@ TEST(ServoGrasp, RefusesATargetMovedWhileTheArmIsOnItsWay) {
   });
   const std::size_t i0 = states.size();
   ASSERT_TRUE(waitFor([&] { return state == "approaching"; }, 30)) << "state: " << state;
-  waitFor([] { return false; }, 0.5);  // on its way to the look pose
+  spinFor(0.5);  // on its way to the look pose
   ASSERT_EQ(state, "approaching") << "the test must move the object while the arm is on its way";
   shift = Eigen::Vector3d(0.06, 0.0, 0.0);
   ASSERT_TRUE(waitFor([&] { return state.rfind("aborted", 0) == 0 || state == "reached"; }, 60)) << state;
@@ -533,7 +525,7 @@ TEST(ServoGrasp, RefusesATargetMovedWhileTheArmIsOnItsWay) {
               fed_vs_truth_mm.size(), "the ground truth until the jump, then 60 mm from it");
   EXPECT_EQ(state.rfind("aborted: target moved", 0), 0u) << state;
   // Held still after the refusal: every command zero, the state unchanged, for 2 s.
-  waitFor([] { return false; }, 2.0);
+  spinFor(2.0);
   int nonzero = 0, n = 0;
   for (const auto& c : cmds)
     if (c.t > t_abort + ros::WallDuration(0.05)) ++n, nonzero += !allZero(c.v);

@@ -41,8 +41,8 @@ TEST(ImageInput, RefusesWhatTheNodeRefused) {
   EXPECT_EQ(checkImage(4, 4, 4, "mono8", 16).kind, ImageFault::kNone);
 }
 
-// A side over INT_MAX passed the old checks with a matching data size and overflowed cv::Mat's int
-// sizes; sides are now limited (a 4 GB message is not needed to show it: the check comes first).
+// A side over INT_MAX with a matching data size would overflow cv::Mat's int sizes: sides are
+// limited (a 4 GB message is not needed to show it: the check comes first).
 TEST(ImageInput, RefusesSidesLargerThanTheLimit) {
   const std::uint32_t big = 0x80000001u;
   EXPECT_EQ(checkImage(big, 1, big, "mono8", big).kind, ImageFault::kSize);

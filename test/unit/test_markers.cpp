@@ -8,34 +8,16 @@
 
 #include "neurodyn/ros/markers.h"
 #include "neurodyn/ros/table_geometry.h"
+#include "camera_test_util.h"
 
 using namespace neurodyn;
 using namespace neurodyn::ros_edge;
 
 namespace {
 
-image_geometry::PinholeCameraModel camera() {
-  sensor_msgs::CameraInfo info;
-  info.header.frame_id = "camera_optical";
-  info.width = 640;
-  info.height = 480;
-  info.distortion_model = "plumb_bob";
-  info.D = {0.0, 0.0, 0.0, 0.0, 0.0};
-  info.K = {500, 0, 320, 0, 500, 240, 0, 0, 1};
-  info.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-  info.P = {500, 0, 320, 0, 0, 500, 240, 0, 0, 0, 1, 0};
-  image_geometry::PinholeCameraModel m;
-  m.fromCameraInfo(info);
-  return m;
-}
+using neurodyn_test::lookingDown;
 
-// 1 m above the table, looking straight down, image right along the workspace's x (image up: +y).
-Eigen::Isometry3d lookingDown() {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;
-  t.translation() = Eigen::Vector3d(0.3, 0.1, 1.0);
-  return t;
-}
+image_geometry::PinholeCameraModel camera() { return neurodyn_test::pinholeCamera(0.0, "camera_optical"); }
 
 const visualization_msgs::Marker* byId(const visualization_msgs::MarkerArray& a, int id) {
   for (const auto& m : a.markers)

@@ -4,33 +4,15 @@
 #include <sensor_msgs/CameraInfo.h>
 
 #include "neurodyn/ros/table_geometry.h"
+#include "camera_test_util.h"
 
 using namespace neurodyn::ros_edge;
 
 namespace {
 
-image_geometry::PinholeCameraModel camera(double k1 = 0.0) {
-  sensor_msgs::CameraInfo info;
-  info.width = 640;
-  info.height = 480;
-  info.distortion_model = "plumb_bob";
-  info.D = {k1, 0.0, 0.0, 0.0, 0.0};
-  info.K = {500, 0, 320, 0, 500, 240, 0, 0, 1};
-  info.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-  info.P = {500, 0, 320, 0, 0, 500, 240, 0, 0, 0, 1, 0};
-  image_geometry::PinholeCameraModel m;
-  m.fromCameraInfo(info);
-  return m;
-}
+using neurodyn_test::lookingDown;
 
-// The optical frame (z forward, x right, y down) 1 m above the table, looking straight down, image
-// right along the workspace's x.
-Eigen::Isometry3d lookingDown(double height = 1.0) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;
-  t.translation() = Eigen::Vector3d(0.3, 0.1, height);
-  return t;
-}
+image_geometry::PinholeCameraModel camera(double k1 = 0.0) { return neurodyn_test::pinholeCamera(k1); }
 
 }  // namespace
 

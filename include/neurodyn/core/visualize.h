@@ -1,5 +1,5 @@
-// neurodyn core: pictures of the recogniser's state for a person to look at (evaluate --trace, and
-// the nodelet's debug topics later). Drawing only; nothing here changes the state.
+// neurodyn core: pictures of the recogniser's state for a person to look at (evaluate --trace, the
+// nodelet's debug topics). Drawing only; nothing here changes the state.
 #pragma once
 #include <opencv2/core.hpp>
 
