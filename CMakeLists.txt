@@ -79,7 +79,10 @@ target_link_libraries(recognizer_node ${catkin_LIBRARIES})
 add_executable(evaluate src/tools/evaluate.cpp)
 target_link_libraries(evaluate neurodyn_core)
 
-add_executable(coil_manifest src/tools/coil_manifest.cpp)
+# coil_manifest: the command line and the protocols' registry, the image helpers, a file per protocol.
+add_executable(coil_manifest src/tools/coil_manifest/main.cpp src/tools/coil_manifest/images.cpp
+  src/tools/coil_manifest/clean.cpp src/tools/coil_manifest/scenes.cpp src/tools/coil_manifest/pairs.cpp
+  src/tools/coil_manifest/scaled.cpp)
 target_link_libraries(coil_manifest neurodyn_core)
 
 # Benchmarks (make bench): Google Benchmark from Debian's libbenchmark-dev.
@@ -129,14 +132,11 @@ target_link_libraries(neurodyn_sim_robot PUBLIC neurodyn_sim Eigen3::Eigen
 
 add_executable(render_scene src/tools/render_scene.cpp)
 target_link_libraries(render_scene neurodyn_sim neurodyn_sim_robot)
-target_compile_definitions(render_scene PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 add_executable(render_dataset src/tools/render_dataset.cpp)
 target_link_libraries(render_dataset neurodyn_sim neurodyn_sim_robot neurodyn_core)
-target_compile_definitions(render_dataset PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 # make bench-sim: the synthetic camera's frame rate (printed, never asserted).
 add_executable(bench_sim bench/bench_sim.cpp)
 target_link_libraries(bench_sim neurodyn_sim neurodyn_sim_robot)
-target_compile_definitions(bench_sim PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 # The synthetic camera nodelet (wiring only; the logic is in the two libraries above).
 find_package(roscpp REQUIRED)
@@ -234,7 +234,7 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_sim_camera ${roscpp_LIBRARIES} ${tf2_ros_LIBRARIES} ${image_geometry_LIBRARIES})
   add_dependencies(tests neurodyn_sim_nodelets)
   add_test(NAME cli_render_dataset
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/test_render_dataset.sh
+    COMMAND ${CATKIN_DEVEL_PREFIX}/env.sh bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/test_render_dataset.sh
             $<TARGET_FILE:render_dataset> $<TARGET_FILE:evaluate>)
   add_dependencies(tests render_dataset evaluate)
 endif()
@@ -279,7 +279,6 @@ target_include_directories(calibrate PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(calibrate ${catkin_LIBRARIES} ${OpenCV_LIBS} Eigen3::Eigen)
 install(TARGETS calibrate RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # Its result as tf's workspace -> base_link (launch/calibration.launch).
-install(PROGRAMS scripts/publish_calibration.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})  # no devel relay: rosrun finds it in scripts/
 
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_servo test/unit/main.cpp test/unit/test_servo.cpp)
@@ -454,7 +453,6 @@ target_link_libraries(neurodyn_ros PUBLIC neurodyn_table_view)
 target_link_libraries(render_dataset neurodyn_table_view)
 add_executable(table_pose_eval src/tools/table_pose_eval.cpp)
 target_link_libraries(table_pose_eval neurodyn_table_view neurodyn_core yaml-cpp)
-target_compile_definitions(table_pose_eval PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 add_executable(bench_table_view bench/bench_table_view.cpp)
 target_link_libraries(bench_table_view neurodyn_table_view)
 if(CATKIN_ENABLE_TESTING)
@@ -494,3 +492,46 @@ if(NEURODYN_SANITIZE AND CATKIN_ENABLE_TESTING)
     endif()
   endforeach()
 endif()
+
+# ===========================================================================
+# The install space (make install PREFIX=DIR): what a robot's workspace uses without the sources.
+# The tools find config/ and urdf/ through the package's share folder (neurodyn_package_share:
+# rospack, else the install prefix beside the executable), never through the source path.
+# ===========================================================================
+# RecognizerRos in a file per job (set-up and parameters; image input and stepping; services;
+# publishing); the servo nodelets' parameter blocks read in one place.
+target_sources(neurodyn_ros PRIVATE src/ros/recognizer_ros_input.cpp src/ros/recognizer_ros_services.cpp
+  src/ros/recognizer_ros_publish.cpp)
+target_sources(neurodyn_servo_nodelets PRIVATE src/ros/servo_params.cpp)
+add_library(neurodyn_package_share STATIC src/ros/package_share.cpp)
+set_target_properties(neurodyn_package_share PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(neurodyn_package_share PUBLIC include PRIVATE ${roslib_INCLUDE_DIRS})
+target_link_libraries(neurodyn_package_share PRIVATE ${roslib_LIBRARIES})
+foreach(tool render_scene render_dataset table_pose_eval bench_sim)
+  target_link_libraries(${tool} neurodyn_package_share)
+endforeach()
+install(TARGETS neurodyn_table_view
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(TARGETS table_pose_eval RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# calibration.launch runs publish_calibration.py; pose_while_moving.py reads a demo's bag. Their first
+# line names Debian's python3 (a python3 earlier on PATH may lack rospy). The destination is absolute
+# so that catkin makes no devel-space relay: in the devel space rosrun finds them in scripts/, and a
+# relay beside them would make it ask which one to run.
+catkin_install_python(PROGRAMS scripts/publish_calibration.py scripts/pose_while_moving.py
+  DESTINATION ${CMAKE_INSTALL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+if(CATKIN_ENABLE_TESTING)
+  # Installs into a scratch prefix (DESTDIR), then with the sources, build and devel folders hidden
+  # (a mount namespace, empty tmpfs over each; root, else skipped) and only the install's
+  # setup.bash sourced: the launch files and tools run (~2 min).
+  add_test(NAME cli_install
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/test_install.sh
+            ${CMAKE_BINARY_DIR} ${CATKIN_DEVEL_PREFIX} ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(cli_install PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77)
+  add_dependencies(tests neurodyn_nodelets neurodyn_sim_nodelets neurodyn_servo_nodelets recognizer_node
+    evaluate render_dataset calibrate table_pose_eval)
+endif()
+# ===========================================================================
+# End of the install space.
+# ===========================================================================

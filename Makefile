@@ -202,3 +202,12 @@ eval-table: build
 bench-table: build
 	taskset -c 0 $(DEVEL)/lib/neurodyn/bench_table_view
 # --- End of the table-rectified view ----------------------------------------------------------------
+# --- The install space -------------------------------------------------------------------------------
+.PHONY: install
+# make install PREFIX=DIR: libraries, nodelets, tools, launch, config, rviz and urdf into DIR (catkin's
+# install space); then `source DIR/setup.bash` is all a robot's computer needs (doc/install.md).
+install: build
+	@[ -n "$(PREFIX)" ] || { echo "usage: make install PREFIX=DIR (the folder to install into)"; exit 2; }
+	cmake -S . -B $(BUILD) -DCMAKE_INSTALL_PREFIX=$(abspath $(PREFIX))
+	$(MAKE) -C $(BUILD) -j$(JOBS) install
+# --- End of the install space ------------------------------------------------------------------------

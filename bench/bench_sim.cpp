@@ -6,6 +6,7 @@
 #include <cstring>
 #include <string>
 
+#include "neurodyn/ros/package_share.h"
 #include "neurodyn/sim/renderer.h"
 #include "neurodyn/sim/robot.h"
 #include "neurodyn/sim/scenario.h"
@@ -19,7 +20,7 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) frames = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--ids")) ids = true;
   }
-  const std::string share = NEURODYN_SOURCE_DIR;
+  const std::string share = neurodyn::packageShare();
   const Catalogue cat = loadCatalogue(share + "/config/objects.yaml");
   Scenario sc = loadScenario(share + "/config/scenarios/default.yaml", cat);
   sc.objects.resize(5);  // five objects; the hand is the sixth entry

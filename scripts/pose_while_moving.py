@@ -1,11 +1,11 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """The recogniser's table pose of each object while the head moves, from a demo's rosbag (make demo
 writes out/demo/demo.bag): every /recognizer/object_pose against the ground truth (/gt/poses, the
 scenario's order) at the nearest stamp, split by the head's speed then (/joint_states: head_pan_joint,
 head_tilt_joint). Prints per object the median and 95th percentile position error [mm] of the frames
 with the head turning faster than --moving rad/s, and of those with it still.
 
-    scripts/pose_while_moving.py out/demo/demo.bag [--moving 0.05] [--config config/demo.yaml]
+    scripts/pose_while_moving.py out/demo/demo.bag [--moving 0.05] [--config FILE]  (default the package's config/demo.yaml)
 """
 import argparse
 import bisect
@@ -14,11 +14,12 @@ import os
 
 import numpy as np
 import rosbag
+import rospkg
 import yaml
 
 
 def main():
-    share = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
+    share = rospkg.RosPack().get_path("neurodyn")  # the package's share folder (source or install)
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("bag")
     ap.add_argument("--moving", type=float, default=0.05, help="head speed [rad/s] above which it is turning")

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Publishes the calibration (config/calibration.yaml, written by `rosrun neurodyn calibrate`) as a
 static tf2 transform parent_frame -> child_frame (workspace -> base_link): where the robot stands in the
 table's frame. launch/calibration.launch runs it; a file that is missing or malformed is a clear error

@@ -42,6 +42,7 @@
 
 #include "neurodyn/Recognition.h"
 #include "neurodyn/core/error.h"
+#include "neurodyn/ros/servo_params.h"
 #include "neurodyn/ros/table_geometry.h"
 #include "neurodyn/servo/gating.h"
 #include "neurodyn/servo/gaze_law.h"
@@ -87,36 +88,23 @@ private:
 void GazeController::onInit() {
   ros::NodeHandle& nh = getNodeHandle();
   ros::NodeHandle& pnh = getPrivateNodeHandle();
-  std::string urdf;
-  if (!nh.getParam("robot_description", urdf) && !pnh.getParam("robot_description", urdf)) {
-    NODELET_FATAL("GazeController: no robot_description parameter (the URDF)");
-    return;
-  }
   try {
-    head_ = std::make_unique<servo::ChainKinematics>(urdf, pnh.param<std::string>("head_base_link", "head_mount"),
+    head_ = std::make_unique<servo::ChainKinematics>(ros_edge::robotDescription(nh, pnh),
+                                                     pnh.param<std::string>("head_base_link", "head_mount"),
                                                      end_link_ = pnh.param<std::string>("head_end_link", "head_tilt_link"));
   } catch (const std::exception& e) {
     NODELET_FATAL("GazeController: %s", e.what());
     return;
   }
-  servo::AdaptiveGainParams g;
-  g.gain_at_zero = pnh.param("gain_at_zero", g.gain_at_zero);
-  g.gain_at_infinity = pnh.param("gain_at_infinity", g.gain_at_infinity);
-  g.slope_at_zero = pnh.param("slope_at_zero", g.slope_at_zero);
-  law_ = std::make_unique<servo::GazeLaw>(g);
+  law_ = std::make_unique<servo::GazeLaw>(ros_edge::loadAdaptiveGain(pnh));
   max_age_ = pnh.param("max_age", 0.5);
   workspace_frame_ = pnh.param<std::string>("workspace_frame", "workspace");
   table_z_ = pnh.param("table_z", 0.0);
   enabled_ = pnh.param("enabled", true);
   feedforward_ = pnh.param("feedforward", true);
   filter_position_ = pnh.param("filter", true);
-  servo::TargetFilterParams fp;
-  fp.position_noise = pnh.param("filter_position_noise", fp.position_noise);
-  fp.acceleration_noise = pnh.param("filter_acceleration_noise", fp.acceleration_noise);
-  fp.reset_distance = pnh.param("filter_reset_distance", fp.reset_distance);
-  fp.max_gap = max_age_;
   try {
-    filter_ = servo::TargetFilter(fp);
+    filter_ = servo::TargetFilter(ros_edge::loadTargetFilter(pnh, max_age_));
   } catch (const std::exception& e) {
     NODELET_ERROR("GazeController: %s; using the filter's defaults", e.what());
   }

@@ -47,6 +47,7 @@
 
 #include "neurodyn/Recognition.h"
 #include "neurodyn/core/error.h"
+#include "neurodyn/ros/servo_params.h"
 #include "neurodyn/servo/approach.h"
 #include "neurodyn/servo/gating.h"
 #include "neurodyn/servo/kinematics.h"
@@ -91,55 +92,18 @@ private:
 void GraspApproach::onInit() {
   ros::NodeHandle& nh = getNodeHandle();
   ros::NodeHandle& pnh = getPrivateNodeHandle();
-  std::string urdf_xml;
-  if (!nh.getParam("robot_description", urdf_xml) && !pnh.getParam("robot_description", urdf_xml)) {
-    NODELET_FATAL("GraspApproach: no robot_description parameter (the URDF)");
-    return;
-  }
   workspace_frame_ = pnh.param<std::string>("workspace_frame", "workspace");
   base_link_ = pnh.param<std::string>("arm_base_link", "base_link");
   camera_frame_ = pnh.param<std::string>("camera_frame", "camera_optical_frame");
   try {
-    arm_ = std::make_unique<servo::ChainKinematics>(urdf_xml, base_link_,
+    arm_ = std::make_unique<servo::ChainKinematics>(ros_edge::robotDescription(nh, pnh), base_link_,
                                                     pnh.param<std::string>("gripper_link", "gripper_frame"));
-    servo::ApproachParams& p = params_;
-    const double deg = M_PI / 180;
-    p.max_velocity = pnh.param("max_velocity", arm_->maxVelocity());
-    for (double& v : p.max_velocity)
-      if (!(v > 0)) v = 1.0;
-    p.grasp.offset_m = pnh.param("offset", p.grasp.offset_m);
-    p.grasp.yaw_offset_rad = pnh.param("yaw_offset", p.grasp.yaw_offset_rad);
-    p.grasp.two_finger = pnh.param("symmetric_gripper", p.grasp.two_finger);
+    params_ = ros_edge::loadApproach(pnh, *arm_);
     default_symmetry_ = pnh.param("symmetry", 1);
     pnh.getParam("symmetry_by_label", symmetry_by_label_);
-    p.grasp.max_tilt_rad = pnh.param("max_tilt_deg", 30.0) * deg;
-    p.grasp.tilt_steps = pnh.param("tilt_steps", p.grasp.tilt_steps);
-    p.grasp.table_z_m = pnh.param("table_z", p.grasp.table_z_m);
-    p.grasp.table_margin_m = pnh.param("table_margin", p.grasp.table_margin_m);
-    p.second_look = pnh.param("second_look", p.second_look);
-    p.look.height_m = pnh.param("look_height", p.look.height_m);
-    p.look.aside_m = pnh.param("look_aside", p.look.aside_m);
-    p.look_settle_s = pnh.param("look_settle", p.look_settle_s);
-    p.look_window_s = pnh.param("look_window", p.look_window_s);
-    p.look_wait_max_s = pnh.param("look_wait_max", p.look_wait_max_s);
-    p.moved_tolerance_m = pnh.param("moved_tolerance", p.moved_tolerance_m);
-    p.moved_tolerance_rad = pnh.param("moved_tolerance_deg", 15.0) * deg;
-    p.stop_translation_m = pnh.param("stop_translation", p.stop_translation_m);
-    p.stop_rotation_rad = pnh.param("stop_rotation_deg", 0.5) * deg;
-    p.timeout_s = pnh.param("timeout", p.timeout_s);
-    const double rate = std::max(pnh.param("rate", 30.0), 1.0);
-    p.horizon_s = 1.0 / rate;
-    servo::AdaptiveGainParams g{3.0, 1.0, 20.0};
-    g.gain_at_zero = pnh.param("gain_at_zero", g.gain_at_zero);
-    g.gain_at_infinity = pnh.param("gain_at_infinity", g.gain_at_infinity);
-    g.slope_at_zero = pnh.param("slope_at_zero", g.slope_at_zero);
-    servo::JointLimitAvoidanceParams jl;
-    jl.rho = pnh.param("joint_limit_rho", jl.rho);
-    jl.rho1 = pnh.param("joint_limit_rho1", jl.rho1);
-    jl.lambda_tune = pnh.param("joint_limit_lambda", jl.lambda_tune);
-    jl.goal_gain = pnh.param("goal_gain", jl.goal_gain);
-    approach_ = std::make_unique<servo::Approach>(*arm_, p, g, jl);
-    timer_ = nh.createTimer(ros::Duration(1.0 / rate), &GraspApproach::tick, this);
+    approach_ = std::make_unique<servo::Approach>(*arm_, params_, ros_edge::loadAdaptiveGain(pnh, {3.0, 1.0, 20.0}),
+                                                  ros_edge::loadJointLimitAvoidance(pnh));
+    timer_ = nh.createTimer(ros::Duration(1.0 / ros_edge::loadRate(pnh)), &GraspApproach::tick, this);
   } catch (const std::exception& e) {
     NODELET_FATAL("GraspApproach: %s", e.what());
     return;

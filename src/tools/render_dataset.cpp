@@ -45,6 +45,7 @@
 #include "neurodyn/core/error.h"
 #include "neurodyn/core/manifest.h"
 #include "neurodyn/core/table_view.h"
+#include "neurodyn/ros/package_share.h"
 #include "neurodyn/sim/mesh.h"
 #include "neurodyn/sim/renderer.h"
 #include "neurodyn/sim/robot.h"
@@ -200,9 +201,6 @@ const char* kUsage =
 
 Options parse(int argc, char** argv) {
   Options o;
-  const std::string share = NEURODYN_SOURCE_DIR;
-  o.catalogue = share + "/config/objects.yaml";
-  o.urdf = share + "/urdf/neurodyn_robot.urdf";
   o.k.fx = o.k.fy = 700.0;  // a narrower view than the nodelet's 525 px: objects of 5 to 30 cm fill 40 to 250 px
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -230,6 +228,8 @@ Options parse(int argc, char** argv) {
     else if (a == "--table-height") o.view.height_m = std::stod(v);
     else throw Error("unknown option " + a);
   }
+  if (o.catalogue.empty()) o.catalogue = neurodyn::packageShare() + "/config/objects.yaml";
+  if (o.urdf.empty()) o.urdf = neurodyn::packageShare() + "/urdf/neurodyn_robot.urdf";
   o.k.cx = (o.k.width - 1) / 2.0;
   o.k.cy = (o.k.height - 1) / 2.0;
   if (o.protocol != "robot9" && o.protocol != "pairs" && o.protocol != "clutter9")

@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "neurodyn/core/error.h"
+#include "neurodyn/ros/package_share.h"
 #include "neurodyn/sim/renderer.h"
 #include "neurodyn/sim/robot.h"
 #include "neurodyn/sim/scenario.h"
@@ -18,9 +19,7 @@ using namespace neurodyn::sim;
 
 int main(int argc, char** argv) {
   try {
-    const std::string share = NEURODYN_SOURCE_DIR;
-    std::string scenario = "default", out, catalogue = share + "/config/objects.yaml",
-                urdf = share + "/urdf/neurodyn_robot.urdf";
+    std::string scenario = "default", out, catalogue, urdf;  // default: the package's config/ and urdf/
     double t = 0;
     CameraIntrinsics k;
     for (int i = 1; i + 1 < argc; i += 2) {
@@ -37,7 +36,9 @@ int main(int argc, char** argv) {
     }
     if (out.empty()) throw neurodyn::Error("usage: render_scene --scenario NAME|FILE [--t S] --out FILE.png");
     if (scenario.find('/') == std::string::npos && scenario.find(".yaml") == std::string::npos)
-      scenario = share + "/config/scenarios/" + scenario + ".yaml";
+      scenario = neurodyn::packageShare() + "/config/scenarios/" + scenario + ".yaml";
+    if (catalogue.empty()) catalogue = neurodyn::packageShare() + "/config/objects.yaml";
+    if (urdf.empty()) urdf = neurodyn::packageShare() + "/urdf/neurodyn_robot.urdf";
     const Catalogue cat = loadCatalogue(catalogue);
     const Scenario sc = loadScenario(scenario, cat);
     Robot robot = Robot::fromFile(urdf);

@@ -35,13 +35,14 @@
 #include "neurodyn/core/manifest.h"
 #include "neurodyn/core/params.h"
 #include "neurodyn/core/table_view.h"
+#include "neurodyn/ros/package_share.h"
 
 namespace {
 
 using neurodyn::Error;
 
 struct Options {
-  std::string dataset, results, catalogue = NEURODYN_SOURCE_DIR "/config/objects.yaml", out;
+  std::string dataset, results, catalogue, out;  // catalogue: default the package's config/objects.yaml
   std::string config;  // the recogniser's parameters (the template's size); default Params()
   double pos_tol_mm = 10, angle_tol = 15;
 };
@@ -261,6 +262,7 @@ int main(int argc, char** argv) {
       else throw Error("unknown option " + a);
     }
     if (o.dataset.empty() || o.results.empty()) throw Error("--dataset and --results are required");
+    if (o.catalogue.empty()) o.catalogue = neurodyn::packageShare() + "/config/objects.yaml";
     return run(o);
   } catch (const std::exception& e) {
     std::cerr << "table_pose_eval: " << e.what() << "\n";
