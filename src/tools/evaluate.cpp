@@ -35,6 +35,7 @@
 #include "neurodyn/core/recognizer.h"
 #include "neurodyn/core/symmetry.h"
 #include "neurodyn/core/visualize.h"
+#include "tool_options.h"
 
 namespace {
 
@@ -63,14 +64,7 @@ double positiveNumber(const std::string& flag, const std::string& s) {
 
 Options parseArgs(int argc, char** argv) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") {
-      std::cout << kUsage;
-      std::exit(0);
-    }
-    if (i + 1 >= argc) throw Error("option " + a + " needs a value (or is unknown)");
-    const std::string v = argv[++i];
+  neurodyn::tools::forEachOption(argc, argv, kUsage, [&](const std::string& a, const std::string& v) {
     if (a == "--manifest") o.manifest = v;
     else if (a == "--mode") o.mode = v;
     else if (a == "--config") o.config = v;
@@ -81,7 +75,7 @@ Options parseArgs(int argc, char** argv) {
     else if (a == "--trace") o.trace = v;
     else if (a == "--trace-count") o.trace_count = static_cast<int>(positiveNumber(a, v));
     else throw Error("unknown option " + a);
-  }
+  });
   if (o.manifest.empty()) throw Error("--manifest is required");
   if (o.mode != "feedforward" && o.mode != "dynamic" && o.mode != "find")
     throw Error("--mode must be feedforward, dynamic or find, got '" + o.mode + "'");

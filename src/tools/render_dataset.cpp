@@ -50,6 +50,7 @@
 #include "neurodyn/sim/renderer.h"
 #include "neurodyn/sim/robot.h"
 #include "neurodyn/sim/scenario.h"
+#include "tool_options.h"
 
 namespace fs = std::filesystem;
 using namespace neurodyn::sim;
@@ -202,14 +203,7 @@ const char* kUsage =
 Options parse(int argc, char** argv) {
   Options o;
   o.k.fx = o.k.fy = 700.0;  // a narrower view than the nodelet's 525 px: objects of 5 to 30 cm fill 40 to 250 px
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") {
-      std::cout << kUsage;
-      std::exit(0);
-    }
-    if (i + 1 >= argc) throw Error("option " + a + " needs a value (or is unknown)");
-    const std::string v = argv[++i];
+  neurodyn::tools::forEachOption(argc, argv, kUsage, [&](const std::string& a, const std::string& v) {
     if (a == "--protocol") o.protocol = v;
     else if (a == "--out") o.out = v;
     else if (a == "--objects") o.objects = std::stoi(v);
@@ -227,7 +221,7 @@ Options parse(int argc, char** argv) {
     else if (a == "--table-width") o.view.width_m = std::stod(v);
     else if (a == "--table-height") o.view.height_m = std::stod(v);
     else throw Error("unknown option " + a);
-  }
+  });
   if (o.catalogue.empty()) o.catalogue = neurodyn::packageShare() + "/config/objects.yaml";
   if (o.urdf.empty()) o.urdf = neurodyn::packageShare() + "/urdf/neurodyn_robot.urdf";
   o.k.cx = (o.k.width - 1) / 2.0;

@@ -36,6 +36,7 @@
 #include "neurodyn/core/params.h"
 #include "neurodyn/core/table_view.h"
 #include "neurodyn/ros/package_share.h"
+#include "tool_options.h"
 
 namespace {
 
@@ -243,15 +244,9 @@ int run(const Options& o) {
 int main(int argc, char** argv) {
   try {
     Options o;
-    for (int i = 1; i < argc; ++i) {
-      const std::string a = argv[i];
-      if (a == "-h" || a == "--help") {
-        std::cout << "usage: table_pose_eval --dataset DIR --results results.csv [--catalogue FILE]\n"
-                     "                       [--pos-tol-mm MM] [--angle-tol DEG] [--out rows.csv] [--config FILE]\n";
-        return 0;
-      }
-      if (i + 1 >= argc) throw Error("option " + a + " needs a value (or is unknown)");
-      const std::string v = argv[++i];
+    const char* usage = "usage: table_pose_eval --dataset DIR --results results.csv [--catalogue FILE]\n"
+                        "                       [--pos-tol-mm MM] [--angle-tol DEG] [--out rows.csv] [--config FILE]\n";
+    neurodyn::tools::forEachOption(argc, argv, usage, [&](const std::string& a, const std::string& v) {
       if (a == "--dataset") o.dataset = v;
       else if (a == "--results") o.results = v;
       else if (a == "--catalogue") o.catalogue = v;
@@ -260,7 +255,7 @@ int main(int argc, char** argv) {
       else if (a == "--out") o.out = v;
       else if (a == "--config") o.config = v;
       else throw Error("unknown option " + a);
-    }
+    });
     if (o.dataset.empty() || o.results.empty()) throw Error("--dataset and --results are required");
     if (o.catalogue.empty()) o.catalogue = neurodyn::packageShare() + "/config/objects.yaml";
     return run(o);

@@ -40,12 +40,14 @@ if [ "${1:-}" = "--inside" ]; then
   else bad "evaluate: $(tail -3 "$work/eval.err") $(tail -1 "$work/eval.json" 2>/dev/null)"; fi
 
   pids=()
-  stop_all() {
-    for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null; done
-    for _ in $(seq 30); do alive=0; for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
-      [ $alive -eq 0 ] && break; sleep 0.5; done
-    for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null; done
-    wait 2>/dev/null
+  stop_all() {  # the launches, by their pids: SIGINT as roslaunch expects, SIGKILL after 15 s
+    [ ${#pids[@]} -gt 0 ] || return 0
+    kill -INT "${pids[@]}" 2>/dev/null
+    (sleep 15 && kill -KILL "${pids[@]}") > /dev/null 2>&1 &
+    local watchdog=$!
+    wait "${pids[@]}" 2>/dev/null
+    kill "$watchdog" 2>/dev/null
+    pids=()
   }
   trap stop_all EXIT
   launch() {  # LOG ARGS...: roslaunch neurodyn ARGS in the background (the first starts the master)
@@ -108,6 +110,10 @@ PY
 fi
 
 build=${1:?usage: test_install.sh BUILD_DIR DEVEL_DIR SOURCE_DIR} devel=${2:?} src=${3:?}
+if [ -n "${NEURODYN_SANITIZED:-}" ]; then
+  echo "SKIPPED: an instrumented install needs ASan preloaded into ROS's own executables (make test runs this test)"
+  exit 77
+fi
 if [ "$(id -u)" -ne 0 ] || ! command -v unshare > /dev/null; then
   echo "SKIPPED: hiding the source tree needs root and util-linux's unshare (uid $(id -u)); the test did not run"
   exit 77

@@ -25,6 +25,16 @@ bool waitFor(Pred pred, double wall_s) {
 /// Spins the node's callbacks for wall_s seconds (a stretch of time whose messages a test gathers).
 inline void spinFor(double wall_s) { waitFor([] { return false; }, wall_s); }
 
+/// A learn request for `label` at image pixel (x, y).
+inline neurodyn::Learn learnAtPixel(const std::string& label, double x, double y) {
+  neurodyn::Learn learn;
+  learn.request.label = label;
+  learn.request.use_point = true;
+  learn.request.point.x = x;
+  learn.request.point.y = y;
+  return learn;
+}
+
 /// Calls /recognizer/learn with `learn`'s request until it succeeds, fails for another reason than the
 /// recogniser's missing first image (it may start before the camera's first frame reaches it), or
 /// wall_s seconds have passed. False when the service call itself fails; the response holds the last

@@ -93,11 +93,7 @@ TEST(MarkersNode, MarkersStandWhereTheObjectIs) {
   const Eigen::Vector3d pc = w_M_c.inverse() * gt;
   const cv::Point2d at = cam.project3dToPixel(cv::Point3d(pc.x(), pc.y(), pc.z()));
 
-  neurodyn::Learn learn;
-  learn.request.label = "box";
-  learn.request.use_point = true;
-  learn.request.point.x = at.x;
-  learn.request.point.y = at.y;
+  neurodyn::Learn learn = neurodyn_test::learnAtPixel("box", at.x, at.y);
   ASSERT_TRUE(neurodyn_test::learnOnceAnImageIsThere(learn));
   ASSERT_TRUE(learn.response.success) << learn.response.message;
 

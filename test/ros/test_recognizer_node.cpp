@@ -159,12 +159,8 @@ protected:
   neurodyn::Learn::Response learn(int k) {
     Recognition r;
     EXPECT_TRUE(sendObject(k, kObjects[k].learn_at, &r));
-    neurodyn::Learn srv;
-    srv.request.label = kObjects[k].label;
-    srv.request.use_point = true;
-    srv.request.point.x = truth(kObjects[k].learn_at).x;
-    srv.request.point.y = truth(kObjects[k].learn_at).y;
-    return call("learn", srv).response;
+    const cv::Point2d at = truth(kObjects[k].learn_at);
+    return call("learn", neurodyn_test::learnAtPixel(kObjects[k].label, at.x, at.y)).response;
   }
 
   /// The memory holds exactly the three objects, one view each.

@@ -129,11 +129,7 @@ TEST(ServoGraspRecognized, ReachesThePreGraspPoseOfTheGroundTruthFromTheRecognis
               "%.2f mm from gt/box; recogniser's yaw 0 = %.2f deg in the workspace (gt/box's yaw %.2f deg)\n",
               at.x, at.y, (a0 - w_M_o0.translation()).norm() * 1000, deg(yaw0), deg(yawOf(w_M_o0.linear())));
 
-  neurodyn::Learn learn;
-  learn.request.label = "box";
-  learn.request.use_point = true;
-  learn.request.point.x = at.x;
-  learn.request.point.y = at.y;
+  neurodyn::Learn learn = neurodyn_test::learnAtPixel("box", at.x, at.y);
   ASSERT_TRUE(neurodyn_test::learnOnceAnImageIsThere(learn));
   ASSERT_TRUE(learn.response.success) << learn.response.message;
 

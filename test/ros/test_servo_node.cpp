@@ -141,11 +141,7 @@ TEST(ServoGaze, CentresTheLearnedObjectAndHoldsStillWhenRecognitionIsLost) {
   EXPECT_GT(cv::norm(at - centre), 60.0) << "the scenario should put the box off-centre";
 
   // Learn the box where it stands, off-centre.
-  neurodyn::Learn learn;
-  learn.request.label = "box";
-  learn.request.use_point = true;
-  learn.request.point.x = at.x;
-  learn.request.point.y = at.y;
+  neurodyn::Learn learn = neurodyn_test::learnAtPixel("box", at.x, at.y);
   ASSERT_TRUE(ros::service::call("/recognizer/learn", learn));
   ASSERT_TRUE(learn.response.success) << learn.response.message;
 
