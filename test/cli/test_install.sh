@@ -110,14 +110,11 @@ PY
 fi
 
 build=${1:?usage: test_install.sh BUILD_DIR DEVEL_DIR SOURCE_DIR} devel=${2:?} src=${3:?}
-if [ -n "${NEURODYN_SANITIZED:-}" ]; then
-  echo "SKIPPED: an instrumented install needs ASan preloaded into ROS's own executables (make test runs this test)"
-  exit 77
-fi
-if [ "$(id -u)" -ne 0 ] || ! command -v unshare > /dev/null; then
-  echo "SKIPPED: hiding the source tree needs root and util-linux's unshare (uid $(id -u)); the test did not run"
-  exit 77
-fi
+skip() { echo "SKIPPED: $1; the test did not run"; exit 77; }
+[ -z "${NEURODYN_SANITIZED:-}" ] ||
+  skip "an instrumented install needs ASan preloaded into ROS's own executables (make test runs this test)"
+{ [ "$(id -u)" -eq 0 ] && command -v unshare > /dev/null; } ||
+  skip "hiding the source tree needs root and util-linux's unshare (uid $(id -u))"
 tmp=$(mktemp -d)
 trap '[ -n "${KEEP_TMP:-}" ] && echo "kept $tmp" || rm -rf "$tmp"' EXIT
 case $tmp in "$src"/* | "$build"/* | "$devel"/*) echo "FAILED: the scratch folder $tmp lies in the tree it hides"; exit 1 ;; esac
@@ -139,5 +136,5 @@ unshare --mount --propagation private env src="$src" build="$build" devel="$deve
   done
   cd "$1" && exec bash "$1/test_install.sh" --inside "$2" "$1/work"' bash "$tmp" "$inst"
 status=$?
-[ $status -eq 70 ] && { echo "SKIPPED: cannot mount a tmpfs in a mount namespace here; the test did not run"; exit 77; }
+[ $status -eq 70 ] && skip "cannot mount a tmpfs in a mount namespace here"
 exit $status
