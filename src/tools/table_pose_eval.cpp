@@ -35,13 +35,15 @@
 #include "neurodyn/core/manifest.h"
 #include "neurodyn/core/params.h"
 #include "neurodyn/core/table_view.h"
+#include "neurodyn/ros/package_share.h"
+#include "tool_options.h"
 
 namespace {
 
 using neurodyn::Error;
 
 struct Options {
-  std::string dataset, results, catalogue = NEURODYN_SOURCE_DIR "/config/objects.yaml", out;
+  std::string dataset, results, catalogue, out;  // catalogue: default the package's config/objects.yaml
   std::string config;  // the recogniser's parameters (the template's size); default Params()
   double pos_tol_mm = 10, angle_tol = 15;
 };
@@ -242,15 +244,9 @@ int run(const Options& o) {
 int main(int argc, char** argv) {
   try {
     Options o;
-    for (int i = 1; i < argc; ++i) {
-      const std::string a = argv[i];
-      if (a == "-h" || a == "--help") {
-        std::cout << "usage: table_pose_eval --dataset DIR --results results.csv [--catalogue FILE]\n"
-                     "                       [--pos-tol-mm MM] [--angle-tol DEG] [--out rows.csv] [--config FILE]\n";
-        return 0;
-      }
-      if (i + 1 >= argc) throw Error("option " + a + " needs a value (or is unknown)");
-      const std::string v = argv[++i];
+    const char* usage = "usage: table_pose_eval --dataset DIR --results results.csv [--catalogue FILE]\n"
+                        "                       [--pos-tol-mm MM] [--angle-tol DEG] [--out rows.csv] [--config FILE]\n";
+    neurodyn::tools::forEachOption(argc, argv, usage, [&](const std::string& a, const std::string& v) {
       if (a == "--dataset") o.dataset = v;
       else if (a == "--results") o.results = v;
       else if (a == "--catalogue") o.catalogue = v;
@@ -259,8 +255,9 @@ int main(int argc, char** argv) {
       else if (a == "--out") o.out = v;
       else if (a == "--config") o.config = v;
       else throw Error("unknown option " + a);
-    }
+    });
     if (o.dataset.empty() || o.results.empty()) throw Error("--dataset and --results are required");
+    if (o.catalogue.empty()) o.catalogue = neurodyn::packageShare() + "/config/objects.yaml";
     return run(o);
   } catch (const std::exception& e) {
     std::cerr << "table_pose_eval: " << e.what() << "\n";

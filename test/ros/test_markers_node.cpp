@@ -24,19 +24,10 @@
 #include "ros_test_util.h"
 #include "neurodyn/Recognition.h"
 
-namespace {
+using neurodyn_test::spinFor;
+using neurodyn_test::waitFor;
 
-template <class Pred>
-bool waitFor(Pred pred, double wall_s) {
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(wall_s);
-  while (ros::ok() && ros::WallTime::now() < deadline) {
-    ros::spinOnce();
-    if (pred()) return true;
-    ros::WallDuration(0.002).sleep();
-  }
-  ros::spinOnce();
-  return pred();
-}
+namespace {
 
 const visualization_msgs::Marker* byId(const visualization_msgs::MarkerArray& a, int id) {
   for (const auto& m : a.markers)
@@ -102,11 +93,7 @@ TEST(MarkersNode, MarkersStandWhereTheObjectIs) {
   const Eigen::Vector3d pc = w_M_c.inverse() * gt;
   const cv::Point2d at = cam.project3dToPixel(cv::Point3d(pc.x(), pc.y(), pc.z()));
 
-  neurodyn::Learn learn;
-  learn.request.label = "box";
-  learn.request.use_point = true;
-  learn.request.point.x = at.x;
-  learn.request.point.y = at.y;
+  neurodyn::Learn learn = neurodyn_test::learnAtPixel("box", at.x, at.y);
   ASSERT_TRUE(neurodyn_test::learnOnceAnImageIsThere(learn));
   ASSERT_TRUE(learn.response.success) << learn.response.message;
 
