@@ -142,7 +142,7 @@ TEST(ServoGaze, CentresTheLearnedObjectAndHoldsStillWhenRecognitionIsLost) {
 
   // Learn the box where it stands, off-centre.
   neurodyn::Learn learn = neurodyn_test::learnAtPixel("box", at.x, at.y);
-  ASSERT_TRUE(ros::service::call("/recognizer/learn", learn));
+  ASSERT_TRUE(neurodyn_test::learnOnceAnImageIsThere(learn));
   ASSERT_TRUE(learn.response.success) << learn.response.message;
 
   // From the first RECOGNIZED: centred within 2 px in at most 2 s of simulated time.
