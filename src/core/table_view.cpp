@@ -217,12 +217,15 @@ DepthPoint depthPoint(const cv::Mat& depth_in, const cv::Matx33d& K, const Eigen
     }
   result.points = int(xs.size());
   if (result.points < params.min_points) return result;
-  // Along and across the horizontal viewing direction from the camera's foot to the object.
+  // Along and across the object's own axis when it is known, else the horizontal viewing direction
+  // from the camera's foot to the object.
   std::vector<double> mx = xs, my = ys;
   const Eigen::Vector2d mid(quantile(mx, 0.5), quantile(my, 0.5));
-  Eigen::Vector2d along = mid - t.head<2>();
-  if (along.norm() < 1e-9) along = Eigen::Vector2d(1, 0);
-  along.normalize();
+  Eigen::Vector2d view_dir = mid - t.head<2>();
+  if (view_dir.norm() < 1e-9) view_dir = Eigen::Vector2d(1, 0);
+  view_dir.normalize();
+  const bool own_axis = !params.round && params.axis.allFinite() && params.axis.norm() > 1e-9;
+  const Eigen::Vector2d along = own_axis ? Eigen::Vector2d(params.axis.normalized()) : view_dir;
   const Eigen::Vector2d across(-along.y(), along.x());
   std::vector<double> a(xs.size()), c(xs.size());
   for (std::size_t i = 0; i < xs.size(); ++i) {
@@ -231,10 +234,23 @@ DepthPoint depthPoint(const cv::Mat& depth_in, const cv::Matx33d& K, const Eigen
     c[i] = d.dot(across);
   }
   const double q = std::clamp(params.quantile, 0.0, 0.49);
-  const double a_mid = 0.5 * (quantile(a, q) + quantile(a, 1 - q));
-  const double c_mid = 0.5 * (quantile(c, q) + quantile(c, 1 - q));
+  const double qa = own_axis || params.round ? std::clamp(params.axis_quantile, 0.0, 0.49) : q;
+  const double qc = params.round ? qa : q;  // a disc's width: its rim has few pixels too
+  const double a_lo = quantile(a, qa), a_hi = quantile(a, 1 - qa);
+  const double c_lo = quantile(c, qc), c_hi = quantile(c, 1 - qc);
+  const double c_mid = 0.5 * (c_lo + c_hi);
+  // A disc's near edge is in sight, its far edge under its top: the middle is half its width beyond.
+  const double a_mid = params.round ? a_lo + 0.5 * (c_hi - c_lo) : 0.5 * (a_lo + a_hi);
   result.foot = t.head<2>() + a_mid * along + c_mid * across;
-  result.radius_m = 0.5 * std::max(quantile(a, 1 - q) - quantile(a, q), quantile(c, 1 - q) - quantile(c, q));
+  result.radius_m = 0.5 * std::max(a_hi - a_lo, c_hi - c_lo);
+  {
+    double sxx = 0, syy = 0, sxy = 0;
+    for (std::size_t i = 0; i < xs.size(); ++i) {
+      const double dx = xs[i] - mid.x(), dy = ys[i] - mid.y();
+      sxx += dx * dx, syy += dy * dy, sxy += dx * dy;
+    }
+    result.axis_rad = 0.5 * std::atan2(2 * sxy, sxx - syy);
+  }
   result.top_m = quantile(hs, 1 - q);
   result.valid = true;
   return result;

@@ -289,6 +289,9 @@ void RecognizerRos::processImage(const sensor_msgs::ImageConstPtr& msg) {
   figures_.frame_ms += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   last_estimate_ = estimate;
   const RecognitionState state = tracker_.update(estimate);
+  // The table view stays put on the table around the object being followed.
+  const bool following = state == RecognitionState::kRecognized || state == RecognitionState::kDeciding;
+  table_input_->follow(following ? std::optional<cv::Point2d>(estimate.position) : std::nullopt);
   publish(msg->header, state, estimate);
   ++totals_.answered;
   publishDebug(msg->header, last_image_, estimate);
@@ -518,7 +521,8 @@ bool RecognizerRos::objectPose(const std_msgs::Header& header, const Estimate& e
       e.view >= 0 && e.view < int(memory_.size()) ? memory_.views()[e.view].height_m : std::nan("");
   const HistogramParams& hp = params_.histograms;
   const double template_px = double(hp.shape_cells) * hp.grid_step * params_.features.downsample;
-  const ros_edge::TableInput::Pose on_table = table_input_->pose(e, height, template_px);
+  const int symmetry = e.view >= 0 && e.view < int(memory_.size()) ? memory_.views()[e.view].symmetry : 1;
+  const ros_edge::TableInput::Pose on_table = table_input_->pose(e, height, template_px, symmetry);
   if (!on_table.valid) {
     why = on_table.error;
     return false;

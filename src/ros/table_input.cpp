@@ -128,7 +128,15 @@ std::string TableInput::prepare(const std_msgs::Header& header, const sensor_msg
       // While the head turns a little the view stays put on the table, so that the object stays put
       // in it; it is centred again on the gaze point when that has gone far from its centre.
       const double reach = recentre_ * 0.5 * std::min(params_.width_m, params_.height_m);
-      if (table_view_ && centre_ && (view_->gaze() - *centre_).norm() <= reach)
+      bool keep = table_view_ && centre_ && (view_->gaze() - *centre_).norm() <= reach;
+      if (table_view_ && centre_ && !keep && followed_) {
+        // The followed object keeps the view where it is while it lies in the view's middle.
+        const TableView kept = TableView::make(K_, table_T_camera, up, params_, *centre_);
+        const cv::Point2d p = kept.fromTable(*followed_);
+        const double mx = 0.125 * kept.size().width, my = 0.125 * kept.size().height;
+        keep = p.x >= mx && p.y >= my && p.x <= kept.size().width - 1 - mx && p.y <= kept.size().height - 1 - my;
+      }
+      if (keep)
         view_ = TableView::make(K_, table_T_camera, up, params_, *centre_);
       else
         centre_ = view_->gaze();
@@ -178,6 +186,12 @@ void TableInput::findDepth(double wait_s) {
   }
 }
 
+void TableInput::follow(const std::optional<cv::Point2d>& input_px) {
+  followed_.reset();
+  if (!table_view_ || !view_ || !input_px || !std::isfinite(input_px->x) || !std::isfinite(input_px->y)) return;
+  followed_ = view_->toTable(*input_px);
+}
+
 cv::Mat TableInput::input(const cv::Mat& camera_image) {
   if (!table_view_) return camera_image;
   if (!view_) throw Error("table view: no geometry for this frame");
@@ -223,7 +237,7 @@ cv::Mat1b TableInput::maskToCamera(const cv::Mat1b& mask) const {
   return out;
 }
 
-double TableInput::learnedHeight(cv::Point2d input_px, const std::string& label, std::string* how) {
+double TableInput::learnedHeight(cv::Point2d input_px, const std::string& label, std::string* how, int symmetry) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   findDepth(0.0);  // the frame's depth may have come since it was processed
   if (!view_ || depth_.empty()) {
@@ -231,7 +245,16 @@ double TableInput::learnedHeight(cv::Point2d input_px, const std::string& label,
     return nan;
   }
   const cv::Point2d cam = toCamera(input_px);
-  const DepthPoint dp = depthPoint(depth_, K_, view_->tableTCamera(), cam);
+  // The foot as pose() takes it: along and across the object's long axis (here the principal axis of
+  // its points on the table), or a disc's for any turn alike.
+  const DepthPoint first = depthPoint(depth_, K_, view_->tableTCamera(), cam);
+  DepthPoint dp = first;
+  if (first.valid) {
+    DepthPointParams dpp;
+    dpp.round = symmetry == 0;
+    dpp.axis = Eigen::Vector2d(std::cos(first.axis_rad), std::sin(first.axis_rad));
+    dp = depthPoint(depth_, K_, view_->tableTCamera(), cam, cv::Mat(), 8, dpp);
+  }
   if (!dp.valid) {
     if (how) *how = "no object in the depth image there";
     return nan;
@@ -240,6 +263,15 @@ double TableInput::learnedHeight(cv::Point2d input_px, const std::string& label,
   if (!at) return nan;
   const double h = view_->heightOver(*at, dp.foot);
   radius_[label] = dp.radius_m;
+  // The learned view's yaw (its angle 0) as pose() puts it on the table.
+  double learned_yaw = std::nan("");
+  if (table_view_) {
+    learned_yaw = view_->yaw(0.0);
+  } else if (workspace_T_camera_) {
+    const TablePose tp = imageToTable(camera_, *workspace_T_camera_, cam, 0.0, table_z_);
+    if (tp.valid) learned_yaw = tp.yaw;
+  }
+  if (std::isfinite(learned_yaw)) axis_offset_[label] = first.axis_rad - learned_yaw;
   if (how) {
     char text[128];
     std::snprintf(text, sizeof text, "height %.0f mm above the table (depth: top %.0f mm, %d px)", 1e3 * h,
@@ -249,7 +281,7 @@ double TableInput::learnedHeight(cv::Point2d input_px, const std::string& label,
   return h;
 }
 
-TableInput::Pose TableInput::pose(const Estimate& e, double height_m, double template_px) {
+TableInput::Pose TableInput::pose(const Estimate& e, double height_m, double template_px, int symmetry) {
   Pose out;
   if (!have_camera_) {
     out.error = "no camera_info yet";
@@ -293,6 +325,11 @@ TableInput::Pose TableInput::pose(const Estimate& e, double height_m, double tem
     const auto r = radius_.find(e.label);
     if (r != radius_.end()) dpp.within_m = kRadiusFactor * r->second + kRadiusMargin;
     else if (template_px > 0 && mpp > 0) dpp.within_m = 0.5 * template_px * mpp;
+    // The extent along the object's own axis (its yaw on the table), or a disc's for any turn alike.
+    dpp.round = symmetry == 0;
+    const auto off = axis_offset_.find(e.label);
+    const double axis = out.yaw + (off != axis_offset_.end() ? off->second : 0.0);
+    dpp.axis = Eigen::Vector2d(std::cos(axis), std::sin(axis));
     const DepthPoint dp = depthPoint(depth_, K_, view_->tableTCamera(), toCamera(e.position), cv::Mat(), 8, dpp);
     if (dp.valid) {
       foot = dp.foot;

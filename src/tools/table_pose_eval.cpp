@@ -3,6 +3,7 @@
 //
 //   rosrun neurodyn table_pose_eval --dataset DIR --results results.csv [--catalogue FILE]
 //                                   [--pos-tol-mm MM] [--angle-tol DEG] [--out rows.csv] [--config FILE]
+//                                   [--foot object|view]
 //
 // DIR holds render_dataset's manifest.csv, table.csv (each object's foot [m] and yaw [deg]),
 // camera.yaml and depth/; results.csv is evaluate's --out on that manifest (camera or table view).
@@ -12,7 +13,10 @@
 //   height  the point of that ray at the learned height, dropped to the table (no depth at test);
 //   depth   its foot from the test image's depth: the object pixels connected to the recognised centre
 //           within 1.5 times the learned footprint's radius (+1 cm) of the height's estimate (half the
-//           template's side, --config's, where none was learned), as the recogniser takes it.
+//           template's side, --config's, where none was learned), as the recogniser takes it: the
+//           middle of their extent along and across the object's recognised axis, for an object alike
+//           at any turn its near edge along the viewing direction plus half its width (--foot view:
+//           the middle of the extent along and across the viewing direction).
 // Its yaw is the recognised angle carried onto the table. Angles compare modulo the object's turn
 // symmetry: the manifest's `symmetry` column where it has one, else the catalogue's `symmetry` key
 // (n: alike modulo 360 / n, 0: any angle; default 1).
@@ -44,6 +48,7 @@ struct Options {
   std::string dataset, results, catalogue = NEURODYN_SOURCE_DIR "/config/objects.yaml", out;
   std::string config;  // the recogniser's parameters (the template's size); default Params()
   double pos_tol_mm = 10, angle_tol = 15;
+  bool foot_object = true;  // --foot object|view: the depth foot's extent along the object's axis or the viewing ray
 };
 
 constexpr double kRadiusFactor = 1.5, kRadiusMargin = 0.01;  // the learned footprint's reach [1], [m]
@@ -158,7 +163,14 @@ int run(const Options& o) {
   for (const auto& r : manifest.train()) {
     const cv::Mat depth = readDepth(depthPath(o.dataset, r.image));
     const cv::Point2d c(r.x, r.y);
-    const neurodyn::DepthPoint dp = neurodyn::depthPoint(depth, K, table_T_camera, cameraPx(c));
+    neurodyn::DepthPointParams tp;  // the foot as at recognition, along the learned view's axis
+    const int sym = symmetry.count(r.label) ? symmetry[r.label] : 1;
+    const double train_yaw = tableYaw(c, r.angle);
+    if (o.foot_object) {
+      tp.round = sym == 0;
+      if (std::isfinite(train_yaw)) tp.axis = {std::cos(train_yaw * M_PI / 180), std::sin(train_yaw * M_PI / 180)};
+    }
+    const neurodyn::DepthPoint dp = neurodyn::depthPoint(depth, K, table_T_camera, cameraPx(c), cv::Mat(), 8, tp);
     const auto at = viewPx(c);
     height[r.label] = dp.valid && at ? view.heightOver(*at, dp.foot) : NAN;
     radius[r.label] = dp.valid ? dp.radius_m : NAN;
@@ -204,11 +216,17 @@ int run(const Options& o) {
                                   : (table_T_camera.inverse() * Eigen::Vector3d(est[1].x(), est[1].y(), 0)).z() / K(0, 0);
     dpp.within_m = std::isfinite(radius[label]) ? kRadiusFactor * radius[label] + kRadiusMargin
                                                 : 0.5 * template_px * mpp;
+    const double yaw = tableYaw(p, std::stod(r[c_angle]));
+    const int sym = symmetry.count(label) ? symmetry[label] : 1;
+    // As the recogniser does: the extent along and across the object's own axis (its recognised yaw),
+    // a disc's (near edge plus half the width) for any turn alike; --foot view: along the viewing ray.
+    if (o.foot_object) {
+      dpp.round = sym == 0;
+      if (std::isfinite(yaw)) dpp.axis = {std::cos(yaw * M_PI / 180), std::sin(yaw * M_PI / 180)};
+    }
     const neurodyn::DepthPoint dp =
         neurodyn::depthPoint(readDepth(depthPath(o.dataset, r[c_img])), K, table_T_camera, cameraPx(p), cv::Mat(), 8, dpp);
     if (dp.valid) est[2] = dp.foot;
-    const double yaw = tableYaw(p, std::stod(r[c_angle]));
-    const int sym = symmetry.count(label) ? symmetry[label] : 1;
     const double ae = angleError(yaw - t->second.yaw, sym);
     ang_err.push_back(ae);
     double e_mm[3];
@@ -246,7 +264,8 @@ int main(int argc, char** argv) {
       const std::string a = argv[i];
       if (a == "-h" || a == "--help") {
         std::cout << "usage: table_pose_eval --dataset DIR --results results.csv [--catalogue FILE]\n"
-                     "                       [--pos-tol-mm MM] [--angle-tol DEG] [--out rows.csv] [--config FILE]\n";
+                     "                       [--pos-tol-mm MM] [--angle-tol DEG] [--out rows.csv] [--config FILE]\n"
+                     "                       [--foot object|view]\n";
         return 0;
       }
       if (i + 1 >= argc) throw Error("option " + a + " needs a value (or is unknown)");
@@ -258,6 +277,10 @@ int main(int argc, char** argv) {
       else if (a == "--angle-tol") o.angle_tol = std::stod(v);
       else if (a == "--out") o.out = v;
       else if (a == "--config") o.config = v;
+      else if (a == "--foot") {
+        if (v != "object" && v != "view") throw Error("--foot must be object or view");
+        o.foot_object = v == "object";
+      }
       else throw Error("unknown option " + a);
     }
     if (o.dataset.empty() || o.results.empty()) throw Error("--dataset and --results are required");

@@ -255,3 +255,95 @@ TEST(DepthPoint, FootOfACylinderFromItsVisibleHalf) {
   EXPECT_THROW(depthPoint(cv::Mat(480, 640, CV_8UC1, cv::Scalar(1)), kK, cam, seed), Error);
   EXPECT_THROW(depthPoint(depth, kK, cam, seed, cv::Mat1b(10, 10)), Error);
 }
+
+namespace {
+
+// A depth image of the table with a solid given by `inside` (table frame) within the box lo..hi,
+// ray-marched in steps of 0.5 mm (then refined to 0.05 mm).
+template <class Inside>
+cv::Mat1f renderSolid(const Eigen::Isometry3d& cam, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, Inside inside) {
+  cv::Mat1f depth(480, 640, 0.f);
+  const Eigen::Vector3d o = cam.translation();
+  for (int v = 0; v < 480; ++v)
+    for (int u = 0; u < 640; ++u) {
+      const Eigen::Vector3d dc((u - kK(0, 2)) / kK(0, 0), (v - kK(1, 2)) / kK(1, 1), 1.0);
+      const Eigen::Vector3d d = cam.linear() * dc;
+      double s_table = d.z() < 0 ? -o.z() / d.z() : std::numeric_limits<double>::infinity();
+      // The ray's span within the box (slabs).
+      double s0 = 0, s1 = s_table;
+      for (int k = 0; k < 3; ++k) {
+        if (std::abs(d[k]) < 1e-12) {
+          if (o[k] < lo[k] || o[k] > hi[k]) s1 = -1;
+          continue;
+        }
+        double a = (lo[k] - o[k]) / d[k], b = (hi[k] - o[k]) / d[k];
+        if (a > b) std::swap(a, b);
+        s0 = std::max(s0, a), s1 = std::min(s1, b);
+      }
+      double best = s_table;
+      for (double s = s0; s <= s1; s += 0.0005)
+        if (inside(o + s * d)) {
+          double a = s - 0.0005, b = s;
+          for (int i = 0; i < 4; ++i) {
+            const double m = 0.5 * (a + b);
+            (inside(o + m * d) ? b : a) = m;
+          }
+          best = b;
+          break;
+        }
+      if (std::isfinite(best)) depth(v, u) = float(best * dc.z());
+    }
+  return depth;
+}
+
+}  // namespace
+
+TEST(DepthPoint, FootOfABallIsItsNearEdgePlusHalfItsWidth) {
+  // A ball's far half is hidden under its top: the middle of the visible extent along the view lies
+  // towards the camera; a disc's footprint is its near edge plus half its width across.
+  const Eigen::Isometry3d cam = oblique();
+  const Eigen::Vector2d c(0.12, -0.06);
+  const double r = 0.07;
+  const Eigen::Vector3d centre(c.x(), c.y(), r);
+  const cv::Mat1f depth = renderSolid(cam, centre - Eigen::Vector3d::Constant(r), centre + Eigen::Vector3d::Constant(r),
+                                      [&](const Eigen::Vector3d& p) { return (p - centre).norm() <= r; });
+  const cv::Point2d seed = project(cam, centre);
+  const DepthPoint along_view = depthPoint(depth, kK, cam, seed);
+  ASSERT_TRUE(along_view.valid);
+  DepthPointParams disc;
+  disc.round = true;
+  const DepthPoint p = depthPoint(depth, kK, cam, seed, cv::Mat(), 8, disc);
+  ASSERT_TRUE(p.valid);
+  EXPECT_LT((p.foot - c).norm(), 0.004) << p.foot.transpose();
+  EXPECT_GT((along_view.foot - c).norm(), 0.008) << along_view.foot.transpose();
+}
+
+TEST(DepthPoint, FootOfALyingConeAlongItsOwnAxis) {
+  // A cone lying with its axis 40 degrees from the viewing direction: its base disc widens one end
+  // of its extent along the viewing direction, its thin tip has few pixels. Along and across its own
+  // axis the extent is its length and its base's width, centred on its middle.
+  const Eigen::Isometry3d cam = oblique();
+  const Eigen::Vector2d c(0.14, 0.05);
+  const double len = 0.18, r = 0.05, yaw = 40 * M_PI / 180;
+  const Eigen::Vector2d ax(std::cos(yaw), std::sin(yaw));
+  auto inside = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector2d d = p.head<2>() - c;
+    const double s = d.dot(ax);  // -len/2 (base) .. len/2 (tip)
+    if (s < -len / 2 || s > len / 2) return false;
+    const double radius = r * (0.5 - s / len);
+    const double across = d.dot(Eigen::Vector2d(-ax.y(), ax.x())), up = p.z() - r;
+    return across * across + up * up <= radius * radius;
+  };
+  const cv::Mat1f depth = renderSolid(cam, {c.x() - 0.1, c.y() - 0.1, 0}, {c.x() + 0.1, c.y() + 0.1, 2 * r}, inside);
+  const cv::Point2d seed = project(cam, {c.x(), c.y(), r});
+  DepthPointParams own;
+  own.axis = ax;
+  const DepthPoint p = depthPoint(depth, kK, cam, seed, cv::Mat(), 8, own);
+  ASSERT_TRUE(p.valid);
+  EXPECT_LT((p.foot - c).norm(), 0.008) << p.foot.transpose();
+  const DepthPoint along_view = depthPoint(depth, kK, cam, seed);
+  ASSERT_TRUE(along_view.valid);
+  EXPECT_GT((along_view.foot - c).norm(), (p.foot - c).norm() + 0.005) << along_view.foot.transpose();
+  // Its principal axis is its long axis (modulo half a turn).
+  EXPECT_LT(std::abs(std::remainder(p.axis_rad - yaw, M_PI)), 5 * M_PI / 180);
+}

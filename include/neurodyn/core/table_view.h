@@ -94,6 +94,9 @@ struct DepthPoint {
   double top_m = 0;                                ///< its highest point above the table [m] (robust)
   int points = 0;                                  ///< depth pixels it was made from
   double radius_m = 0;                             ///< half its larger extent on the table [m]
+  /// The direction of its points' larger spread on the table (principal axis, modulo half a turn)
+  /// [rad, table frame]: an elongated object's long axis; meaningless for a disc.
+  double axis_rad = 0;
 };
 
 struct DepthPointParams {
@@ -104,6 +107,16 @@ struct DepthPointParams {
   /// this one stays out); infinite: all.
   double within_m = std::numeric_limits<double>::infinity();
   Eigen::Vector2d near = Eigen::Vector2d::Zero();
+  /// The object's own long axis on the table (unit, from its recognised yaw); not finite: the extent
+  /// is taken along and across the viewing direction instead.
+  Eigen::Vector2d axis = Eigen::Vector2d(std::numeric_limits<double>::quiet_NaN(), 0.0);
+  /// The quantile of the extent along `axis` (an object narrowing towards one end, a cone or a
+  /// bottle's neck, has few pixels there: the general quantile would cut its end off), and of a
+  /// disc's extent both ways (its rim has few pixels).
+  double axis_quantile = 0.002;
+  /// The footprint is a disc (a ball, an upright can: any turn alike): its far side is hidden under
+  /// its own top, so the foot is the near edge along the viewing direction plus half the width across.
+  bool round = false;
 };
 
 /// The object seen at camera pixel `seed` in a depth image registered to the camera (CV_32F metres

@@ -13,7 +13,9 @@
 // Parameters (private): view (camera|table, default camera), table_view/metres_per_pixel (0.002 m),
 //   table_view/width (0.96 m), table_view/height (0.72 m), table_view/recentre (0.5: the view stays
 //   put on the table while the gaze point is within this share of its half-size of the view's centre,
-//   and is centred on it again when it goes farther; 0: centred every frame), table_view/up_frame (base_link: the frame
+//   and is centred on it again when it goes farther; 0: centred every frame; while an object is
+//   followed (follow()) the view stays put as long as that object lies well inside it, so that the
+//   head turning towards it does not make it jump in the view), table_view/up_frame (base_link: the frame
 //   whose x axis points up in the view; "" for the camera's heading at each frame), depth (false: set
 //   it to subscribe depth/image_raw, 32FC1 in m or 16UC1 in mm, registered to the colour image),
 //   depth_for_pose (true; false uses depth only to learn heights), depth_max_offset (0.05 s between the
@@ -74,7 +76,9 @@ public:
 
   /// The height [m] above the table of the learned centre (input pixels) from depth; NaN without.
   /// Also keeps the object's footprint radius from depth for `label` (see pose()).
-  double learnedHeight(cv::Point2d input_px, const std::string& label, std::string* how = nullptr);
+  /// Its foot is taken along the principal axis of its points on the table (a disc's for `symmetry` 0),
+  /// and that axis's turn from the learned view's yaw is kept for `label` too.
+  double learnedHeight(cv::Point2d input_px, const std::string& label, std::string* how = nullptr, int symmetry = 1);
 
   struct Pose {
     bool valid = false;
@@ -88,7 +92,15 @@ public:
   /// with depth (+1 cm; while this node runs: the radius is not in the memory file) of the estimate
   /// without depth, else within half the template's side (`template_px` input pixels); else at
   /// `height_m` (its view's, NaN unknown) dropped to the table; else where its ray meets the table.
-  Pose pose(const Estimate& e, double height_m, double template_px);
+  /// The depth foot is the middle of the object's extent along and across its own recognised axis,
+  /// or for `symmetry` 0 (any turn alike: a disc on the table) its near edge plus half its width.
+  Pose pose(const Estimate& e, double height_m, double template_px, int symmetry = 1);
+
+  /// The object the recogniser follows, at input pixel `input_px` of this frame (nullopt: none): the
+  /// table view stays put on the table while it lies inside the view's middle (three quarters of
+  /// each side), whatever the gaze does. A view centred again would move the object in it by as much
+  /// as the head turned, and the recogniser's fields would still hold it where it was.
+  void follow(const std::optional<cv::Point2d>& input_px);
 
   const std::optional<TableView>& view() const { return view_; }
   /// The camera's pose in the workspace frame at the last frame (from tf), once known.
@@ -123,9 +135,13 @@ private:
   std::optional<TableView> view_;
   double recentre_ = 0.5;
   std::optional<Eigen::Vector2d> centre_;  // the view's centre on the table while it stays put
+  std::optional<Eigen::Vector2d> followed_;  // the recognised object's table point (view's plane) [m]
   cv::Mat1f depth_;
   ros::Time stamp_;
   std::map<std::string, double> radius_;  // footprint radius learned with depth, by label [m]
+  // The long axis's turn from the learned view's yaw (depth at learning), by label [rad]; the depth
+  // foot takes the object's extent along and across it.
+  std::map<std::string, double> axis_offset_;
   cv::Mat view_image_;
 };
 
