@@ -16,7 +16,7 @@ push: {name: mug, until_s: 51.5, hand_over_s: [40.59, 41.59]}   # the hand out o
 # follows an object moving a few pixels a frame, and a turn at 1 rad/s moves the picture by tens
 gaze_max_velocity: [0.12, 0.12]   # [rad/s] pan, tilt
 settle_px: 4.0              # gaze settled: recognised this near the image centre ...
-settle_frames: 15           # ... this many recognised frames in a row
+settle_frames: 15           # ... this many recognised frames of the last 20
 measure_frames: 30          # the figures: means over this many frames once settled
 deadline_recognise_s: 60.0
 deadline_settle_s: 20.0

@@ -194,10 +194,23 @@ class Demo:
         rospy.Subscriber("/grasp_approach/grasp_target", PoseStamped, self.on_grasp_target, queue_size=10)
 
     def symmetry(self, name):
-        """The object's turn symmetry from the catalogue (its optional `symmetry`; default 1: none)."""
+        """The object's turn symmetry for its pose figures: the catalogue's optional `symmetry`, else its
+        shape's (as the catalogue's header and render_dataset have it): a ball or an upright can, bottle
+        or cone any turn (0); a box half a turn (2; a quarter with equal horizontal sides), a lying can
+        half a turn; a lying bottle or cone, a mug (its handle) none (1)."""
         kind = next((o["object"] for o in self.scenario["objects"] if o.get("name", o["object"]) == name), name)
         spec = next((o for o in self.catalogue["objects"] if o["name"] == kind), {})
-        return int(spec.get("symmetry", 1))
+        if "symmetry" in spec:
+            return int(spec["symmetry"])
+        shape, side, size = spec.get("shape"), spec.get("rest", "upright") == "side", spec.get("size", [])
+        if shape == "ball" or (shape in ("cylinder", "bottle", "cone") and not side):
+            return 0
+        if shape == "box" and len(size) == 3:
+            a, b = size[0], size[2] if side else size[1]
+            return 4 if abs(a - b) < 1e-6 else 2
+        if shape == "cylinder":
+            return 2
+        return 1
 
     def want_ids(self, on):
         if on and self.ids_sub is None:
@@ -477,10 +490,12 @@ class Demo:
             (not self.have_find or getattr(m, "target", label) == label)
 
     def settle(self, label, deadline_s):
-        """Waits for settle_frames recognised frames in a row within settle_px of the centre."""
+        """Waits until settle_frames of the last settle_frames * 4 / 3 frames were recognised within
+        settle_px of the centre (a stray frame or two does not start the count again)."""
         cx, cy = self.centre()
         need, tol = self.cfg["settle_frames"], self.cfg["settle_px"]
-        state = {"i": len(self.recs), "run": 0}
+        window = need + max(1, need // 3)
+        state = {"i": len(self.recs), "last": []}
 
         def pred():
             with self.lock:
@@ -489,8 +504,8 @@ class Demo:
             for _, m in new:
                 ok = m.state == Recognition.RECOGNIZED and m.label == label and \
                     math.hypot(m.x - cx, m.y - cy) < tol
-                state["run"] = state["run"] + 1 if ok else 0
-            return state["run"] >= need
+                state["last"] = (state["last"] + [ok])[-window:]
+            return sum(state["last"]) >= need
         return self.wait(pred, deadline_s, f"the head settling on '{label}' (within {tol:.0f} px)")
 
     def measure(self, name, label):

@@ -216,6 +216,10 @@ DepthPoint depthPoint(const cv::Mat& depth_in, const cv::Matx33d& K, const Eigen
       hs.push_back(p.z());
     }
   result.points = int(xs.size());
+  if (params.keep_points) {
+    result.table_points.reserve(xs.size());
+    for (std::size_t i = 0; i < xs.size(); ++i) result.table_points.emplace_back(xs[i], ys[i]);
+  }
   if (result.points < params.min_points) return result;
   // Along and across the object's own axis when it is known, else the horizontal viewing direction
   // from the camera's foot to the object.
@@ -254,6 +258,90 @@ DepthPoint depthPoint(const cv::Mat& depth_in, const cv::Matx33d& K, const Eigen
   result.top_m = quantile(hs, 1 - q);
   result.valid = true;
   return result;
+}
+
+cv::Mat1f footprintPicture(const std::vector<Eigen::Vector2d>& table_points, const Eigen::Vector2d& centre,
+                           double metres_per_cell, int side) {
+  if (!(metres_per_cell > 0) || side < 3) throw Error("footprint: metres_per_cell must be positive, side >= 3");
+  cv::Mat1b seen(side, side, uchar(0));
+  const double half = (side - 1) / 2.0;
+  for (const Eigen::Vector2d& p : table_points) {
+    const int u = int(std::lround(half + (p.x() - centre.x()) / metres_per_cell));
+    const int v = int(std::lround(half - (p.y() - centre.y()) / metres_per_cell));
+    if (u >= 0 && v >= 0 && u < side && v < side) seen(v, u) = 255;
+  }
+  // Close the gaps between the depth pixels' cells, then fill the outline's inside (a mug's hidden
+  // bottom, a bowl's).
+  cv::morphologyEx(seen, seen, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, {3, 3}));
+  std::vector<std::vector<cv::Point>> outlines;
+  cv::findContours(seen.clone(), outlines, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  cv::drawContours(seen, outlines, -1, cv::Scalar(255), cv::FILLED);
+  cv::Mat1f out;
+  seen.convertTo(out, CV_32F, 1.0 / 255);
+  return out;
+}
+
+namespace {
+// The part of a footprint picture that is not alike at every turn about its centre: the picture less
+// its mean over each ring (a disc's body leaves nothing, a mug's handle stays), lightly blurred so that
+// the fit varies smoothly with the turn.
+cv::Mat1f unevenPart(const cv::Mat1f& picture) {
+  const double cx = (picture.cols - 1) / 2.0, cy = (picture.rows - 1) / 2.0;
+  const int rings = int(std::ceil(std::hypot(cx, cy))) + 1;
+  std::vector<double> sum(rings, 0.0), count(rings, 0.0);
+  for (int v = 0; v < picture.rows; ++v)
+    for (int u = 0; u < picture.cols; ++u) {
+      const int k = int(std::lround(std::hypot(u - cx, v - cy)));
+      sum[k] += picture(v, u), count[k] += 1;
+    }
+  cv::Mat1f out(picture.size());
+  for (int v = 0; v < picture.rows; ++v)
+    for (int u = 0; u < picture.cols; ++u) {
+      const int k = int(std::lround(std::hypot(u - cx, v - cy)));
+      out(v, u) = float(picture(v, u) - sum[k] / count[k]);
+    }
+  cv::GaussianBlur(out, out, cv::Size(5, 5), 1.0);
+  return out;
+}
+}  // namespace
+
+std::vector<double> footprintTurnScores(const cv::Mat1f& learned, const cv::Mat1f& seen, double step_deg) {
+  if (learned.empty() || learned.size() != seen.size()) throw Error("footprint: the pictures must be of one size");
+  if (!(step_deg > 0) || step_deg > 180) throw Error("footprint: step_deg must be in (0, 180]");
+  const int n = std::max(1, int(std::lround(360.0 / step_deg)));
+  std::vector<double> scores(n, 0.0);
+  const cv::Mat1f a = unevenPart(learned), b = unevenPart(seen);
+  const double nb = cv::norm(b);
+  const cv::Point2f c((learned.cols - 1) / 2.0f, (learned.rows - 1) / 2.0f);
+  cv::Mat turned;
+  for (int k = 0; k < n; ++k) {
+    // Counter-clockwise on the table is counter-clockwise as displayed (y up): OpenCV's positive angle.
+    cv::warpAffine(cv::Mat(a), turned, cv::getRotationMatrix2D(c, k * step_deg, 1.0), a.size(), cv::INTER_LINEAR,
+                   cv::BORDER_CONSTANT, cv::Scalar(0));
+    const double na = cv::norm(turned);
+    scores[k] = na > 1e-9 && nb > 1e-9 ? turned.dot(cv::Mat(b)) / (na * nb) : 0.0;
+  }
+  return scores;
+}
+
+double chooseTurn(const cv::Mat1f& learned, const cv::Mat1f& seen, double recognised_rad, double margin,
+                  double window_deg, double step_deg) {
+  const std::vector<double> scores = footprintTurnScores(learned, seen, step_deg);
+  const int n = int(scores.size());
+  const double rec_deg = recognised_rad * 180 / M_PI;
+  int best = 0, best_near = -1;
+  for (int k = 0; k < n; ++k) {
+    if (scores[k] > scores[best]) best = k;
+    if (std::abs(std::remainder(k * step_deg - rec_deg, 360.0)) <= window_deg &&
+        (best_near < 0 || scores[k] > scores[best_near]))
+      best_near = k;
+  }
+  const double near_score = best_near >= 0 ? scores[best_near] : 0.0;
+  if (!(scores[best] > near_score + margin)) return recognised_rad;
+  // The best turn, refined by a parabola through its neighbours.
+  const double a = scores[(best + n - 1) % n], b = scores[best], c = scores[(best + 1) % n], d = a - 2 * b + c;
+  const double off = d < 0 ? std::clamp(0.5 * (a - c) / d, -0.5, 0.5) : 0.0;
+  return std::remainder((best + off) * step_deg, 360.0) * M_PI / 180;
 }
 
 }  // namespace neurodyn

@@ -253,6 +253,7 @@ double TableInput::learnedHeight(cv::Point2d input_px, const std::string& label,
     DepthPointParams dpp;
     dpp.round = symmetry == 0;
     dpp.axis = Eigen::Vector2d(std::cos(first.axis_rad), std::sin(first.axis_rad));
+    dpp.keep_points = true;
     dp = depthPoint(depth_, K_, view_->tableTCamera(), cam, cv::Mat(), 8, dpp);
   }
   if (!dp.valid) {
@@ -271,7 +272,10 @@ double TableInput::learnedHeight(cv::Point2d input_px, const std::string& label,
     const TablePose tp = imageToTable(camera_, *workspace_T_camera_, cam, 0.0, table_z_);
     if (tp.valid) learned_yaw = tp.yaw;
   }
-  if (std::isfinite(learned_yaw)) axis_offset_[label] = first.axis_rad - learned_yaw;
+  if (std::isfinite(learned_yaw)) {
+    axis_offset_[label] = first.axis_rad - learned_yaw;
+    footprint_[label] = {footprintPicture(dp.table_points, dp.foot), learned_yaw};
+  }
   if (how) {
     char text[128];
     std::snprintf(text, sizeof text, "height %.0f mm above the table (depth: top %.0f mm, %d px)", 1e3 * h,
@@ -330,7 +334,24 @@ TableInput::Pose TableInput::pose(const Estimate& e, double height_m, double tem
     const auto off = axis_offset_.find(e.label);
     const double axis = out.yaw + (off != axis_offset_.end() ? off->second : 0.0);
     dpp.axis = Eigen::Vector2d(std::cos(axis), std::sin(axis));
-    const DepthPoint dp = depthPoint(depth_, K_, view_->tableTCamera(), toCamera(e.position), cv::Mat(), 8, dpp);
+    const auto fp = footprint_.find(e.label);
+    dpp.keep_points = symmetry != 0 && fp != footprint_.end();
+    DepthPoint dp = depthPoint(depth_, K_, view_->tableTCamera(), toCamera(e.position), cv::Mat(), 8, dpp);
+    if (dp.valid && dpp.keep_points) {
+      // The turn from the footprint seen from above where it fits the learned one clearly better
+      // than at the recognised turn (a mug's handle); the foot again along the axis turned so.
+      const double recognised = std::remainder(out.yaw - fp->second.yaw, 2 * M_PI);
+      const double turn = chooseTurn(fp->second.picture, footprintPicture(dp.table_points, dp.foot), recognised);
+      if (turn != recognised) {
+        out.yaw = fp->second.yaw + turn;
+        out.turn_from_depth = true;
+        dpp.axis = Eigen::Vector2d(std::cos(out.yaw + (off != axis_offset_.end() ? off->second : 0.0)),
+                                   std::sin(out.yaw + (off != axis_offset_.end() ? off->second : 0.0)));
+        dpp.keep_points = false;
+        const DepthPoint again = depthPoint(depth_, K_, view_->tableTCamera(), toCamera(e.position), cv::Mat(), 8, dpp);
+        if (again.valid) dp = again;
+      }
+    }
     if (dp.valid) {
       foot = dp.foot;
       have = true;

@@ -3,7 +3,7 @@
 //
 //   rosrun neurodyn table_pose_eval --dataset DIR --results results.csv [--catalogue FILE]
 //                                   [--pos-tol-mm MM] [--angle-tol DEG] [--out rows.csv] [--config FILE]
-//                                   [--foot object|view]
+//                                   [--foot object|view] [--turn footprint|recognised]
 //
 // DIR holds render_dataset's manifest.csv, table.csv (each object's foot [m] and yaw [deg]),
 // camera.yaml and depth/; results.csv is evaluate's --out on that manifest (camera or table view).
@@ -17,7 +17,9 @@
 //           middle of their extent along and across the object's recognised axis, for an object alike
 //           at any turn its near edge along the viewing direction plus half its width (--foot view:
 //           the middle of the extent along and across the viewing direction).
-// Its yaw is the recognised angle carried onto the table. Angles compare modulo the object's turn
+// Its yaw is the recognised angle carried onto the table; with depth, where the test's footprint seen
+// from above (footprintPicture) fits the train view's clearly better at another turn than at the
+// recognised one, that turn (chooseTurn; --turn recognised: the recognised angle always). Angles compare modulo the object's turn
 // symmetry: the manifest's `symmetry` column where it has one, else the catalogue's `symmetry` key
 // (n: alike modulo 360 / n, 0: any angle; default 1).
 // The last line of stdout is one JSON object: per way, the share of tests whose label is right and
@@ -48,7 +50,8 @@ struct Options {
   std::string dataset, results, catalogue = NEURODYN_SOURCE_DIR "/config/objects.yaml", out;
   std::string config;  // the recogniser's parameters (the template's size); default Params()
   double pos_tol_mm = 10, angle_tol = 15;
-  bool foot_object = true;  // --foot object|view: the depth foot's extent along the object's axis or the viewing ray
+  bool foot_object = true;
+  bool turn_footprint = true;  // --turn footprint|recognised: depth's footprint corrects the recognised turn  // --foot object|view: the depth foot's extent along the object's axis or the viewing ray
 };
 
 constexpr double kRadiusFactor = 1.5, kRadiusMargin = 0.01;  // the learned footprint's reach [1], [m]
@@ -159,7 +162,8 @@ int run(const Options& o) {
   const neurodyn::Params params = o.config.empty() ? neurodyn::Params() : neurodyn::loadParams(o.config);
   const double template_px =
       double(params.histograms.shape_cells) * params.histograms.grid_step * params.features.downsample;
-  std::map<std::string, double> height, radius, height_err;
+  std::map<std::string, double> height, radius, height_err, train_yaw_deg;
+  std::map<std::string, cv::Mat1f> footprint;  // the train view's footprint from above
   for (const auto& r : manifest.train()) {
     const cv::Mat depth = readDepth(depthPath(o.dataset, r.image));
     const cv::Point2d c(r.x, r.y);
@@ -170,7 +174,12 @@ int run(const Options& o) {
       tp.round = sym == 0;
       if (std::isfinite(train_yaw)) tp.axis = {std::cos(train_yaw * M_PI / 180), std::sin(train_yaw * M_PI / 180)};
     }
+    tp.keep_points = true;
     const neurodyn::DepthPoint dp = neurodyn::depthPoint(depth, K, table_T_camera, cameraPx(c), cv::Mat(), 8, tp);
+    if (dp.valid && std::isfinite(train_yaw)) {
+      footprint[r.label] = neurodyn::footprintPicture(dp.table_points, dp.foot);
+      train_yaw_deg[r.label] = train_yaw;
+    }
     const auto at = viewPx(c);
     height[r.label] = dp.valid && at ? view.heightOver(*at, dp.foot) : NAN;
     radius[r.label] = dp.valid ? dp.radius_m : NAN;
@@ -184,7 +193,7 @@ int run(const Options& o) {
                     c_x = column(h, "x", o.results), c_y = column(h, "y", o.results),
                     c_angle = column(h, "angle", o.results), c_rec = column(h, "recognized", o.results);
   const char* kWays[3] = {"table", "height", "depth"};
-  std::vector<double> pos_err[3], ang_err;
+  std::vector<double> pos_err[3], ang_err, ang_err_recognised;
   int ok[3] = {0, 0, 0}, tests = 0, recognised = 0;
   std::ofstream out;
   if (!o.out.empty()) {
@@ -224,10 +233,19 @@ int run(const Options& o) {
       dpp.round = sym == 0;
       if (std::isfinite(yaw)) dpp.axis = {std::cos(yaw * M_PI / 180), std::sin(yaw * M_PI / 180)};
     }
+    dpp.keep_points = o.turn_footprint;
     const neurodyn::DepthPoint dp =
         neurodyn::depthPoint(readDepth(depthPath(o.dataset, r[c_img])), K, table_T_camera, cameraPx(p), cv::Mat(), 8, dpp);
     if (dp.valid) est[2] = dp.foot;
-    const double ae = angleError(yaw - t->second.yaw, sym);
+    // As the recogniser does with depth: the turn from the learned footprint where it disagrees.
+    double yaw_used = yaw;
+    if (o.turn_footprint && dp.valid && sym != 0 && footprint.count(label) && std::isfinite(yaw)) {
+      const double turn = neurodyn::chooseTurn(footprint[label], neurodyn::footprintPicture(dp.table_points, dp.foot),
+                                               (yaw - train_yaw_deg[label]) * M_PI / 180);
+      yaw_used = train_yaw_deg[label] + turn * 180 / M_PI;
+    }
+    ang_err_recognised.push_back(angleError(yaw - t->second.yaw, sym));
+    const double ae = angleError(yaw_used - t->second.yaw, sym);
     ang_err.push_back(ae);
     double e_mm[3];
     for (int w = 0; w < 3; ++w) {
@@ -249,6 +267,7 @@ int run(const Options& o) {
   for (int w = 0; w < 3; ++w)
     std::printf(", \"pose_ok_%s\": %.4f, \"median_pos_err_%s_mm\": %.1f", kWays[w], tests ? double(ok[w]) / tests : 0.0,
                 kWays[w], median(pos_err[w]));
+  std::printf(", \"median_angle_err_recognised_deg\": %.2f", median(ang_err_recognised));
   std::printf(", \"median_angle_err_deg\": %.2f, \"median_learned_height_err_mm\": %.1f, \"pos_tol_mm\": %.1f, "
               "\"angle_tol_deg\": %.1f}\n",
               median(ang_err), median(herr), o.pos_tol_mm, o.angle_tol);
@@ -265,7 +284,7 @@ int main(int argc, char** argv) {
       if (a == "-h" || a == "--help") {
         std::cout << "usage: table_pose_eval --dataset DIR --results results.csv [--catalogue FILE]\n"
                      "                       [--pos-tol-mm MM] [--angle-tol DEG] [--out rows.csv] [--config FILE]\n"
-                     "                       [--foot object|view]\n";
+                     "                       [--foot object|view] [--turn footprint|recognised]\n";
         return 0;
       }
       if (i + 1 >= argc) throw Error("option " + a + " needs a value (or is unknown)");
@@ -277,7 +296,10 @@ int main(int argc, char** argv) {
       else if (a == "--angle-tol") o.angle_tol = std::stod(v);
       else if (a == "--out") o.out = v;
       else if (a == "--config") o.config = v;
-      else if (a == "--foot") {
+      else if (a == "--turn") {
+        if (v != "footprint" && v != "recognised") throw Error("--turn must be footprint or recognised");
+        o.turn_footprint = v == "footprint";
+      } else if (a == "--foot") {
         if (v != "object" && v != "view") throw Error("--foot must be object or view");
         o.foot_object = v == "object";
       }

@@ -347,3 +347,40 @@ TEST(DepthPoint, FootOfALyingConeAlongItsOwnAxis) {
   // Its principal axis is its long axis (modulo half a turn).
   EXPECT_LT(std::abs(std::remainder(p.axis_rad - yaw, M_PI)), 5 * M_PI / 180);
 }
+
+TEST(Footprint, TheTurnOfAMugComesFromItsHandle) {
+  // A mug from above: a disc and a handle off it. Learned with the handle along +x, seen turned by
+  // 70 degrees: the recogniser's turn (here 5 degrees, as a turn-symmetric body's would be) is
+  // replaced by the footprint's; a box, alike at half a turn, keeps the recognised one of its twins.
+  auto mug = [](double turn_deg, const Eigen::Vector2d& c) {
+    std::vector<Eigen::Vector2d> pts;
+    const double t = turn_deg * M_PI / 180;
+    const Eigen::Rotation2Dd r(t);
+    for (double x = -0.06; x <= 0.06; x += 0.001)
+      for (double y = -0.06; y <= 0.06; y += 0.001) {
+        const Eigen::Vector2d p(x, y);
+        const bool body = p.norm() <= 0.04;
+        const bool handle = x > 0.038 && x < 0.058 && std::abs(y) < 0.006;
+        if (body || handle) pts.push_back(c + r * p);
+      }
+    return pts;
+  };
+  const cv::Mat1f learned = footprintPicture(mug(0, {0.1, 0.2}), {0.1, 0.2});
+  const cv::Mat1f seen = footprintPicture(mug(70, {-0.3, 0.05}), {-0.3, 0.05});
+  EXPECT_NEAR(cv::sum(learned)[0], cv::sum(seen)[0], 0.05 * cv::sum(learned)[0]);
+  const double turn = chooseTurn(learned, seen, 5 * M_PI / 180);
+  EXPECT_NEAR(turn * 180 / M_PI, 70.0, 3.0);
+  // Near the right turn already: kept as recognised (its texture is the finer read-out).
+  EXPECT_DOUBLE_EQ(chooseTurn(learned, seen, 68 * M_PI / 180), 68 * M_PI / 180);
+  auto box = [](double turn_deg) {
+    std::vector<Eigen::Vector2d> pts;
+    const Eigen::Rotation2Dd r(turn_deg * M_PI / 180);
+    for (double x = -0.08; x <= 0.08; x += 0.001)
+      for (double y = -0.03; y <= 0.03; y += 0.001) pts.push_back(r * Eigen::Vector2d(x, y));
+    return pts;
+  };
+  const cv::Mat1f b0 = footprintPicture(box(0), {0, 0}), b40 = footprintPicture(box(40), {0, 0});
+  EXPECT_DOUBLE_EQ(chooseTurn(b0, b40, 220 * M_PI / 180), 220 * M_PI / 180);
+  EXPECT_NEAR(std::remainder(chooseTurn(b0, b40, 100 * M_PI / 180) * 180 / M_PI - 40.0, 180.0), 0.0, 3.0);
+  EXPECT_THROW(footprintTurnScores(b0, cv::Mat1f(10, 10)), Error);
+}

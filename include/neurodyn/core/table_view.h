@@ -15,6 +15,7 @@
 #pragma once
 #include <limits>
 #include <optional>
+#include <vector>
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
@@ -97,6 +98,7 @@ struct DepthPoint {
   /// The direction of its points' larger spread on the table (principal axis, modulo half a turn)
   /// [rad, table frame]: an elongated object's long axis; meaningless for a disc.
   double axis_rad = 0;
+  std::vector<Eigen::Vector2d> table_points;  ///< its pixels' table points [m] (with keep_points)
 };
 
 struct DepthPointParams {
@@ -117,6 +119,7 @@ struct DepthPointParams {
   /// The footprint is a disc (a ball, an upright can: any turn alike): its far side is hidden under
   /// its own top, so the foot is the near edge along the viewing direction plus half the width across.
   bool round = false;
+  bool keep_points = false;  ///< return the pixels' table points (DepthPoint::table_points)
 };
 
 /// The object seen at camera pixel `seed` in a depth image registered to the camera (CV_32F metres
@@ -129,6 +132,28 @@ struct DepthPointParams {
 DepthPoint depthPoint(const cv::Mat& depth, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,
                       cv::Point2d seed, const cv::Mat& region = cv::Mat(), int search_px = 8,
                       const DepthPointParams& params = DepthPointParams());
+
+/// The object's footprint seen from above: a side x side picture (CV_32F, 1 where its depth points lie
+/// on the table, 0 elsewhere, the holes inside its outline filled) centred on `centre`, cells
+/// `metres_per_cell` apart, x to the right along the table's x, y up along the table's y. Its
+/// outline does not depend on where the camera stands (the visible wall of an upright can falls
+/// onto its rim); a feature off its body, a mug's handle, shows in it at its true turn.
+cv::Mat1f footprintPicture(const std::vector<Eigen::Vector2d>& table_points, const Eigen::Vector2d& centre,
+                           double metres_per_cell = 0.003, int side = 111);
+
+/// How two footprint pictures agree turned: scores[k] is the normalised correlation (-1..1) of the
+/// parts of `learned` and `seen` that are not alike at every turn about their centres (each picture
+/// less its mean over every ring: a mug's handle, a box's corners), `learned` turned
+/// counter-clockwise by k * step_deg, k = 0 .. 360 / step_deg - 1.
+std::vector<double> footprintTurnScores(const cv::Mat1f& learned, const cv::Mat1f& seen, double step_deg = 3.0);
+
+/// The object's turn since it was learned [rad], given the recogniser's `recognised_rad`: that one,
+/// unless the footprints fit better by more than `margin` (correlation) at a turn farther than
+/// `window_deg` from it; then that turn. A turn-symmetric body whose picture turns with the viewing
+/// direction (a mug) gets its turn from its handle this way; a box, alike at half a turn, keeps the
+/// recogniser's choice between the two.
+double chooseTurn(const cv::Mat1f& learned, const cv::Mat1f& seen, double recognised_rad, double margin = 0.2,
+                  double window_deg = 15.0, double step_deg = 3.0);
 
 /// A depth image as CV_32F metres: CV_32F is taken as metres, CV_16U as millimetres (0 stays 0).
 /// Throws neurodyn::Error for another type.

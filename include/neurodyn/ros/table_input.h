@@ -86,6 +86,7 @@ public:
     Eigen::Vector3d position;  ///< the object's foot on the table, workspace frame [m]
     double yaw = 0;            ///< about the table's normal [rad]
     std::string source;        ///< "depth", "height" (learned), or "table" (the viewing ray on the table)
+    bool turn_from_depth = false;  ///< the yaw is the footprint's (depth), not the recognised turn
   };
   /// The object of estimate `e` (input pixels) on the table: from depth, among the object pixels
   /// connected to its centre whose table points lie within 1.5 times its footprint radius learned
@@ -94,6 +95,8 @@ public:
   /// `height_m` (its view's, NaN unknown) dropped to the table; else where its ray meets the table.
   /// The depth foot is the middle of the object's extent along and across its own recognised axis,
   /// or for `symmetry` 0 (any turn alike: a disc on the table) its near edge plus half its width.
+  /// With depth, the yaw is the turn at which the object's footprint seen from above fits the one
+  /// learned (neurodyn::chooseTurn) where that fits clearly better than the recognised turn.
   Pose pose(const Estimate& e, double height_m, double template_px, int symmetry = 1);
 
   /// The object the recogniser follows, at input pixel `input_px` of this frame (nullopt: none): the
@@ -142,6 +145,12 @@ private:
   // The long axis's turn from the learned view's yaw (depth at learning), by label [rad]; the depth
   // foot takes the object's extent along and across it.
   std::map<std::string, double> axis_offset_;
+  // The learned view's footprint seen from above and its yaw, by label (depth at learning).
+  struct Footprint {
+    cv::Mat1f picture;
+    double yaw = 0;
+  };
+  std::map<std::string, Footprint> footprint_;
   cv::Mat view_image_;
 };
 
