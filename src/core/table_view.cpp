@@ -324,20 +324,33 @@ std::vector<double> footprintTurnScores(const cv::Mat1f& learned, const cv::Mat1
   return scores;
 }
 
+namespace {
+constexpr double kFootprintAreaTolerance = 0.25;  // share of the learned footprint's area
+}  // namespace
+
 double chooseTurn(const cv::Mat1f& learned, const cv::Mat1f& seen, double recognised_rad, double margin,
                   double window_deg, double step_deg) {
+  // A footprint of another size than the learned one (a neighbour touching it, part of it hidden)
+  // says nothing about the object's turn.
+  const double a_learned = cv::sum(learned)[0], a_seen = cv::sum(seen)[0];
+  if (!(a_learned > 0) || std::abs(a_seen - a_learned) > kFootprintAreaTolerance * a_learned) return recognised_rad;
   const std::vector<double> scores = footprintTurnScores(learned, seen, step_deg);
   const int n = int(scores.size());
   const double rec_deg = recognised_rad * 180 / M_PI;
-  int best = 0, best_near = -1;
+  // A footprint alike at half a turn (a box's) cannot tell the recogniser's twins apart: for it the
+  // turns near the recognised one's twin are no candidates.
+  const std::vector<double> self = footprintTurnScores(learned, learned, 180.0);
+  const bool twin = self.size() > 1 && self[1] > 0.5;
+  int best = -1, best_near = -1;
   for (int k = 0; k < n; ++k) {
-    if (scores[k] > scores[best]) best = k;
+    const bool at_twin = twin && std::abs(std::remainder(k * step_deg - rec_deg - 180.0, 360.0)) <= window_deg;
+    if (!at_twin && (best < 0 || scores[k] > scores[best])) best = k;
     if (std::abs(std::remainder(k * step_deg - rec_deg, 360.0)) <= window_deg &&
         (best_near < 0 || scores[k] > scores[best_near]))
       best_near = k;
   }
   const double near_score = best_near >= 0 ? scores[best_near] : 0.0;
-  if (!(scores[best] > near_score + margin)) return recognised_rad;
+  if (best < 0 || !(scores[best] > near_score + margin)) return recognised_rad;
   // The best turn, refined by a parabola through its neighbours.
   const double a = scores[(best + n - 1) % n], b = scores[best], c = scores[(best + 1) % n], d = a - 2 * b + c;
   const double off = d < 0 ? std::clamp(0.5 * (a - c) / d, -0.5, 0.5) : 0.0;

@@ -339,17 +339,14 @@ TableInput::Pose TableInput::pose(const Estimate& e, double height_m, double tem
     DepthPoint dp = depthPoint(depth_, K_, view_->tableTCamera(), toCamera(e.position), cv::Mat(), 8, dpp);
     if (dp.valid && dpp.keep_points) {
       // The turn from the footprint seen from above where it fits the learned one clearly better
-      // than at the recognised turn (a mug's handle); the foot again along the axis turned so.
+      // than at the recognised turn (a mug's handle). The foot stays the one taken along the
+      // recognised axis (as table_pose_eval measures it): along the handle's own direction the
+      // handle pulls the middle of a mug's extent off its body by half its length.
       const double recognised = std::remainder(out.yaw - fp->second.yaw, 2 * M_PI);
       const double turn = chooseTurn(fp->second.picture, footprintPicture(dp.table_points, dp.foot), recognised);
       if (turn != recognised) {
         out.yaw = fp->second.yaw + turn;
         out.turn_from_depth = true;
-        dpp.axis = Eigen::Vector2d(std::cos(out.yaw + (off != axis_offset_.end() ? off->second : 0.0)),
-                                   std::sin(out.yaw + (off != axis_offset_.end() ? off->second : 0.0)));
-        dpp.keep_points = false;
-        const DepthPoint again = depthPoint(depth_, K_, view_->tableTCamera(), toCamera(e.position), cv::Mat(), 8, dpp);
-        if (again.valid) dp = again;
       }
     }
     if (dp.valid) {

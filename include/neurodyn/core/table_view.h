@@ -150,8 +150,11 @@ std::vector<double> footprintTurnScores(const cv::Mat1f& learned, const cv::Mat1
 /// The object's turn since it was learned [rad], given the recogniser's `recognised_rad`: that one,
 /// unless the footprints fit better by more than `margin` (correlation) at a turn farther than
 /// `window_deg` from it; then that turn. A turn-symmetric body whose picture turns with the viewing
-/// direction (a mug) gets its turn from its handle this way; a box, alike at half a turn, keeps the
-/// recogniser's choice between the two.
+/// direction (a mug) gets its turn from its handle this way. A footprint alike at half a turn (its
+/// own correlation there above 0.5: a box's) is never turned to near the recognised turn's twin: it
+/// keeps the recogniser's choice between the two. A seen footprint whose area differs from the
+/// learned one's by more than a quarter (a neighbour touching the object, part of it hidden) keeps
+/// the recognised turn too.
 double chooseTurn(const cv::Mat1f& learned, const cv::Mat1f& seen, double recognised_rad, double margin = 0.2,
                   double window_deg = 15.0, double step_deg = 3.0);
 
