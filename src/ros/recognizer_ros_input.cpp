@@ -3,6 +3,7 @@
 #include "neurodyn/ros/recognizer_ros.h"
 
 #include <chrono>
+#include <optional>
 
 #include "neurodyn/core/error.h"
 #include "neurodyn/ros/image_input.h"
@@ -97,6 +98,9 @@ void RecognizerRos::processImage(const sensor_msgs::ImageConstPtr& msg) {
   figures_.frame_ms += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   last_estimate_ = estimate;
   const RecognitionState state = tracker_.update(estimate);
+  // The table view stays put on the table around the object being followed.
+  const bool following = state == RecognitionState::kRecognized || state == RecognitionState::kDeciding;
+  table_input_->follow(following ? std::optional<cv::Point2d>(estimate.position) : std::nullopt);
   publish(msg->header, state, estimate);
   ++totals_.answered;
   publishDebug(msg->header, last_image_, estimate);

@@ -136,7 +136,8 @@ bool RecognizerRos::objectPose(const std_msgs::Header& header, const Estimate& e
       e.view >= 0 && e.view < int(memory_.size()) ? memory_.views()[e.view].height_m : std::nan("");
   const HistogramParams& hp = params_.histograms;
   const double template_px = double(hp.shape_cells) * hp.grid_step * params_.features.downsample;
-  const ros_edge::TableInput::Pose on_table = table_input_->pose(e, height, template_px);
+  const int symmetry = e.view >= 0 && e.view < int(memory_.size()) ? memory_.views()[e.view].symmetry : 1;
+  const ros_edge::TableInput::Pose on_table = table_input_->pose(e, height, template_px, symmetry);
   if (!on_table.valid) {
     why = on_table.error;
     return false;
