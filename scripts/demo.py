@@ -780,18 +780,29 @@ class Demo:
             raise DemoError("no free X display for Xvfb")
         self.xvfb = self.spawn(["Xvfb", self.display, "-screen", "0", "1500x1000x24", "-nolisten", "tcp"], "xvfb")
         self.wait(lambda: os.path.exists(f"/tmp/.X11-unix/X{self.display[1:]}"), 10, "Xvfb", fatal=True)
+        self.rviz_starts = 0
+        self.launch_rviz()
+
+    def launch_rviz(self):
         env = dict(os.environ, DISPLAY=self.display, LIBGL_ALWAYS_SOFTWARE="1")
-        logf = open(os.path.join(self.out, "rviz.log"), "w")
+        logf = open(os.path.join(self.out, "rviz.log"), "a" if self.rviz_starts else "w")
         self.rviz = subprocess.Popen(["rviz", "-d", self.args.rviz], stdout=logf, stderr=subprocess.STDOUT, env=env,
                                      start_new_session=True)
+        self.rviz_starts += 1
         self.children.append(self.rviz)
 
     def capture(self, name):
         if self.display is None:
             return
         if self.rviz.poll() is not None:
-            log(f"MISSED: capture {name}: rviz has exited (see rviz.log)")
-            return
+            # Mesa's software renderer (llvmpipe) has been seen to crash rviz now and then; one restart
+            # per capture, with time to load its displays, keeps the pictures.
+            log(f"rviz has exited (code {self.rviz.returncode}, see rviz.log); starting it again for {name}")
+            self.launch_rviz()
+            time.sleep(8.0)
+            if self.rviz.poll() is not None:
+                log(f"MISSED: capture {name}: rviz has exited again (see rviz.log)")
+                return
         time.sleep(2.0)  # rviz draws the held scene
         path = os.path.join(self.out, name + ".png")
         r = subprocess.run(["import", "-window", "root", path], env=dict(os.environ, DISPLAY=self.display),
