@@ -106,24 +106,37 @@ private:
   mutable size_t kept_ = 0;
 };
 
+// GCC keeps a loop of float compares scalar unless it may assume they raise no floating-point
+// exception (they cannot here: every value is finite); clang vectorises these loops as they are.
+#if defined(__GNUC__) && !defined(__clang__)
+#define NEURODYN_VECTOR_COMPARES __attribute__((optimize("no-trapping-math")))
+#else
+#define NEURODYN_VECTOR_COMPARES
+#endif
+
 // The edge orientation [0, 180) of a gradient angle [0, 360) degrees, or kNoFeature where the
 // magnitude is below threshold (a loop the compiler can vectorise).
-void orientationRow(const float* __restrict mag, const float* __restrict ang, float thr, int n,
+NEURODYN_VECTOR_COMPARES void orientationRow(const float* __restrict mag, const float* __restrict ang, float thr, int n,
                     float* __restrict out) {
   for (int x = 0; x < n; ++x) {
-    // The edge runs perpendicular to the gradient; an edge has no sign, so fold onto [0, 180).
+    // The edge runs perpendicular to the gradient; an edge has no sign, so fold onto [0, 180):
+    // a in [90, 450) less 180 once or twice (both subtractions are exact). Written without
+    // short-circuits, so that the compiler turns the loop into vector compares and blends.
     const float a = ang[x] + 90.0f;
-    const float folded = a >= 360.0f ? a - 360.0f : (a >= 180.0f ? a - 180.0f : a);
-    out[x] = (mag[x] < thr || mag[x] == 0.0f) ? kNoFeature : folded;
+    float folded = a - 180.0f * static_cast<float>(a >= 180.0f);
+    folded -= 180.0f * static_cast<float>(folded >= 180.0f);
+    const bool edge = (mag[x] >= thr) & (mag[x] != 0.0f);
+    out[x] = edge ? folded : kNoFeature;
   }
 }
 
 // Hue [0, 360) where saturation and value suffice, else kNoFeature.
-void hueRow(const float* __restrict h, const float* __restrict s, const float* __restrict v, float min_s,
+NEURODYN_VECTOR_COMPARES void hueRow(const float* __restrict h, const float* __restrict s, const float* __restrict v, float min_s,
             float min_v, int n, float* __restrict out) {
   for (int x = 0; x < n; ++x) {
-    const float hue = h[x] >= 360.0f ? h[x] - 360.0f : h[x];
-    out[x] = (s[x] >= min_s && v[x] >= min_v) ? hue : kNoFeature;
+    const float hue = h[x] - 360.0f * static_cast<float>(h[x] >= 360.0f);
+    const bool enough = (s[x] >= min_s) & (v[x] >= min_v);
+    out[x] = enough ? hue : kNoFeature;
   }
 }
 
