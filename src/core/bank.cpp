@@ -110,10 +110,12 @@ InputBank::InputBank(const GridFeatures& g, const Params& params) {
   const float power = static_cast<float>(params.match.histogram_power);
   for (int c = 0; c < kHistogramChannels; ++c) {
     CV_Assert(g.hist[c].isContinuous());
-    hist[c] = Eigen::Map<const RowMatrix>(g.hist[c].ptr<float>(), g.hist[c].rows, g.hist[c].cols)
-                  .array()
-                  .pow(power)
-                  .matrix();
+    const auto raw = Eigen::Map<const RowMatrix>(g.hist[c].ptr<float>(), g.hist[c].rows, g.hist[c].cols).array();
+    // The Hellinger form (0.5, the default) by the vectorised square root rather than pow per bin.
+    if (power == 0.5f)
+      hist[c] = raw.sqrt().matrix();
+    else
+      hist[c] = raw.pow(power).matrix();
     hist_norm2[c] = hist[c].rowwise().squaredNorm();
   }
   // Computed once per grid, not per iteration: the recogniser's evidence gate reads it every step.
