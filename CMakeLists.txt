@@ -447,7 +447,7 @@ endif()
 # ===========================================================================
 add_library(neurodyn_table_view src/core/table_view.cpp)
 target_include_directories(neurodyn_table_view PUBLIC include ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(neurodyn_table_view PUBLIC ${OpenCV_LIBS} Eigen3::Eigen)
+target_link_libraries(neurodyn_table_view PUBLIC neurodyn_core ${OpenCV_LIBS} Eigen3::Eigen)
 target_sources(neurodyn_ros PRIVATE src/ros/table_input.cpp)
 target_link_libraries(neurodyn_ros PUBLIC neurodyn_table_view)
 target_link_libraries(render_dataset neurodyn_table_view)

@@ -68,6 +68,7 @@ cv::Mat1f scaleMatrix(int cells, double factor) {
 
 cv::Mat1f scaleTemplate(const cv::Mat1f& templ, double factor) {
   if (templ.rows != templ.cols) throw Error("scaleTemplate: the template must be square");
+  if (factor == 1.0) return templ.clone();  // scaleMatrix(n, 1) is the identity, exactly
   const cv::Mat1f m = scaleMatrix(templ.rows, factor);
   cv::Mat1f flat = templ.isContinuous() ? templ.reshape(1, templ.rows * templ.cols) : templ.clone().reshape(1, templ.rows * templ.cols);
   cv::Mat1f out = m * flat;

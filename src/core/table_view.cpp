@@ -8,6 +8,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "neurodyn/core/bank.h"  // parabolicOffset
 #include "neurodyn/core/error.h"
 
 namespace neurodyn {
@@ -352,8 +353,7 @@ double chooseTurn(const cv::Mat1f& learned, const cv::Mat1f& seen, double recogn
   const double near_score = best_near >= 0 ? scores[best_near] : 0.0;
   if (best < 0 || !(scores[best] > near_score + margin)) return recognised_rad;
   // The best turn, refined by a parabola through its neighbours.
-  const double a = scores[(best + n - 1) % n], b = scores[best], c = scores[(best + 1) % n], d = a - 2 * b + c;
-  const double off = d < 0 ? std::clamp(0.5 * (a - c) / d, -0.5, 0.5) : 0.0;
+  const double off = parabolicOffset(scores[(best + n - 1) % n], scores[best], scores[(best + 1) % n]);
   return std::remainder((best + off) * step_deg, 360.0) * M_PI / 180;
 }
 

@@ -194,14 +194,18 @@ TEST(TableView, BadInputIsRefused) {
 
 namespace {
 
+// The table-frame direction of pixel (u, v)'s ray (unit depth along the optical axis).
+Eigen::Vector3d rayDirection(const Eigen::Isometry3d& cam, int u, int v) {
+  return cam.linear() * Eigen::Vector3d((u - kK(0, 2)) / kK(0, 0), (v - kK(1, 2)) / kK(1, 1), 1.0);
+}
+
 // A depth image (metres along the optical axis) of the table with an upright cylinder on it.
 cv::Mat1f renderCylinder(const Eigen::Isometry3d& cam, const Eigen::Vector2d& axis, double r, double height) {
   cv::Mat1f depth(480, 640, 0.f);
   const Eigen::Vector3d o = cam.translation();
   for (int v = 0; v < 480; ++v)
     for (int u = 0; u < 640; ++u) {
-      const Eigen::Vector3d dc((u - kK(0, 2)) / kK(0, 0), (v - kK(1, 2)) / kK(1, 1), 1.0);
-      const Eigen::Vector3d d = cam.linear() * dc;
+      const Eigen::Vector3d d = rayDirection(cam, u, v);
       double best = std::numeric_limits<double>::infinity();
       if (d.z() < 0) best = -o.z() / d.z();  // the table
       // The side: |(o + s d - axis)_xy| = r.
@@ -216,7 +220,7 @@ cv::Mat1f renderCylinder(const Eigen::Isometry3d& cam, const Eigen::Vector2d& ax
         const double s = (height - o.z()) / d.z();
         if ((o + s * d).head<2>().operator-(axis).norm() <= r) best = std::min(best, s);
       }
-      if (std::isfinite(best)) depth(v, u) = float(best * dc.z());
+      if (std::isfinite(best)) depth(v, u) = float(best);  // the ray has unit depth along the optical axis
     }
   return depth;
 }
@@ -266,8 +270,7 @@ cv::Mat1f renderSolid(const Eigen::Isometry3d& cam, const Eigen::Vector3d& lo, c
   const Eigen::Vector3d o = cam.translation();
   for (int v = 0; v < 480; ++v)
     for (int u = 0; u < 640; ++u) {
-      const Eigen::Vector3d dc((u - kK(0, 2)) / kK(0, 0), (v - kK(1, 2)) / kK(1, 1), 1.0);
-      const Eigen::Vector3d d = cam.linear() * dc;
+      const Eigen::Vector3d d = rayDirection(cam, u, v);
       double s_table = d.z() < 0 ? -o.z() / d.z() : std::numeric_limits<double>::infinity();
       // The ray's span within the box (slabs).
       double s0 = 0, s1 = s_table;
@@ -291,7 +294,7 @@ cv::Mat1f renderSolid(const Eigen::Isometry3d& cam, const Eigen::Vector3d& lo, c
           best = b;
           break;
         }
-      if (std::isfinite(best)) depth(v, u) = float(best * dc.z());
+      if (std::isfinite(best)) depth(v, u) = float(best);  // the ray has unit depth along the optical axis
     }
   return depth;
 }
