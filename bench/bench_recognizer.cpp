@@ -82,6 +82,19 @@ void BM_GridHistogramsExact640x480(benchmark::State& state) {
 }
 BENCHMARK(BM_GridHistogramsExact640x480)->ArgName("threads")->Arg(1)->Unit(benchmark::kMillisecond);
 
+// The input bank a new grid costs the loop: the histograms in their compared form and the shape
+// patches (every grid cell's window of the shape samples), in the storage of the frame before.
+void BM_InputBank640x480(benchmark::State& state) {
+  const Params p;
+  const GridFeatures grid = sampleGrid(computeFeatures(frame({640, 480}, 10), p.features), p.histograms);
+  InputBank in(grid, p);
+  for (auto _ : state) {
+    in.assign(grid, p);  // as the recogniser does for each new frame
+    benchmark::DoNotOptimize(in.patches.data());
+  }
+}
+BENCHMARK(BM_InputBank640x480)->Unit(benchmark::kMillisecond);
+
 // One iteration on a new frame each time (the grid histograms are part of the cost) ...
 void BM_IterationNewFrame(benchmark::State& state) {
   const Params p;

@@ -9,23 +9,45 @@ namespace neurodyn {
 
 namespace {
 
-// Rows: grid cells; columns: the cells x cells window around each, zero outside the grid.
-RowMatrix shapePatches(const cv::Mat1f& grid_shape, int cells) {
-  const int half = cells / 2;
-  RowMatrix patches = RowMatrix::Zero(grid_shape.rows * grid_shape.cols, cells * cells);
-  for (int r = 0; r < grid_shape.rows; ++r)
-    for (int c = 0; c < grid_shape.cols; ++c) {
-      float* row = patches.row(c + r * grid_shape.cols).data();
-      for (int i = 0; i < cells; ++i) {
+// Rows: grid cells; columns: the cells x cells window around each, zero outside the grid, every value
+// divided by `reference`; `squares` the same values squared. One pass that writes each element once
+// (the matrices are positions x cells^2, several MB for a 640 x 480 frame): the grid is scaled and
+// squared first, then every window row is a copy of one grid row's segment.
+void shapePatches(const cv::Mat1f& grid_shape, int cells, float reference, RowMatrix& patches, RowMatrix& squares) {
+  const int half = cells / 2, rows = grid_shape.rows, cols = grid_shape.cols, width = cells * cells;
+  cv::Mat1f scaled(rows, cols), squared(rows, cols);
+  for (int r = 0; r < rows; ++r) {
+    const float* in = grid_shape[r];
+    float* v = scaled[r];
+    float* v2 = squared[r];
+    for (int c = 0; c < cols; ++c) {
+      v[c] = in[c] / reference;
+      v2[c] = v[c] * v[c];
+    }
+  }
+  patches.resize(static_cast<Eigen::Index>(rows) * cols, width);
+  squares.resize(patches.rows(), width);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      float* p = patches.row(c + r * cols).data();
+      float* q = squares.row(c + r * cols).data();
+      // Window columns j0..j1-1 lie on the grid (grid column c + j - half).
+      const int j0 = std::max(0, half - c), j1 = std::min(cells, cols - c + half);
+      for (int i = 0; i < cells; ++i, p += cells, q += cells) {
         const int rr = r + i - half;
-        if (rr < 0 || rr >= grid_shape.rows) continue;
-        for (int j = 0; j < cells; ++j) {
-          const int cc = c + j - half;
-          if (cc >= 0 && cc < grid_shape.cols) row[j + i * cells] = grid_shape(rr, cc);
+        if (rr < 0 || rr >= rows || j1 <= j0) {
+          std::fill(p, p + cells, 0.0f);
+          std::fill(q, q + cells, 0.0f);
+          continue;
         }
+        std::fill(p, p + j0, 0.0f);
+        std::fill(q, q + j0, 0.0f);
+        std::copy(scaled[rr] + c + j0 - half, scaled[rr] + c + j1 - half, p + j0);
+        std::copy(squared[rr] + c + j0 - half, squared[rr] + c + j1 - half, q + j0);
+        std::fill(p + j1, p + cells, 0.0f);
+        std::fill(q + j1, q + cells, 0.0f);
       }
     }
-  return patches;
 }
 
 }  // namespace
@@ -106,7 +128,9 @@ void MemoryBank::update(const Memory& memory, const Params& params) {
   revision_ = memory.revision();
 }
 
-InputBank::InputBank(const GridFeatures& g, const Params& params) {
+InputBank::InputBank(const GridFeatures& g, const Params& params) { assign(g, params); }
+
+void InputBank::assign(const GridFeatures& g, const Params& params) {
   const float power = static_cast<float>(params.match.histogram_power);
   for (int c = 0; c < kHistogramChannels; ++c) {
     CV_Assert(g.hist[c].isContinuous());
@@ -123,9 +147,8 @@ InputBank::InputBank(const GridFeatures& g, const Params& params) {
   for (int c = 0; c < kHistogramChannels; ++c) mass += hist_norm2[c];
   max_mass = mass.size() > 0 ? mass.maxCoeff() : 0.0f;
   const int cells = params.histograms.shape_cells;
-  patches = shapePatches(g.shape, cells) / static_cast<float>(params.match.shape_reference);
+  shapePatches(g.shape, cells, static_cast<float>(params.match.shape_reference), patches, patches_sq);
   patch_norm2 = patches.rowwise().squaredNorm() / static_cast<float>(cells * cells);
-  patches_sq = patches.cwiseProduct(patches);
   positions = g.grid.size();
 }
 

@@ -145,7 +145,8 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   if (!same_maps || !same_mask) {
     grid_ = std::make_unique<GridFeatures>(
         sampleGrid(mask_.empty() ? maps : masked(maps, mask_), params_.histograms));
-    input_ = std::make_unique<InputBank>(*grid_, params_);
+    if (input_) input_->assign(*grid_, params_);  // the last frame's storage
+    else input_ = std::make_unique<InputBank>(*grid_, params_);
     grid_source_ = maps.id;
     grid_mask_ = mask_.empty() ? cv::Mat1b() : mask_.clone();
     ++grid_serial_;

@@ -5,6 +5,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "neurodyn/core/bank.h"
 #include "neurodyn/core/error.h"
 #include "neurodyn/core/receptive_field.h"
 #include "neurodyn/core/params.h"
@@ -180,4 +181,42 @@ TEST(RecursiveGridHistograms, SampleGridModesAgree) {
     EXPECT_LT(cv::norm(fast.hist[ch], exact.hist[ch], cv::NORM_INF), 0.005) << channelName(ch);
   }
   EXPECT_EQ(cv::norm(fast.shape, exact.shape, cv::NORM_INF), 0.0);
+}
+
+// The input bank's shape patches (every grid cell's cells x cells window of the sampled shape map,
+// zero outside the grid, / shape_reference) and their squares hold exactly the values of that
+// definition, on grids narrower and wider than a window, at every border.
+TEST(InputBank, ShapePatchesAreTheirDefinitionExactly) {
+  for (const cv::Size size : {cv::Size(80, 60), cv::Size(7, 5), cv::Size(16, 16), cv::Size(1, 20)}) {
+    Params p;
+    GridFeatures g;
+    g.grid.cols = size.width;
+    g.grid.rows = size.height;
+    g.grid.x0 = g.grid.y0 = 2.0;
+    g.grid.step = 4.0;
+    for (int c = 0; c < kHistogramChannels; ++c) g.hist[c] = cv::Mat1f(size.area(), channelBins(c, p.histograms), 0.25f);
+    g.shape = cv::Mat1f(size);
+    cv::randu(g.shape, 0.0f, 3.0f);
+    g.map_size = cv::Size(size.width * 4, size.height * 4);
+    const InputBank in(g, p);
+    const int cells = p.histograms.shape_cells, half = cells / 2;
+    const float ref = static_cast<float>(p.match.shape_reference);
+    ASSERT_EQ(in.patches.rows(), size.area());
+    ASSERT_EQ(in.patches.cols(), cells * cells);
+    ASSERT_EQ(in.patches_sq.rows(), size.area());
+    int differ = 0;
+    for (int r = 0; r < size.height; ++r)
+      for (int c = 0; c < size.width; ++c)
+        for (int i = 0; i < cells; ++i)
+          for (int j = 0; j < cells; ++j) {
+            const int rr = r + i - half, cc = c + j - half;
+            const float v = rr >= 0 && rr < size.height && cc >= 0 && cc < size.width ? g.shape(rr, cc) / ref : 0.0f;
+            const int row = c + r * size.width, col = j + i * cells;
+            differ += in.patches(row, col) != v;
+            differ += in.patches_sq(row, col) != v * v;
+          }
+    EXPECT_EQ(differ, 0) << size;
+    for (int k = 0; k < size.area(); ++k)
+      EXPECT_FLOAT_EQ(in.patch_norm2(k), in.patches.row(k).squaredNorm() / float(cells * cells));
+  }
 }

@@ -53,7 +53,11 @@ struct InputBank {
   Eigen::VectorXf patch_norm2;                      ///< per cell: squared norm / cells^2
   int positions = 0;
 
+  InputBank() = default;
   InputBank(const GridFeatures& grid, const Params& params);
+  /// Everything recomputed for `grid` in the storage already held: a stream of frames of one size
+  /// allocates (and faults in) nothing new; the patches alone are several MB at 640 x 480.
+  void assign(const GridFeatures& grid, const Params& params);
 };
 
 /// Distance from squared norms and a dot product: sqrt(|a|^2 + |b|^2 - 2 a.b), never negative.
