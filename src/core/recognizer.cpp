@@ -31,15 +31,23 @@ Eigen::Map<const Eigen::VectorXf> asVector(const cv::Mat1f& m) {
 
 FeatureMaps masked(const FeatureMaps& maps, const cv::Mat1b& mask) {
   FeatureMaps out = maps;
-  const cv::Mat1b outside = mask == 0;
-  out.hue = maps.hue.clone();
-  out.hue.setTo(kNoFeature, outside);
-  for (int c = 0; c < 3; ++c) {
-    out.orientation[c] = maps.orientation[c].clone();
-    out.orientation[c].setTo(kNoFeature, outside);
-  }
-  out.shape = maps.shape.clone();
-  out.shape.setTo(0.0f, outside);
+  // One pass per map, into blocks a frame before has left (mapAllocator): the map where the mask
+  // lets it through, `none` elsewhere.
+  auto apply = [&mask](const cv::Mat1f& in, float none) {
+    cv::Mat1f o;
+    o.allocator = mapAllocator();
+    o.create(in.size());
+    for (int y = 0; y < in.rows; ++y) {
+      const uchar* m = mask[y];
+      const float* a = in[y];
+      float* b = o[y];
+      for (int x = 0; x < in.cols; ++x) b[x] = m[x] ? a[x] : none;
+    }
+    return o;
+  };
+  out.hue = apply(maps.hue, kNoFeature);
+  for (int c = 0; c < 3; ++c) out.orientation[c] = apply(maps.orientation[c], kNoFeature);
+  out.shape = apply(maps.shape, 0.0f);
   return out;
 }
 

@@ -220,3 +220,35 @@ TEST(InputBank, ShapePatchesAreTheirDefinitionExactly) {
       EXPECT_FLOAT_EQ(in.patch_norm2(k), in.patches.row(k).squaredNorm() / float(cells * cells));
   }
 }
+
+// A bank assigned a grid of another size and then this one holds what a bank made for this one does.
+TEST(InputBank, AssignedAfterAnotherGridEqualsAFreshOne) {
+  const Params p;
+  auto gridOf = [&](cv::Size size, unsigned seed) {
+    GridFeatures g;
+    g.grid.cols = size.width;
+    g.grid.rows = size.height;
+    g.grid.step = 4.0;
+    cv::RNG rng(seed);
+    for (int c = 0; c < kHistogramChannels; ++c) {
+      g.hist[c] = cv::Mat1f(size.area(), channelBins(c, p.histograms));
+      rng.fill(g.hist[c], cv::RNG::UNIFORM, 0.0f, 1.0f);
+    }
+    g.shape = cv::Mat1f(size);
+    rng.fill(g.shape, cv::RNG::UNIFORM, 0.0f, 2.0f);
+    return g;
+  };
+  const GridFeatures a = gridOf({80, 60}, 1), b = gridOf({30, 20}, 2);
+  InputBank reused(a, p);
+  reused.assign(b, p);
+  const InputBank fresh(b, p);
+  for (int c = 0; c < kHistogramChannels; ++c) {
+    EXPECT_TRUE(reused.hist[c] == fresh.hist[c]) << c;
+    EXPECT_TRUE(reused.hist_norm2[c] == fresh.hist_norm2[c]) << c;
+  }
+  EXPECT_TRUE(reused.patches == fresh.patches);
+  EXPECT_TRUE(reused.patches_sq == fresh.patches_sq);
+  EXPECT_TRUE(reused.patch_norm2 == fresh.patch_norm2);
+  EXPECT_EQ(reused.max_mass, fresh.max_mass);
+  EXPECT_EQ(reused.positions, fresh.positions);
+}
