@@ -1,8 +1,9 @@
 // Benchmarks of the recogniser's core (Google Benchmark): make bench-core (one core), make
 // bench-core-cores (the rows with a threads argument, on two cores).
-//   features for a 640 x 480 frame and the receptive-field histograms on its grid (recursive and
-//   exact), with 1 and 2 OpenCV threads; one loop iteration with 1, 30, 100 and 1000 learned views on
-//   that frame; one feed-forward match at 30 views as the baseline; learning one view.
+//   features for a 640 x 480 frame, the receptive-field histograms on its grid (recursive and
+//   exact) and the input bank made from them, with 1 and 2 OpenCV threads; one loop iteration with
+//   1, 30, 100 and 1000 learned views on that frame; one feed-forward match at 30 views as the
+//   baseline; learning one view.
 // Rows without a threads argument run with one OpenCV thread.
 // Figures, not assertions: the machines are shared; compare within one run.
 #include <benchmark/benchmark.h>
@@ -85,6 +86,7 @@ BENCHMARK(BM_GridHistogramsExact640x480)->ArgName("threads")->Arg(1)->Unit(bench
 // The input bank a new grid costs the loop: the histograms in their compared form and the shape
 // patches (every grid cell's window of the shape samples), in the storage of the frame before.
 void BM_InputBank640x480(benchmark::State& state) {
+  const Threads threads(state);
   const Params p;
   const GridFeatures grid = sampleGrid(computeFeatures(frame({640, 480}, 10), p.features), p.histograms);
   InputBank in(grid, p);
@@ -93,7 +95,7 @@ void BM_InputBank640x480(benchmark::State& state) {
     benchmark::DoNotOptimize(in.patches.data());
   }
 }
-BENCHMARK(BM_InputBank640x480)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_InputBank640x480)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 // One iteration on a new frame each time (the grid histograms are part of the cost) ...
 void BM_IterationNewFrame(benchmark::State& state) {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <opencv2/core/utility.hpp>
+
 #include "neurodyn/core/shape.h"
 
 namespace neurodyn {
@@ -27,27 +29,30 @@ void shapePatches(const cv::Mat1f& grid_shape, int cells, float reference, RowMa
   }
   patches.resize(static_cast<Eigen::Index>(rows) * cols, width);
   squares.resize(patches.rows(), width);
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) {
-      float* p = patches.row(c + r * cols).data();
-      float* q = squares.row(c + r * cols).data();
-      // Window columns j0..j1-1 lie on the grid (grid column c + j - half).
-      const int j0 = std::max(0, half - c), j1 = std::min(cells, cols - c + half);
-      for (int i = 0; i < cells; ++i, p += cells, q += cells) {
-        const int rr = r + i - half;
-        if (rr < 0 || rr >= rows || j1 <= j0) {
-          std::fill(p, p + cells, 0.0f);
-          std::fill(q, q + cells, 0.0f);
-          continue;
+  // Grid rows in parallel when OpenCV has several threads (cv::setNumThreads); each writes its own rows.
+  cv::parallel_for_(cv::Range(0, rows), [&](const cv::Range& range) {
+    for (int r = range.start; r < range.end; ++r)
+      for (int c = 0; c < cols; ++c) {
+        float* p = patches.row(c + r * cols).data();
+        float* q = squares.row(c + r * cols).data();
+        // Window columns j0..j1-1 lie on the grid (grid column c + j - half).
+        const int j0 = std::max(0, half - c), j1 = std::min(cells, cols - c + half);
+        for (int i = 0; i < cells; ++i, p += cells, q += cells) {
+          const int rr = r + i - half;
+          if (rr < 0 || rr >= rows || j1 <= j0) {
+            std::fill(p, p + cells, 0.0f);
+            std::fill(q, q + cells, 0.0f);
+            continue;
+          }
+          std::fill(p, p + j0, 0.0f);
+          std::fill(q, q + j0, 0.0f);
+          std::copy(scaled[rr] + c + j0 - half, scaled[rr] + c + j1 - half, p + j0);
+          std::copy(squared[rr] + c + j0 - half, squared[rr] + c + j1 - half, q + j0);
+          std::fill(p + j1, p + cells, 0.0f);
+          std::fill(q + j1, q + cells, 0.0f);
         }
-        std::fill(p, p + j0, 0.0f);
-        std::fill(q, q + j0, 0.0f);
-        std::copy(scaled[rr] + c + j0 - half, scaled[rr] + c + j1 - half, p + j0);
-        std::copy(squared[rr] + c + j0 - half, squared[rr] + c + j1 - half, q + j0);
-        std::fill(p + j1, p + cells, 0.0f);
-        std::fill(q + j1, q + cells, 0.0f);
       }
-    }
+  });
 }
 
 }  // namespace

@@ -130,12 +130,12 @@ NEURODYN_VECTOR_COMPARES void orientationRow(const float* __restrict mag, const 
   }
 }
 
-// Hue [0, 360) where saturation and value suffice, else kNoFeature.
-NEURODYN_VECTOR_COMPARES void hueRow(const float* __restrict h, const float* __restrict s, const float* __restrict v, float min_s,
-            float min_v, int n, float* __restrict out) {
+// Hue [0, 360) where saturation and value suffice, else kNoFeature, from a row of interleaved H, S, V.
+NEURODYN_VECTOR_COMPARES void hueRow(const float* __restrict hsv, float min_s, float min_v, int n, float* __restrict out) {
   for (int x = 0; x < n; ++x) {
-    const float hue = h[x] - 360.0f * static_cast<float>(h[x] >= 360.0f);
-    const bool enough = (s[x] >= min_s) & (v[x] >= min_v);
+    const float h = hsv[3 * x], s = hsv[3 * x + 1], v = hsv[3 * x + 2];
+    const float hue = h - 360.0f * static_cast<float>(h >= 360.0f);
+    const bool enough = (s >= min_s) & (v >= min_v);
     out[x] = enough ? hue : kNoFeature;
   }
 }
@@ -276,16 +276,14 @@ FeatureMaps computeFeatures(const cv::Mat& image, const FeatureParams& params) {
       for (int task = r.start; task < r.end; ++task) {
         if (task == 0) {
           // Hue: OpenCV's float HSV gives H in [0, 360) degrees, S and V in [0, 1].
+          // The hue map is read from the interleaved HSV image (no split into planes).
           cv::Mat hsv;
-          std::array<cv::Mat1f, 3> hsv_planes;
-          pooled({&hsv, &hsv_planes[0], &hsv_planes[1], &hsv_planes[2]});
+          pooled({&hsv});
           cv::cvtColor(smallf, hsv, cv::COLOR_BGR2HSV);
-          cv::split(hsv, hsv_planes.data());
           maps.hue.create(size);
           const float min_s = static_cast<float>(params.hue_min_saturation);
           const float min_v = static_cast<float>(params.hue_min_value);
-          for (int y = 0; y < mh; ++y)
-            hueRow(hsv_planes[0][y], hsv_planes[1][y], hsv_planes[2][y], min_s, min_v, mw, maps.hue[y]);
+          for (int y = 0; y < mh; ++y) hueRow(hsv.ptr<float>(y), min_s, min_v, mw, maps.hue[y]);
         } else {
           const int c = task - 1;
           edgeMaps(cv::Mat1f(planes[c]), g, d, minus_d, c == 0 ? params.edge_threshold_y : params.edge_threshold_c,
