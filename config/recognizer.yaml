@@ -44,6 +44,7 @@ dynamics:                    # the recurrent loop, paper II-D to II-F; times in 
   view_search: false         # several objects, none looked for: each view's own evidence at its best turn (off: the blend)
   view_search_temperature: 2.0   # soft maximum over the views [units of the fused squared distance]
   view_search_stride: 4      # the view search tries every 4th rotation cell (every 45 deg)
+  pattern_on_extent: false   # true: the pattern match reads the input on each view's own extent only
   forward_power: 8.0         # forward pathway weighted by (shift read-out)^power, L1-normalised
   evidence_fraction: 0.25    # inputs weaken below this fraction of a memory's feature mass (0: off)
   rotation_after_shift: true # rotation input gated by the shift field's peak detector (cascade)

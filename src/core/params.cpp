@@ -120,6 +120,7 @@ void describe(Params& p, Visitor& v) {
   v.key("view_search", d.view_search);
   v.key("view_search_temperature", d.view_search_temperature);
   v.key("view_search_stride", d.view_search_stride);
+  v.key("pattern_on_extent", d.pattern_on_extent);
   v.key("forward_power", d.forward_power);
   v.key("rotation_after_shift", d.rotation_after_shift);
   v.key("evidence_fraction", d.evidence_fraction);

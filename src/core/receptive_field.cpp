@@ -391,6 +391,21 @@ std::vector<cv::Mat1f> recursiveGridHistograms(const std::vector<HistogramSource
   return out;
 }
 
+cv::Mat1f cellHistograms(const cv::Mat1f& map, double range, int bins, const Grid& grid) {
+  if (map.empty()) throw Error("cellHistograms: empty feature map");
+  cv::Mat1f out(grid.size(), bins, 0.0f);
+  std::vector<int> col(map.cols);
+  for (int x = 0; x < map.cols; ++x) col[x] = std::clamp(static_cast<int>(std::lround((x - grid.x0) / grid.step)), 0, grid.cols - 1);
+  std::vector<int> bin(map.cols);
+  for (int y = 0; y < map.rows; ++y) {
+    const int row = std::clamp(static_cast<int>(std::lround((y - grid.y0) / grid.step)), 0, grid.rows - 1);
+    binRow(map[y], map.cols, range, bins, bin.data());
+    for (int x = 0; x < map.cols; ++x)
+      if (bin[x] >= 0) out(col[x] + row * grid.cols, bin[x]) += 1.0f;
+  }
+  return out;
+}
+
 GridFeatures sampleGrid(const FeatureMaps& maps, const HistogramParams& p) {
   GridFeatures gf;
   gf.map_size = maps.size();

@@ -143,9 +143,19 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
                                        : (!grid_mask_.empty() && grid_mask_.size() == mask_.size() &&
                                           cv::countNonZero(grid_mask_ != mask_) == 0);
   if (!same_maps || !same_mask) {
-    grid_ = std::make_unique<GridFeatures>(
-        sampleGrid(mask_.empty() ? maps : masked(maps, mask_), params_.histograms));
+    const FeatureMaps cut = mask_.empty() ? FeatureMaps() : masked(maps, mask_);
+    const FeatureMaps& source = mask_.empty() ? maps : cut;
+    grid_ = std::make_unique<GridFeatures>(sampleGrid(source, params_.histograms));
     input_ = std::make_unique<InputBank>(*grid_, params_);
+    for (int c = 0; c < kHistogramChannels; ++c) {
+      if (!dyn_.pattern_on_extent) {
+        cell_hist_[c].resize(0, 0);
+        continue;
+      }
+      const cv::Mat1f h = cellHistograms(source.channel(c), FeatureMaps::range(c),
+                                         featureBins(c, params_.histograms), grid_->grid);
+      cell_hist_[c] = Eigen::Map<const RowMatrix>(h.ptr<float>(), h.rows, h.cols);
+    }
     grid_source_ = maps.id;
     grid_mask_ = mask_.empty() ? cv::Mat1b() : mask_.clone();
     ++grid_serial_;
@@ -395,15 +405,81 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     for (int l = 0; l < n; ++l)
       if (allowed[l]) s_pat(l) = 1.0f;
   } else {
+    // On each view's own extent: the attended window's cells (the shift read-out's superposition of
+    // the grid's per-cell histogram pieces, one row per template cell), weighted by the receptive
+    // field's Gaussian and by the view's extent turned by the rotation read-out, then summed.
+    const bool on_extent = dyn_.pattern_on_extent && cell_hist_[kHue].rows() == in.positions;
+    const int tcells = params_.histograms.shape_cells, half = tcells / 2;
+    const auto& sigmas = params_.histograms.rf_sigmas;
+    std::array<RowMatrix, kHistogramChannels> window;  // cells^2 x feature bins
+    RowMatrix gauss;                                     // cells^2 x receptive-field extents
+    if (on_extent) {
+      for (int c = 0; c < kHistogramChannels; ++c) window[c] = RowMatrix::Zero(m.cells2, cell_hist_[c].cols());
+      const float top = ws.maxCoeff();
+      const int cols = grid.grid.cols, rows = grid.grid.rows;
+      for (int p = 0; p < in.positions; ++p) {
+        const float wp_ = ws(p);
+        if (!(wp_ > 1e-3f * top)) continue;
+        const int px = p % cols, py = p / cols;
+        for (int a = 0; a < tcells; ++a) {
+          const int qy = py + a - half;
+          if (qy < 0 || qy >= rows) continue;
+          for (int b = 0; b < tcells; ++b) {
+            const int qx = px + b - half;
+            if (qx < 0 || qx >= cols) continue;
+            for (int c = 0; c < kHistogramChannels; ++c)
+              window[c].row(b + a * tcells) += wp_ * cell_hist_[c].row(qx + qy * cols);
+          }
+        }
+      }
+      gauss.resize(m.cells2, static_cast<Eigen::Index>(sigmas.size()));
+      const double step = grid.grid.step;
+      for (std::size_t k = 0; k < sigmas.size(); ++k) {
+        const double s2 = sigmas[k] * sigmas[k], cut = params_.histograms.rf_truncate * sigmas[k];
+        for (int a = 0; a < tcells; ++a)
+          for (int b = 0; b < tcells; ++b) {
+            const double dy = (a - half) * step, dx = (b - half) * step;
+            const bool inside = std::abs(dx) <= cut && std::abs(dy) <= cut;
+            gauss(b + a * tcells, static_cast<Eigen::Index>(k)) =
+                inside ? static_cast<float>(std::exp(-0.5 * (dx * dx + dy * dy) / s2) / (2.0 * CV_PI * s2)) : 0.0f;
+          }
+      }
+    }
+    const float power = static_cast<float>(params_.match.histogram_power);
+    // Channel c's forward vector on the cells weighted by `on` (cells^2): per extent, then ^power.
+    auto onCells = [&](int c, const Eigen::VectorXf& on) {
+      const int bins = static_cast<int>(window[c].cols());
+      Eigen::VectorXf out(bins * gauss.cols());
+      for (Eigen::Index k = 0; k < gauss.cols(); ++k)
+        out.segment(k * bins, bins) = window[c].transpose() * on.cwiseProduct(gauss.col(k));
+      out = out.cwiseMax(0.0f);
+      if (power == 0.5f) return Eigen::VectorXf(out.array().sqrt());
+      return Eigen::VectorXf(out.array().pow(power));
+    };
+    // The distance of two vectors relative to the energies compared, |a - b| / sqrt(|a|^2 + |b|^2)
+    // (0 alike, 1 orthogonal): on its own extent a small view has less mass and fewer cells to get
+    // wrong, and the absolute distance would prefer it for its size alone.
+    auto relative = [](const Eigen::VectorXf& a, const Eigen::VectorXf& b) -> float {
+      return (a - b).norm() / std::max(1e-6f, std::sqrt(a.squaredNorm() + b.squaredNorm()));
+    };
     Eigen::MatrixXf sim(n, kChannels);
     for (int l = 0; l < n; ++l) {
+      const Eigen::VectorXf er = m.extents.middleCols(l * rot, rot) * wr;  // on the object, turned
+      const Eigen::VectorXf tr = m.templates.middleCols(l * rot, rot) * wr;
+      if (on_extent) {
+        sim(l, kHue) = -relative(onCells(kHue, er), m.hue.col(l));
+        for (int c = 0; c < 3; ++c) sim(l, kY + c) = -relative(onCells(kY + c, er), m.orient[c].middleCols(l * rot, rot) * wr);
+        sim(l, kShape) = -relative(er.cwiseProduct(fshape), er.cwiseProduct(tr));
+        continue;
+        for (int c = 0; c < 3; ++c) sim(l, kY + c) = -relative(onCells(kY + c, er), m.orient[c].middleCols(l * rot, rot) * wr);
+        sim(l, kShape) = -relative(er.cwiseProduct(fshape), er.cwiseProduct(tr));
+        continue;
+      }
       sim(l, kHue) = -static_cast<float>((f[kHue] - m.hue.col(l)).norm());
       for (int c = 0; c < 3; ++c) {
         const Eigen::VectorXf mr = m.orient[c].middleCols(l * rot, rot) * wr;
         sim(l, kY + c) = -(f[kY + c] - mr).norm();
       }
-      const Eigen::VectorXf tr = m.templates.middleCols(l * rot, rot) * wr;
-      const Eigen::VectorXf er = m.extents.middleCols(l * rot, rot) * wr;  // on the object, turned
       sim(l, kShape) = -(er.cwiseProduct(fshape - tr)).norm() / std::sqrt(cells2);  // per cell, as in the matcher
     }
     // Mean-free over the views that take part.

@@ -181,3 +181,41 @@ TEST(RecursiveGridHistograms, SampleGridModesAgree) {
   }
   EXPECT_EQ(cv::norm(fast.shape, exact.shape, cv::NORM_INF), 0.0);
 }
+
+// The per-cell pieces: every feature pixel counted once, in the cell of its nearest grid centre, and
+// equation (1) at a grid centre rebuilt from them (the Gaussian at each cell's centre times the
+// cell's counts) within a few percent of the field's mass.
+TEST(CellHistograms, CountEveryPixelOnceAndSumToEquationOne) {
+  const cv::Mat1f map = randomMap({96, 80}, 360, 11);
+  const Grid grid = Grid::over(map.size(), 4);
+  const int bins = 16;
+  const cv::Mat1f cells = cellHistograms(map, 360, bins, grid);
+  ASSERT_EQ(cells.rows, grid.size());
+  ASSERT_EQ(cells.cols, bins);
+  EXPECT_NEAR(cv::sum(cells)[0], cv::countNonZero(map >= 0), 0.5);
+  // A map pixel lands in its nearest centre's row.
+  cv::Mat1f one(map.size(), kNoFeature);
+  one(41, 22) = 100.0f;
+  const cv::Mat1f single = cellHistograms(one, 360, bins, grid);
+  const int col = static_cast<int>(std::lround((22 - grid.x0) / grid.step));
+  const int row = static_cast<int>(std::lround((41 - grid.y0) / grid.step));
+  EXPECT_EQ(single(col + row * grid.cols, featureBin(100.0f, 360, bins)), 1.0f);
+  EXPECT_EQ(cv::sum(single)[0], 1.0);
+
+  const double sigma = 8, truncate = 3;
+  for (const auto& at : {cv::Point(10, 9), cv::Point(5, 12)}) {
+    std::vector<double> h(bins, 0.0);
+    for (int r = 0; r < grid.rows; ++r)
+      for (int c = 0; c < grid.cols; ++c) {
+        const double dx = (c - at.x) * grid.step, dy = (r - at.y) * grid.step;
+        if (std::abs(dx) > truncate * sigma || std::abs(dy) > truncate * sigma) continue;
+        const double g = std::exp(-0.5 * (dx * dx + dy * dy) / (sigma * sigma)) / (2 * CV_PI * sigma * sigma);
+        for (int b = 0; b < bins; ++b) h[b] += g * cells(c + r * grid.cols, b);
+      }
+    const auto ref = receptiveFieldHistogram(map, 360, bins, grid.centre(at.x, at.y), sigma, truncate);
+    double mass = 0, err = 0;
+    for (int b = 0; b < bins; ++b) mass += ref[b], err += std::abs(h[b] - ref[b]);
+    EXPECT_LT(err, 0.05 * mass) << "at " << at;
+  }
+  EXPECT_THROW(cellHistograms(cv::Mat1f(), 360, bins, grid), Error);
+}

@@ -36,8 +36,11 @@ Estimate runToDecision(Recognizer& r, const FeatureMaps& maps, const Memory& m, 
 }  // namespace
 
 // The full loop: the known shift and rotation of a synthetic object within one grid step and 10 degrees.
-TEST(Recognizer, RecoversShiftRotationAndIdentity) {
-  const Params p;
+class RecognizerPattern : public ::testing::TestWithParam<bool> {};
+
+TEST_P(RecognizerPattern, RecoversShiftRotationAndIdentity) {
+  Params p;
+  p.dynamics.pattern_on_extent = GetParam();
   const Memory memory = learnAll(p);
   Recognizer rec(p);
   const double step_px = p.histograms.grid_step * p.features.downsample;
@@ -58,6 +61,10 @@ TEST(Recognizer, RecoversShiftRotationAndIdentity) {
     EXPECT_FALSE(rec.mask().empty()) << "the decided object's shape masks the input";
   }
 }
+
+// The whole receptive field (equation 3) and each view's own extent.
+INSTANTIATE_TEST_SUITE_P(Recognizer, RecognizerPattern, ::testing::Values(false, true),
+                         [](const auto& info) { return info.param ? "OnExtent" : "WholeField"; });
 
 // A moving object is tracked: the estimate follows it from frame to frame without a reset, lagging
 // by less than one and a half grid steps at 2 px per frame and 3 iterations per frame.

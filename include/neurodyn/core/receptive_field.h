@@ -41,6 +41,11 @@ std::vector<float> receptiveFieldHistogram(const cv::Mat1f& map, double range, i
 cv::Mat1f gridHistograms(const cv::Mat1f& map, double range, int bins, const Grid& grid,
                          double sigma, double truncate);
 
+/// The pieces equation (1) sums, per grid centre: for every feature bin, the number of map pixels
+/// whose nearest grid centre it is (a grid.size() x bins matrix, row = col + row * cols). A receptive
+/// field over any set of cells (an object's extent) is a weighted sum of these rows.
+cv::Mat1f cellHistograms(const cv::Mat1f& map, double range, int bins, const Grid& grid);
+
 /// One histogram channel of recursiveGridHistograms: its feature map, value range and bins.
 struct HistogramSource {
   const cv::Mat1f* map = nullptr;

@@ -117,6 +117,9 @@ private:
   cv::Mat1b grid_mask_;
   std::unique_ptr<GridFeatures> grid_;
   std::unique_ptr<InputBank> input_;
+  // The grid's per-cell histogram pieces (cellHistograms; positions x feature bins per channel), for
+  // the pattern match on each view's extent; empty when that is off.
+  std::array<RowMatrix, kHistogramChannels> cell_hist_;
   // The last precise read-out (refine.h) and what it was made from: maps, view, angle.
   struct {
     std::uint64_t maps = 0;
