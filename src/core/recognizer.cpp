@@ -462,37 +462,45 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     auto relative = [](const Eigen::VectorXf& a, const Eigen::VectorXf& b) -> float {
       return (a - b).norm() / std::max(1e-6f, std::sqrt(a.squaredNorm() + b.squaredNorm()));
     };
-    Eigen::MatrixXf sim(n, kChannels);
+    // sim: the whole field, absolute distances (equation 4); sim_ext: each view's own extent.
+    Eigen::MatrixXf sim(n, kChannels), sim_ext(n, kChannels);
     for (int l = 0; l < n; ++l) {
       const Eigen::VectorXf er = m.extents.middleCols(l * rot, rot) * wr;  // on the object, turned
       const Eigen::VectorXf tr = m.templates.middleCols(l * rot, rot) * wr;
-      if (on_extent) {
-        sim(l, kHue) = -relative(onCells(kHue, er), m.hue.col(l));
-        for (int c = 0; c < 3; ++c) sim(l, kY + c) = -relative(onCells(kY + c, er), m.orient[c].middleCols(l * rot, rot) * wr);
-        sim(l, kShape) = -relative(er.cwiseProduct(fshape), er.cwiseProduct(tr));
-        continue;
-        for (int c = 0; c < 3; ++c) sim(l, kY + c) = -relative(onCells(kY + c, er), m.orient[c].middleCols(l * rot, rot) * wr);
-        sim(l, kShape) = -relative(er.cwiseProduct(fshape), er.cwiseProduct(tr));
-        continue;
-      }
       sim(l, kHue) = -static_cast<float>((f[kHue] - m.hue.col(l)).norm());
       for (int c = 0; c < 3; ++c) {
         const Eigen::VectorXf mr = m.orient[c].middleCols(l * rot, rot) * wr;
         sim(l, kY + c) = -(f[kY + c] - mr).norm();
       }
       sim(l, kShape) = -(er.cwiseProduct(fshape - tr)).norm() / std::sqrt(cells2);  // per cell, as in the matcher
+      if (on_extent) {
+        sim_ext(l, kHue) = -relative(onCells(kHue, er), m.hue.col(l));
+        for (int c = 0; c < 3; ++c) sim_ext(l, kY + c) = -relative(onCells(kY + c, er), m.orient[c].middleCols(l * rot, rot) * wr);
+        sim_ext(l, kShape) = -relative(er.cwiseProduct(fshape), er.cwiseProduct(tr));
+      }
     }
     // Mean-free over the views that take part.
     std::vector<int> take;
     for (int l = 0; l < n; ++l)
       if (allowed[l]) take.push_back(l);
-    Eigen::VectorXf fused = Eigen::VectorXf::Zero(n_allowed);
-    for (int c = 0; c < kChannels; ++c) {
-      Eigen::VectorXf col(n_allowed);
-      for (int k = 0; k < n_allowed; ++k) col(k) = sim(take[k], c);
-      fused += static_cast<float>(gp[c]) * (col.array() - col.mean()).matrix();
+    auto fuse = [&](const Eigen::MatrixXf& by_channel) {
+      Eigen::VectorXf out = Eigen::VectorXf::Zero(n_allowed);
+      for (int c = 0; c < kChannels; ++c) {
+        Eigen::VectorXf col(n_allowed);
+        for (int k = 0; k < n_allowed; ++k) col(k) = by_channel(take[k], c);
+        out += static_cast<float>(gp[c]) * (col.array() - col.mean()).matrix();
+      }
+      meanFreeNormalised(out);
+      return out;
+    };
+    Eigen::VectorXf fused = fuse(sim);
+    if (on_extent) {
+      // The cascade: on the extent once the shift field holds its peak (before it, the attended place
+      // is not yet one place, and the whole field's absolute match carries how much is there).
+      const float p_on = static_cast<float>(shift_->peakOutput());
+      fused = (1.0f - p_on) * fused + p_on * fuse(sim_ext);
+      meanFreeNormalised(fused);
     }
-    meanFreeNormalised(fused);
     fused *= evidence;
     for (int k = 0; k < n_allowed; ++k) s_pat(take[k]) = fused(k);
   }

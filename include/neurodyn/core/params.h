@@ -183,13 +183,14 @@ struct DynamicsParams {
   /// The view search tries every view_search_stride-th cell of the rotation field (4 of 32: every
   /// 45 degrees; the turned templates are smooth), its cost divided by as much.
   int view_search_stride = 4;
-  /// The pattern match compares each view with the input on that view's own extent (View::extent,
-  /// turned by the rotation read-out): the forward pathway's histograms summed over the receptive
-  /// field's cells that lie on the view, so that what lies around the object at the attended place
-  /// (a textured table, a neighbour) neither helps nor hurts its match. false: the whole receptive
-  /// field, equation (3), for every view alike (the default: on clean views a small view's extent
-  /// fits inside a larger object, and the parts of an object turned in depth that leave the learned
-  /// extent stop counting; see doc/recognition.md for the figures).
+  /// Once the shift field holds its peak, the pattern match compares each view with the input on that
+  /// view's own extent (View::extent, turned by the rotation read-out): the forward pathway's
+  /// histograms summed over the receptive field's cells that lie on the view, so that what lies
+  /// around the object at the attended place (a textured table, a neighbour) neither helps nor hurts
+  /// its match; the shift field's peak detector hands over from the whole field to the extent.
+  /// false: the whole receptive field, equation (3), for every view alike (the default: a small
+  /// view's extent fits inside a larger object, and the parts of an object turned in depth that leave
+  /// the learned extent stop counting; doc/evaluation.md has the figures).
   bool pattern_on_extent = false;
   /// The forward pathway weighs the input by the shift read-out raised to this power (L1-normalised
   /// again): 1 is equation (3); larger values narrow the read-out's broad, saturated peak, whose width
