@@ -19,6 +19,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(ZLIB REQUIRED)
 
 add_message_files(FILES Recognition.msg)
+# The scene inventory's messages (~objects).
+add_message_files(FILES SceneObject.msg SceneObjects.msg)
 add_service_files(FILES Learn.srv Forget.srv List.srv SaveLoad.srv Find.srv)
 generate_messages(DEPENDENCIES std_msgs sensor_msgs geometry_msgs)
 generate_dynamic_reconfigure_options(cfg/Recognizer.cfg)
@@ -540,3 +542,28 @@ endif()
 # ===========================================================================
 # End of the install space.
 # ===========================================================================
+
+# ---------------------------------------------------------------------------
+# The scene inventory: sequential attention with inhibition of return (core),
+# its messages, and its unit tests.
+# ---------------------------------------------------------------------------
+target_sources(neurodyn_core PRIVATE src/core/scene.cpp)
+# RecognizerRos's scene wiring (~scene: ~objects, its markers and tf frames, ~find among them).
+target_sources(neurodyn_ros PRIVATE src/ros/recognizer_ros_scene.cpp)
+# coil_manifest --protocol scene: four objects apart on a texture.
+target_sources(coil_manifest PRIVATE src/tools/coil_manifest/inventory.cpp)
+# What the revisits cost per frame at 1, 5 and 10 objects (figures printed, never asserted).
+add_executable(bench_scene bench/bench_scene.cpp)
+target_link_libraries(bench_scene neurodyn_core)
+if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_scene test/unit/main.cpp test/unit/test_scene.cpp)
+  target_link_libraries(test_scene neurodyn_core)
+  target_compile_definitions(test_scene PRIVATE NEURODYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  # On the simulation: every object listed on its ground truth, the book taken away and put back, the
+  # mug pushed.
+  add_rostest_gtest(test_scene_node test/ros/scene.test test/ros/test_scene.cpp)
+  target_include_directories(test_scene_node PRIVATE ${catkin_INCLUDE_DIRS}
+    ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+  target_link_libraries(test_scene_node ${catkin_LIBRARIES} ${OpenCV_LIBS})
+  add_dependencies(test_scene_node ${PROJECT_NAME}_generate_messages_cpp)
+endif()

@@ -93,3 +93,26 @@ refine:                      # precise position once decided: the winner's shape
   max_offset_cells: 10.0     # the search starts at the last read-out; one farther than this from the
                              # field's peak is dropped for the field's [grid cells]
   twin_margin: 0.1           # the angle followed is kept over its twin (half a circle) within this fit margin
+
+scene:                       # the scene inventory: sequential attention with inhibition of return (scene.h)
+  max_entries: 10            # at most this many objects listed
+  inhibition:                # the inhibition-of-return field on the shift grid: a memory trace of the entries'
+                             # places (no lateral interaction: it rises where they are, decays with tau elsewhere)
+    {tau: 0.5, h: -2.0, beta: 4.0, c_exc: 0.0, sigma_exc: 1.0, c_inh: 0.0, sigma_inh: 3.0, c_glob: 0.0}
+  inhibition_input: 5.0      # its input on a tracked entry's back-projected shape [field units]
+  inhibition_strength: 1.5   # shift input lowered by this times its output (normalised shift input: |s| <= 1)
+  attraction: 0.3            # a revisit raises the shift input at the entry's last place by this ...
+  attraction_sigma_cells: 3.0  # ... with a Gaussian of this width [grid cells]
+  revisit_period: 0.5        # every entry revisited at least this often [s]; the search runs in between
+  search_by_label_max: 8     # with at most this many objects learned, a search looks for one at a time, in turn
+  search_iterations: 40      # a search attempt undecided after this many iterations ends
+  settle_iterations: 0       # a search's decision is taken once it has held this many iterations more
+  verify: true               # a search's proposal is named again on the input cut to its place
+  verify_iterations: 40      # ... within this many iterations, else nothing is listed
+  verify_radius_cells: 3.0   # the cut: the search's back-projection and a disc of this radius [grid cells]
+  confirm_fit: 0.5           # a revisit confirms only where the shape template fits this well (correlation, -1..1)
+  revisit_iterations: 30     # a revisit undecided after this many iterations is a miss
+  lost_after: 1.0            # not confirmed for this long, and a revisit missed since: LOST [s]
+  drop_after: 10.0           # not confirmed for this long: dropped [s]
+  same_place_cells: 4.0      # a decision this near an entry of its label is that entry [grid cells]
+  footprint_overlap: 0.5     # a search decision on another entry's footprint (above this) is not listed

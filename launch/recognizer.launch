@@ -33,6 +33,8 @@
   <arg name="depth" default="false" />
   <arg name="depth_image" default="depth/image_raw" />
   <arg name="depth_for_pose" default="true" />
+  <!-- the scene inventory: ~objects, a tf frame per object (doc/scene.md) -->
+  <arg name="scene" default="false" />
   <arg name="manager" default="recognizer_manager" />
   <arg name="start_manager" default="true" />
   <arg name="bond" default="false" />
@@ -58,5 +60,6 @@
     <param name="table_view/up_frame" value="$(arg table_up_frame)" />
     <param name="depth" value="$(arg depth)" />
     <param name="depth_for_pose" value="$(arg depth_for_pose)" />
+    <param name="scene" value="$(arg scene)" />
   </node>
 </launch>

@@ -21,6 +21,8 @@
   <arg name="robot" default="true" />
   <!-- camera/depth/image_raw: 32FC1 (m) or 16UC1 (mm) -->
   <arg name="depth_encoding" default="32FC1" />
+  <!-- the scenario's clock holds at this time [s] from the start ("": it runs) until scenario/hold_at -->
+  <arg name="hold_at" default="" />
 
   <include if="$(arg robot)" file="$(find neurodyn)/launch/robot.launch">
     <arg name="calibration" value="$(arg calibration)" />
@@ -36,5 +38,6 @@
     <param name="width" value="$(arg width)" />
     <param name="height" value="$(arg height)" />
     <param name="depth_encoding" value="$(arg depth_encoding)" />
+    <param if="$(eval arg('hold_at') != '')" name="hold_at" value="$(arg hold_at)" type="double" />
   </node>
 </launch>

@@ -154,6 +154,28 @@ void describe(Params& p, Visitor& v) {
   v.key("max_offset_cells", r.max_offset_cells);
   v.key("twin_margin", r.twin_margin);
   v.end();
+  auto& s = p.scene;
+  v.begin("scene");
+  v.key("max_entries", s.max_entries);
+  describe(s.inhibition, v, "inhibition");
+  v.key("inhibition_input", s.inhibition_input);
+  v.key("inhibition_strength", s.inhibition_strength);
+  v.key("attraction", s.attraction);
+  v.key("attraction_sigma_cells", s.attraction_sigma_cells);
+  v.key("revisit_period", s.revisit_period);
+  v.key("search_by_label_max", s.search_by_label_max);
+  v.key("search_iterations", s.search_iterations);
+  v.key("settle_iterations", s.settle_iterations);
+  v.key("verify", s.verify);
+  v.key("verify_iterations", s.verify_iterations);
+  v.key("verify_radius_cells", s.verify_radius_cells);
+  v.key("confirm_fit", s.confirm_fit);
+  v.key("revisit_iterations", s.revisit_iterations);
+  v.key("lost_after", s.lost_after);
+  v.key("drop_after", s.drop_after);
+  v.key("same_place_cells", s.same_place_cells);
+  v.key("footprint_overlap", s.footprint_overlap);
+  v.end();
 }
 
 // Reads what the YAML holds; a key it holds that describe() does not name is an error.
@@ -236,6 +258,32 @@ private:
 
 }  // namespace
 
+void validateScene(const SceneParams& s) {
+  require(s.max_entries >= 0 && s.max_entries <= 100, "scene.max_entries in 0..100");
+  const FieldParams& f = s.inhibition;
+  require(f.tau > 0 && f.tau <= 1000 && f.beta > 0 && f.beta <= 100, "scene.inhibition tau in (0, 1000] s, beta in (0, 100]");
+  require(f.sigma_exc >= 0 && f.sigma_exc <= 20 && f.sigma_inh >= 0 && f.sigma_inh <= 20,
+          "scene.inhibition sigmas in [0, 20] cells");
+  require(std::isfinite(f.h) && std::isfinite(f.c_exc) && std::isfinite(f.c_inh) && std::isfinite(f.c_glob),
+          "scene.inhibition h and strengths finite");
+  require(s.inhibition_input >= 0 && s.inhibition_input <= 100, "scene.inhibition_input in [0, 100]");
+  require(s.inhibition_strength >= 0 && s.inhibition_strength <= 100, "scene.inhibition_strength in [0, 100]");
+  require(s.attraction >= 0 && s.attraction <= 100, "scene.attraction in [0, 100]");
+  require(s.attraction_sigma_cells > 0 && s.attraction_sigma_cells <= 64, "scene.attraction_sigma_cells in (0, 64]");
+  require(s.revisit_period >= 0 && s.revisit_period <= 3600, "scene.revisit_period in [0, 3600] s");
+  require(s.search_by_label_max >= 0 && s.search_by_label_max <= 1000, "scene.search_by_label_max in 0..1000");
+  require(s.search_iterations >= 1 && s.search_iterations <= 10000, "scene.search_iterations in 1..10000");
+  require(s.settle_iterations >= 0 && s.settle_iterations <= 1000, "scene.settle_iterations in 0..1000");
+  require(s.verify_iterations >= 1 && s.verify_iterations <= 10000, "scene.verify_iterations in 1..10000");
+  require(s.verify_radius_cells > 0 && s.verify_radius_cells <= 64, "scene.verify_radius_cells in (0, 64]");
+  require(s.confirm_fit >= -1 && s.confirm_fit <= 1, "scene.confirm_fit in [-1, 1]");
+  require(s.revisit_iterations >= 1 && s.revisit_iterations <= 10000, "scene.revisit_iterations in 1..10000");
+  require(s.lost_after >= 0 && s.lost_after <= 3600, "scene.lost_after in [0, 3600] s");
+  require(s.drop_after >= s.lost_after && s.drop_after <= 86400, "scene.drop_after in [lost_after, 86400] s");
+  require(s.same_place_cells > 0 && s.same_place_cells <= 64, "scene.same_place_cells in (0, 64]");
+  require(s.footprint_overlap > 0 && s.footprint_overlap <= 1, "scene.footprint_overlap in (0, 1]");
+}
+
 void validate(const Params& p) {
   const auto& f = p.features;
   require(f.downsample >= 1 && f.downsample <= 16, "features.downsample must be in 1..16");
@@ -291,6 +339,7 @@ void validate(const Params& p) {
   require(p.refine.min_score >= -1 && p.refine.min_score <= 1, "refine.min_score in [-1, 1]");
   require(p.refine.max_offset_cells > 0 && p.refine.max_offset_cells <= 64, "refine.max_offset_cells in (0, 64] grid cells");
   require(p.refine.twin_margin >= 0 && p.refine.twin_margin <= 2, "refine.twin_margin in [0, 2]");
+  validateScene(p.scene);
 }
 
 Params parseParams(const std::string& text, const std::string& origin) {

@@ -73,6 +73,8 @@ RecognizerRos::RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   if (memory_dir_.empty()) memory_dir_ = defaultMemoryDir();
   pnh_.param<std::string>("workspace_frame", workspace_frame_, "");
   pnh_.param("table_z", table_z_, 0.0);
+  pnh_.param("scene", scene_enabled_, false);
+  scene_ = std::make_unique<SceneTracker>(params_);
   std::error_code ec;
   std::filesystem::create_directories(memory_dir_, ec);
   if (ec) ROS_ERROR("neurodyn recogniser: cannot create memory_dir %s: %s", memory_dir_.c_str(), ec.message().c_str());
@@ -81,6 +83,8 @@ RecognizerRos::RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   image_transport::ImageTransport pit(pnh_);
   recognition_pub_ = pnh_.advertise<Recognition>("recognition", 10);
   markers_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("markers", 1);
+  objects_pub_ = pnh_.advertise<SceneObjects>("objects", 10);
+  objects_markers_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("objects_markers", 1);
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_, nh_, false);  // no thread of its own
   table_input_ = std::make_unique<ros_edge::TableInput>(nh_, pnh_, tf_buffer_, workspace_frame_, table_z_);
   if (!workspace_frame_.empty()) {
@@ -231,6 +235,13 @@ template <class P, class C> void mirror(P& p, C& c, bool to_config) {
   link(d.rotation.layer2.tau, c.rotation_tau2);
   link(d.pattern.tau1, c.neuron_tau1);
   link(d.pattern.tau2, c.neuron_tau2);
+  auto& s = p.scene;
+  link(s.max_entries, c.scene_max_entries);
+  link(s.inhibition_strength, c.scene_inhibition_strength);
+  link(s.inhibition.tau, c.scene_inhibition_tau);
+  link(s.revisit_period, c.scene_revisit_period);
+  link(s.lost_after, c.scene_lost_after);
+  link(s.drop_after, c.scene_drop_after);
 }
 
 }  // namespace
@@ -241,6 +252,7 @@ RecognizerConfig RecognizerRos::currentConfig() const {
   mirror(p, c, true);
   c.iterations_per_frame = iterations_per_frame_;
   c.lost_after_frames = lost_after_frames_;
+  c.scene = scene_enabled_;
   return c;
 }
 
@@ -251,6 +263,7 @@ void RecognizerRos::reconfigure(RecognizerConfig& config, uint32_t level) {
   tracker_.setLostAfterFrames(lost_after_frames_);
   Params p = params_;
   mirror(p, config, false);
+  reconfigureScene(config, p);
   if (toYaml(p) == toYaml(params_)) return;
   try {
     validate(p);
@@ -260,6 +273,7 @@ void RecognizerRos::reconfigure(RecognizerConfig& config, uint32_t level) {
     fresh.setTarget(recognizer_.target(), memory);  // still looking for the same object
     params_ = p;
     recognizer_ = std::move(fresh);
+    scene_ = std::make_unique<SceneTracker>(p);  // a fresh inventory with the new core
     memory_ = std::move(memory);
     tracker_.reset();
     last_estimate_ = Estimate();
@@ -285,6 +299,7 @@ void RecognizerRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status
   status.add("time per frame [ms]", f.frames ? f.frame_ms / f.frames : 0.0);
   status.add("time per iteration [ms]", f.iterations ? f.iteration_ms / f.iterations : 0.0);
   status.add("iterations per frame", iterations_per_frame_);
+  status.add("scene objects", scene_enabled_ ? std::to_string(scene_->entries().size()) : std::string("off"));
   status.add("views", memory_.size());
   status.add("objects", memory_.labels().size());
   status.add("state", stateName(tracker_.state()));

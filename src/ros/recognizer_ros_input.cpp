@@ -90,7 +90,9 @@ void RecognizerRos::processImage(const sensor_msgs::ImageConstPtr& msg) {
   if (!memory_.empty()) {
     const FeatureMaps maps = computeFeatures(last_input_, params_.features);
     const Clock::time_point t1 = Clock::now();
-    for (int i = 0; i < iterations_per_frame_; ++i) estimate = recognizer_.step(maps, memory_, params_.dynamics.dt);
+    if (scene_enabled_) estimate = stepScene(maps, msg->header.stamp);
+    else
+      for (int i = 0; i < iterations_per_frame_; ++i) estimate = recognizer_.step(maps, memory_, params_.dynamics.dt);
     figures_.iterations += iterations_per_frame_;
     figures_.iteration_ms += std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
   }
@@ -98,10 +100,20 @@ void RecognizerRos::processImage(const sensor_msgs::ImageConstPtr& msg) {
   figures_.frame_ms += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   last_estimate_ = estimate;
   const RecognitionState state = tracker_.update(estimate);
-  // The table view stays put on the table around the object being followed.
-  const bool following = state == RecognitionState::kRecognized || state == RecognitionState::kDeciding;
-  table_input_->follow(following ? std::optional<cv::Point2d>(estimate.position) : std::nullopt);
+  // The table view stays put on the table around the object being followed (with the scene: the
+  // one ~find follows, so that the entries' places stay where they are in the view).
+  if (scene_enabled_) {
+    const SceneEntry* followed = followedEntry();
+    table_input_->follow(followed ? std::optional<cv::Point2d>(followed->position) : std::nullopt);
+  } else {
+    const bool following = state == RecognitionState::kRecognized || state == RecognitionState::kDeciding;
+    table_input_->follow(following ? std::optional<cv::Point2d>(estimate.position) : std::nullopt);
+  }
   publish(msg->header, state, estimate);
+  if (scene_enabled_) {
+    if (memory_.empty()) scene_->reset();  // nothing learned: an empty scene
+    publishScene(msg->header);
+  }
   ++totals_.answered;
   publishDebug(msg->header, last_image_, estimate);
 }

@@ -67,9 +67,10 @@ void RecognizerRos::publish(const std_msgs::Header& header, RecognitionState sta
   Eigen::Isometry3d w_M_c;
   std::string why = "no workspace_frame set";
   bool metric = false;
-  if (!workspace_frame_.empty() && ((tf_broadcaster_ && state == RecognitionState::kRecognized) || (markers && placed)))
+  if (!workspace_frame_.empty() &&
+      ((tf_broadcaster_ && state == RecognitionState::kRecognized && !scene_enabled_) || (markers && placed)))
     metric = objectPose(header, e_in, pose, why, &w_M_c);
-  if (tf_broadcaster_ && state == RecognitionState::kRecognized) {
+  if (tf_broadcaster_ && state == RecognitionState::kRecognized && !scene_enabled_) {  // the scene: publishScene
     if (metric) {
       pose_pub_.publish(pose);
       geometry_msgs::TransformStamped t;
@@ -168,10 +169,12 @@ void RecognizerRos::publishDebug(const std_msgs::Header& header, const cv::Mat& 
   const bool table_view = table_view_pub_ && table_view_pub_.getNumSubscribers() > 0;
   if (!fields && !backprojection && !overlay && !table_view) return;
   const cv::Mat bgr = toBgr(image);
-  // The fields over the recogniser's own input; the rest on the camera image.
+  // The fields over the recogniser's own input; the rest on the camera image. With the scene on, its
+  // tracker's recogniser is the one that runs.
+  const Recognizer& in_use = scene_enabled_ ? scene_->recognizer() : recognizer_;
   if (fields && !memory_.empty())
     fields_pub_.publish(cv_bridge::CvImage(header, enc::BGR8,
-                                           drawRecognizerState(toBgr(last_input_), recognizer_, estimate, memory_)).toImageMsg());
+                                           drawRecognizerState(toBgr(last_input_), in_use, estimate, memory_)).toImageMsg());
   if (table_view) {
     cv::Mat out = toBgr(last_input_).clone();
     if (!estimate.label.empty())
@@ -181,8 +184,8 @@ void RecognizerRos::publishDebug(const std_msgs::Header& header, const cv::Mat& 
   if (backprojection) {
     // The input where the mask lets it through, a quarter of it elsewhere (all of it while undecided).
     cv::Mat out = bgr.clone();
-    if (!recognizer_.mask().empty()) {
-      const cv::Mat mask = table_input_->maskToCamera(recognizer_.mask());
+    if (!in_use.mask().empty()) {
+      const cv::Mat mask = table_input_->maskToCamera(in_use.mask());
       cv::Mat dim = bgr * 0.25;
       dim.copyTo(out, mask == 0);
     }

@@ -200,14 +200,20 @@ bool RecognizerRos::load(SaveLoad::Request& req, SaveLoad::Response& res) {
 bool RecognizerRos::reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
   std::lock_guard<std::mutex> lock(mutex_);
   recognizer_.reset();
+  scene_->reset();
   tracker_.reset();
   last_estimate_ = Estimate();
   res.success = true;
-  res.message = "fields at rest";
+  res.message = scene_enabled_ ? "fields at rest, the scene empty" : "fields at rest";
   return true;
 }
 
 std::string RecognizerRos::dropVanishedTarget() {
+  if (!scene_follow_.empty()) {  // the scene follows any object again
+    bool known = false;
+    for (const View& v : memory_.views()) known |= v.label == scene_follow_;
+    if (!known) scene_follow_.clear();
+  }
   const std::string target = recognizer_.target();
   if (target.empty()) return "";
   for (const View& v : memory_.views())
@@ -222,6 +228,9 @@ bool RecognizerRos::find(Find::Request& req, Find::Response& res) {
   return answer("find", mutex_, res, [&] {
     if (!req.label.empty() && memory_.empty()) {
       res.message = "find: the memory is empty; learn '" + req.label + "' first";
+    } else if (scene_enabled_) {
+      res.message = findInScene(req.label);  // throws for an unknown label, changing nothing
+      res.success = true;
     } else {
       recognizer_.setTarget(req.label, memory_);  // throws for an unknown label, changing nothing
       tracker_.reset();

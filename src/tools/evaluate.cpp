@@ -1,6 +1,8 @@
 // evaluate: measures the recogniser on a manifest of photographs (see include/neurodyn/core/manifest.h).
 //
-//   rosrun neurodyn evaluate --manifest FILE.csv [--mode feedforward|dynamic|find] [--config FILE]
+//   rosrun neurodyn evaluate --manifest FILE.csv [--mode feedforward|dynamic|find|scene] [--config FILE]
+//   (scene: the scene inventory, scene.h; the test rows of one image are the objects in it, and each
+//   should be listed: recall, precision, pose_ok over rows and entries)
 //   (find: the dynamic loop told which object to look for, the test's first answer: top-down; its
 //   "recognised" only says a decision formed, its pose right is the figure)
 //                            [--out results.csv] [--pos-tol PX] [--angle-tol DEG] [--scale-tol RATIO]
@@ -33,6 +35,7 @@
 #include "neurodyn/core/memory.h"
 #include "neurodyn/core/params.h"
 #include "neurodyn/core/recognizer.h"
+#include "neurodyn/core/scene.h"
 #include "neurodyn/core/symmetry.h"
 #include "neurodyn/core/visualize.h"
 #include "tool_options.h"
@@ -49,7 +52,7 @@ struct Options {
 };
 
 const char* kUsage =
-    "usage: evaluate --manifest FILE.csv [--mode feedforward|dynamic|find] [--config FILE]\n"
+    "usage: evaluate --manifest FILE.csv [--mode feedforward|dynamic|find|scene] [--config FILE]\n"
     "                [--out results.csv] [--pos-tol PX] [--angle-tol DEG] [--scale-tol RATIO]\n"
     "                [--trace DIR [--trace-count N]]   (dynamic mode: a picture per iteration of the\n"
     "                first N test images, default 3, and an animated GIF where ImageMagick is installed)\n";
@@ -77,8 +80,8 @@ Options parseArgs(int argc, char** argv) {
     else throw Error("unknown option " + a);
   });
   if (o.manifest.empty()) throw Error("--manifest is required");
-  if (o.mode != "feedforward" && o.mode != "dynamic" && o.mode != "find")
-    throw Error("--mode must be feedforward, dynamic or find, got '" + o.mode + "'");
+  if (o.mode != "feedforward" && o.mode != "dynamic" && o.mode != "find" && o.mode != "scene")
+    throw Error("--mode must be feedforward, dynamic, find or scene, got '" + o.mode + "'");
   return o;
 }
 
@@ -169,6 +172,101 @@ std::string num(double v, int precision = 4) {
   return s.str();
 }
 
+// --mode scene: the inventory of every test image, from an empty scene, until two search attempts in
+// a row list nothing new (or the iteration budget is spent). Each row (an object in the image) is
+// matched to at most one entry of its label within --pos-tol, nearest pairs first; an entry matches at
+// most one row.
+int runScene(const Options& o, const neurodyn::Params& params, const neurodyn::Memory& memory,
+             const std::vector<neurodyn::TestCase>& tests) {
+  std::ofstream out;
+  if (!o.out.empty()) {
+    out.open(o.out);
+    if (!out) throw Error(o.out + ": cannot write results");
+    out << "image,expected,listed,instance,x,y,angle,pos_err_px,angle_err_deg,recalled,pose_ok,iterations\n";
+  }
+  neurodyn::SceneTracker tracker(params);
+  const double dt = params.dynamics.dt;
+  std::size_t rows = 0, recalled = 0, pose_ok = 0, entries = 0, matched_entries = 0;
+  std::vector<double> per_object, pos_errs, angle_errs;
+  double total_ms = 0;
+  long total_iterations = 0;
+  Progress bar(tests.size(), "test");
+  for (std::size_t i = 0; i < tests.size(); ++i) {
+    const auto& t = tests[i];
+    const cv::Mat img = readImage(t.path, t.first_line, o.manifest);
+    const auto t0 = Clock::now();
+    const neurodyn::FeatureMaps maps = neurodyn::computeFeatures(img, params.features);
+    tracker.reset();
+    const long budget = static_cast<long>(params.scene.search_iterations) * (2 * static_cast<long>(t.answers.size()) + 4);
+    while (tracker.iterations() < budget && tracker.fruitlessSearches() < 2) tracker.step(maps, memory, dt);
+    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    total_ms += ms;
+    total_iterations += tracker.iterations();
+    const auto& listed = tracker.entries();
+    struct Pair { double d; std::size_t row, entry; };
+    std::vector<Pair> pairs;
+    for (std::size_t r = 0; r < t.answers.size(); ++r)
+      for (std::size_t e = 0; e < listed.size(); ++e) {
+        if (listed[e].label != t.answers[r].label) continue;
+        const double d = std::hypot(listed[e].position.x - t.answers[r].x, listed[e].position.y - t.answers[r].y);
+        if (d <= o.pos_tol) pairs.push_back({d, r, e});
+      }
+    std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.d < b.d; });
+    std::vector<int> row_entry(t.answers.size(), -1), entry_row(listed.size(), -1);
+    for (const Pair& p : pairs)
+      if (row_entry[p.row] < 0 && entry_row[p.entry] < 0) {
+        row_entry[p.row] = static_cast<int>(p.entry);
+        entry_row[p.entry] = static_cast<int>(p.row);
+      }
+    rows += t.answers.size();
+    entries += listed.size();
+    for (std::size_t r = 0; r < t.answers.size(); ++r) {
+      const auto& a = t.answers[r];
+      const int k = row_entry[r];
+      double pos_err = NAN, ang_err = NAN;
+      bool ok = false;
+      if (k >= 0) {
+        const neurodyn::SceneEntry& e = listed[k];
+        pos_err = std::hypot(e.position.x - a.x, e.position.y - a.y);
+        ang_err = neurodyn::symmetricAngleError(e.angle_deg, a.angle, a.symmetry);
+        ok = ang_err <= o.angle_tol && (a.scale == 1.0 || std::abs(e.scale / a.scale - 1.0) <= o.scale_tol);
+        ++recalled;
+        ++matched_entries;
+        pose_ok += ok;
+        pos_errs.push_back(pos_err);
+        angle_errs.push_back(ang_err);
+        per_object.push_back(e.found_iterations);
+      }
+      if (out) {
+        out << neurodyn::csvField(a.image) << ',' << neurodyn::csvField(a.label) << ','
+            << (k >= 0 ? neurodyn::csvField(listed[k].label) : "") << ',' << (k >= 0 ? listed[k].instance : -1) << ','
+            << (k >= 0 ? num(listed[k].position.x, 2) : "") << ',' << (k >= 0 ? num(listed[k].position.y, 2) : "")
+            << ',' << (k >= 0 ? num(listed[k].angle_deg, 2) : "") << ',' << num(pos_err, 2) << ',' << num(ang_err, 2)
+            << ',' << (k >= 0) << ',' << ok << ',' << (k >= 0 ? listed[k].found_iterations : 0) << '\n';
+      }
+    }
+    if (out)  // entries that match no row: listed, but not there
+      for (std::size_t e = 0; e < listed.size(); ++e)
+        if (entry_row[e] < 0)
+          out << neurodyn::csvField(t.answers.front().image) << ",," << neurodyn::csvField(listed[e].label) << ','
+              << listed[e].instance << ',' << num(listed[e].position.x, 2) << ',' << num(listed[e].position.y, 2)
+              << ',' << num(listed[e].angle_deg, 2) << ",,,0,0," << listed[e].found_iterations << '\n';
+    bar.update(i + 1);
+  }
+  auto share = [](std::size_t a, std::size_t b) { return b ? static_cast<double>(a) / b : 0.0; };
+  std::cout << "{\"tests\": " << tests.size() << ", \"objects\": " << rows
+            << ", \"recall\": " << num(share(recalled, rows)) << ", \"precision\": " << num(share(matched_entries, entries))
+            << ", \"pose_ok\": " << num(share(pose_ok, rows)) << ", \"entries\": " << entries
+            << ", \"median_pos_err_px\": " << num(median(pos_errs), 2)
+            << ", \"median_angle_err_deg\": " << num(median(angle_errs), 2)
+            << ", \"median_iterations_per_object\": " << num(median(per_object), 1)
+            << ", \"iterations_per_image\": " << num(tests.empty() ? 0.0 : static_cast<double>(total_iterations) / tests.size(), 1)
+            << ", \"ms_per_image\": " << num(tests.empty() ? 0.0 : total_ms / tests.size(), 2)
+            << ", \"ms_per_iteration\": " << num(total_iterations > 0 ? total_ms / total_iterations : 0.0, 3) << "}"
+            << std::endl;
+  return 0;
+}
+
 int run(const Options& o) {
   const neurodyn::Params params =
       o.config.empty() ? neurodyn::Params() : neurodyn::loadParams(o.config);
@@ -183,7 +281,7 @@ int run(const Options& o) {
                   "' is missing or unreadable");
 
   std::ofstream out;
-  if (!o.out.empty()) {
+  if (!o.out.empty() && o.mode != "scene") {  // the scene mode writes its own
     out.open(o.out);
     if (!out) throw Error(o.out + ": cannot write results");
     out << "image,expected,predicted,x,y,angle,pos_err_px,angle_err_deg,recognized,pose_ok,"
@@ -203,6 +301,7 @@ int run(const Options& o) {
     learn_bar.update(i + 1);
   }
 
+  if (o.mode == "scene") return runScene(o, params, memory, tests);
   neurodyn::FeedForwardMatcher matcher(params);
   const neurodyn::DynamicsParams& dynamics = params.dynamics;
   neurodyn::Recognizer recognizer(params);

@@ -101,6 +101,10 @@ then ok "scale and symmetry columns judged"; else bad "scale and symmetry: $(cat
 last=$("$evaluate" --manifest "$tmp/m.csv" --mode find 2>/dev/null | tail -n 1)
 /usr/bin/python3 -c 'import json, sys; d = json.loads(sys.argv[1]); assert d["tests"] == 2 and d["recognized"] == 1.0 and d["median_pos_err_px"] < 4, d' "$last" \
   && ok "find mode" || bad "find mode: $last"
+# --mode scene: the inventory of each image; one object in each, listed at its place.
+last=$("$evaluate" --manifest "$tmp/m.csv" --mode scene 2>/dev/null | tail -n 1)
+/usr/bin/python3 -c 'import json, sys; d = json.loads(sys.argv[1]); assert list(d)[:5] == ["tests", "objects", "recall", "precision", "pose_ok"] and "median_iterations_per_object" in d and "ms_per_image" in d, d; assert d["tests"] == 2 and d["objects"] == 2 and d["recall"] == 1.0 and d["precision"] == 1.0, d' "$last" \
+  && ok "scene mode" || bad "scene mode: $last"
 
 expect_error "missing image" "missing or unreadable" "$H
 train,red.ppm,red,32,32,0

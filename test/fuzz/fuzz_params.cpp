@@ -1,6 +1,6 @@
 // libFuzzer target: the strict parameter YAML reader (parseParams, the body of loadParams). Parameters
 // that parse are written out (toYaml) and must read back, and a Memory and a Recognizer must be
-// constructible from them: what validate() accepts, the node will build.
+// constructible from them (and a SceneTracker): what validate() accepts, the node will build.
 #include <cstdint>
 #include <cstdlib>
 #include <string>
@@ -9,6 +9,7 @@
 #include "neurodyn/core/memory.h"
 #include "neurodyn/core/params.h"
 #include "neurodyn/core/recognizer.h"
+#include "neurodyn/core/scene.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
@@ -25,5 +26,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   neurodyn::Memory memory(p);
   neurodyn::Recognizer recognizer(p);
+  neurodyn::SceneTracker scene(p);
   return 0;
 }

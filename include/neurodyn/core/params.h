@@ -229,16 +229,69 @@ struct RefineParams {
   double twin_margin = 0.1;
 };
 
+/// The scene inventory (scene.h): sequential attention with inhibition of return over the recogniser.
+struct SceneParams {
+  /// At most this many entries; a new object beyond them is not listed.
+  int max_entries = 10;
+  /// The inhibition-of-return field on the shift grid: a memory trace of where the entries are.
+  /// Without lateral interaction it follows its input with time scale tau and decays to h without it.
+  FieldParams inhibition{0.5, -2.0, 4.0, 0.0, 1.0, 0.0, 3.0, 0.0};
+  /// Input of the inhibition field where a tracked entry's back-projected shape lies [field units].
+  double inhibition_input = 5.0;
+  /// The shift input is lowered by this times the inhibition field's output (sigma(u), 0..1), on the
+  /// scale of the recogniser's normalised shift input (|s| <= 1).
+  double inhibition_strength = 1.5;
+  /// A revisit draws on the entry's last place: a Gaussian bump of this height on the shift input ...
+  double attraction = 0.3;
+  /// ... and this width [grid cells].
+  double attraction_sigma_cells = 3.0;
+  /// Every entry is revisited at least this often, while the search runs between revisits [s].
+  double revisit_period = 0.5;
+  /// With at most this many objects (labels) learned, each search attempt looks for one of them, in
+  /// turn (top-down, every turn at every place: round objects decide too); with more, for any at once.
+  int search_by_label_max = 8;
+  /// A search attempt that has not decided after this many iterations ends (and the next begins).
+  int search_iterations = 40;
+  /// A search's decision is taken once it has held for this many iterations more (the back-projection
+  /// has then cut the object out of its surround for the pattern neurons).
+  int settle_iterations = 0;
+  /// A search's proposal is named by a verification on the input cut to its place (true), or listed
+  /// as the search decided it (false).
+  bool verify = true;
+  /// A verification that has not decided after this many iterations lists nothing.
+  int verify_iterations = 40;
+  /// The cut: the search's back-projection, and a disc of this many grid cells around the proposal.
+  double verify_radius_cells = 3.0;
+  /// A revisit confirms its entry only where the view's shape template, turned as decided, fits the
+  /// input's shape map at least this well (normalised correlation coefficient, -1..1): the attraction
+  /// alone confirms nothing.
+  double confirm_fit = 0.5;
+  /// A revisit that has not decided after this many iterations is a miss.
+  int revisit_iterations = 30;
+  /// An entry not confirmed for this long, with a revisit missed since, is LOST [s].
+  double lost_after = 1.0;
+  /// A LOST entry not confirmed for this long is dropped [s].
+  double drop_after = 10.0;
+  /// A decision this near an entry of its label is that entry [grid cells].
+  double same_place_cells = 4.0;
+  /// A search decision where another entry's footprint is above this (0..1) is that entry seen again,
+  /// under another label: not listed.
+  double footprint_overlap = 0.5;
+};
+
 struct Params {
   FeatureParams features;
   HistogramParams histograms;
   MatchParams match;
   DynamicsParams dynamics;
   RefineParams refine;
+  SceneParams scene;
 };
 
 /// Checks ranges; throws neurodyn::Error naming the first bad parameter.
 void validate(const Params& params);
+/// The scene section's part of validate().
+void validateScene(const SceneParams& scene);
 
 /// Reads a parameter file (see config/recognizer.yaml); throws neurodyn::Error naming file and key.
 Params loadParams(const std::string& path);

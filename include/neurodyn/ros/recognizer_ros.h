@@ -35,6 +35,15 @@
 //   its angle is the input's), table_view/*, depth, depth_for_pose; out debug/table_view (the view
 //   with the recognition drawn on it, table view only). A view learned with depth (or in the
 //   table view's geometry) keeps its height above the table, which puts object_pose at its foot.
+// The scene inventory (~scene true, default false; dynamic_reconfigure too; core: scene.h): the loop
+//   attends to one learned object after another (inhibition of return) and keeps a list of them all.
+//   out  objects (neurodyn/SceneObjects, every frame), objects_markers (visualization_msgs/MarkerArray:
+//        a labelled marker per object, in workspace_frame where the pose is known, else in the image's
+//        frame at 1 px = 1 mm), a tf frame "neurodyn_<label>_<instance>" per tracked object with a pose.
+//   recognition is the object attended in this frame; find picks the object of that label ("" any) that
+//   is most confident (ties: nearest the image centre) and drives object_pose and "neurodyn_<label>"
+//   with it. The scene's parameters are config's scene section; the scene clock follows the image
+//   stamps (the frame interval shared among the frame's iterations).
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -65,9 +74,11 @@
 #include "neurodyn/Recognition.h"
 #include "neurodyn/RecognizerConfig.h"
 #include "neurodyn/SaveLoad.h"
+#include "neurodyn/SceneObjects.h"
 #include "neurodyn/core/memory.h"
 #include "neurodyn/core/params.h"
 #include "neurodyn/core/recognizer.h"
+#include "neurodyn/core/scene.h"
 #include "neurodyn/ros/markers.h"
 #include "neurodyn/ros/recognition_state.h"
 
@@ -126,6 +137,19 @@ private:
                       const geometry_msgs::PoseStamped* pose, const Eigen::Isometry3d* workspace_T_camera,
                       const std::string& why);
   void publishDebug(const std_msgs::Header& header, const cv::Mat& image, const Estimate& estimate);
+  /// The scene inventory: ~objects, its markers, a tf frame per object, and object_pose for the one
+  /// followed (~find). Under mutex_.
+  void publishScene(const std_msgs::Header& header);
+  /// Iterations of the scene on this frame; the attended object's estimate. Under mutex_.
+  Estimate stepScene(const FeatureMaps& maps, const ros::Time& stamp);
+  /// The scene's entry ~find follows now (most confident of scene_follow_, ties nearest the input's
+  /// centre), or nullptr. Under mutex_.
+  const SceneEntry* followedEntry() const;
+  /// dynamic_reconfigure's scene group: on/off (the loop changes hands, both from rest) and the scene's
+  /// own parameters (handed to the tracker, its entries kept); p.scene ends as what is in use.
+  void reconfigureScene(const RecognizerConfig& config, Params& p);
+  /// ~find with the scene on: which entry object_pose follows; the answer's message.
+  std::string findInScene(const std::string& label);
 
   ros::NodeHandle nh_, pnh_;
   image_transport::ImageTransport it_;
@@ -164,6 +188,13 @@ private:
   ros::WallTime last_image_time_;
   Estimate last_estimate_;
   std::optional<cv::Point2d> pending_click_;  // a clicked point waiting for the next learn call [px]
+  // The scene inventory (~scene; recognizer_ros_scene.cpp): the tracker, when the last frame came,
+  // what ~find follows.
+  bool scene_enabled_ = false;
+  std::unique_ptr<SceneTracker> scene_;
+  ros::Publisher objects_pub_, objects_markers_pub_;
+  ros::Time scene_last_stamp_;
+  std::string scene_follow_;        // the label ~find asked for ("" any)
   sensor_msgs::CameraInfoConstPtr camera_info_;
   std::optional<ros_edge::ObjectPlacement> last_placement_;  // the markers' last RECOGNIZED place (for LOST)
   std::string markers_where_;  // the frame the last markers went out in, and why (diagnostics)

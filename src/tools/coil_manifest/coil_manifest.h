@@ -1,6 +1,6 @@
 // coil_manifest's parts: the COIL-100 constants, the rows a protocol writes, the image helpers
 // (masks, cut-outs, pasting, procedural clutter; images.cpp) and the protocols, one file each
-// (clean.cpp, scenes.cpp, pairs.cpp, scaled.cpp), found by name in the registry (main.cpp).
+// (clean.cpp, scenes.cpp, pairs.cpp, scaled.cpp, inventory.cpp), found by name in the registry (main.cpp).
 #pragma once
 #include <algorithm>
 #include <array>
@@ -132,6 +132,7 @@ Result placedProtocol(const Options& opt, std::mt19937& rng);
 Result clutterProtocol(const Options& opt, std::mt19937& rng);
 Result pairsProtocol(const Options& opt, std::mt19937& rng);
 Result scaledProtocol(const Options& opt, std::mt19937& rng);
+Result inventoryProtocol(const Options& opt, std::mt19937& rng);
 
 // --- Helpers (images.cpp) -------------------------------------------------------------------------
 

@@ -4,8 +4,8 @@
 //   coil_manifest --coil DIR --objects 31-100 --protocol P --out DIR [--seed N]
 //                 [--views-per-object K]
 //
-// Protocols (see usage()): clean2, clean4 (original files); placed, clutter, pairs, scaled
-// (composed scenes). All randomness comes from one std::mt19937 seeded with --seed and passed by reference,
+// Protocols (see usage()): clean2, clean4 (original files); placed, clutter, pairs, scaled,
+// scene (composed scenes). All randomness comes from one std::mt19937 seeded with --seed and passed by reference,
 // so the same command writes the same files.
 #include "coil_manifest.h"
 
@@ -28,12 +28,14 @@ const char* usage() {
          "                scaled   as placed's learning; test view 0 at 0.7, 0.85, 1.2 and 1.4\n"
          "                         times its size, moved up to 24 px and turned up to 40 deg,\n"
          "                         on 320x320 black (the manifest's scale column)\n"
+         "                scene    as placed's learning; test four objects apart, moved and turned,\n"
+         "                         on a 384x384 texture (each object in K scenes, default 2)\n"
          "  --out DIR     writes DIR/manifest.csv (and DIR/images/ for composed scenes)\n"
          "  --seed N      seed of the one random generator (default 1)\n"
          "  --views-per-object K  at most K test views per object: evenly spread for\n"
          "                clean2/4, the first K of views 0,5,355 for placed/clutter, the first K\n"
          "                of the 2 arrangements for pairs, the first K of the 4 sizes for\n"
-         "                scaled; default all\n";
+         "                scaled, K scenes per object for scene; default all\n";
 }
 
 }  // namespace
@@ -43,6 +45,7 @@ const ProtocolInfo* findProtocol(const std::string& name) {
       {"clean2", clean2Protocol, false, 1}, {"clean4", clean4Protocol, false, 1},
       {"placed", placedProtocol, true, 1},  {"clutter", clutterProtocol, true, 1},
       {"pairs", pairsProtocol, true, 2},    {"scaled", scaledProtocol, true, 1},
+      {"scene", inventoryProtocol, true, 4},
   };
   for (const ProtocolInfo& p : kProtocols)
     if (name == p.name) return &p;
@@ -97,7 +100,7 @@ std::vector<int> parseObjects(const std::string& spec) {
 
 const ProtocolInfo* parseProtocol(const std::string& name) {
   if (const ProtocolInfo* p = findProtocol(name)) return p;
-  throw UsageError("unknown protocol '" + name + "' (clean2, clean4, placed, clutter, pairs, scaled)");
+  throw UsageError("unknown protocol '" + name + "' (clean2, clean4, placed, clutter, pairs, scaled, scene)");
 }
 
 /// Every view of every requested object must be in the folder; names the objects that are not.

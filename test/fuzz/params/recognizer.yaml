@@ -69,3 +69,20 @@ dynamics:                    # the recurrent loop, paper II-D to II-F; times in 
     feed_gain: 4.0
     exc2: 2.0
     inh2: 3.0
+
+scene:                       # the scene inventory: sequential attention with inhibition of return (scene.h)
+  max_entries: 10            # at most this many objects listed
+  inhibition:                # the inhibition-of-return field on the shift grid: a memory trace of the entries'
+                             # places (no lateral interaction: it rises where they are, decays with tau elsewhere)
+    {tau: 0.5, h: -2.0, beta: 4.0, c_exc: 0.0, sigma_exc: 1.0, c_inh: 0.0, sigma_inh: 3.0, c_glob: 0.0}
+  inhibition_input: 5.0      # its input on a tracked entry's back-projected shape [field units]
+  inhibition_strength: 1.5   # shift input lowered by this times its output (normalised shift input: |s| <= 1)
+  attraction: 0.5            # a revisit raises the shift input at the entry's last place by this ...
+  attraction_sigma_cells: 3.0  # ... with a Gaussian of this width [grid cells]
+  revisit_period: 0.5        # every entry revisited at least this often [s]; the search runs in between
+  search_iterations: 40      # a search attempt undecided after this many iterations ends
+  revisit_iterations: 20     # a revisit undecided after this many iterations is a miss
+  lost_after: 1.0            # not confirmed for this long, and a revisit missed since: LOST [s]
+  drop_after: 10.0           # not confirmed for this long: dropped [s]
+  same_place_cells: 4.0      # a decision this near an entry of its label is that entry [grid cells]
+  footprint_overlap: 0.5     # a search decision on another entry's footprint (above this) is not listed

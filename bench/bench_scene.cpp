@@ -1,0 +1,125 @@
+// bench_scene: what keeping the scene inventory current costs per frame, at 1, 5 and 10 objects listed.
+//
+//   rosrun neurodyn bench_scene [--frames N]   (figures printed, never asserted)
+//
+// A 640 x 480 picture of N synthetic objects (three silhouettes in ten colourings, each learned from
+// one view on black) is given to the SceneTracker as a still video: 3 iterations per frame, the scene
+// clock at 30 Hz. Once every object is listed (or 1500 iterations have passed), N frames are timed:
+// milliseconds per frame, the share of iterations spent on revisits, searches and verifications, and
+// how often each entry was confirmed (the revisit period achieved, in frames and in seconds at 30 Hz).
+// The baseline, measured in the same run on the same frames: the single-object recogniser tracking one
+// of the objects (3 iterations per frame, no scene).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+#include "neurodyn/core/error.h"
+#include "neurodyn/core/scene.h"
+#include "../test/unit/test_util.h"
+
+using Clock = std::chrono::steady_clock;
+using namespace neurodyn;
+
+namespace {
+
+constexpr int kIterationsPerFrame = 3;
+constexpr double kFrameRate = 30;
+
+struct Look { cv::Scalar a, b; int variant; };
+
+Look look(int k) {
+  // Ten colourings of the three silhouettes: distinct hues, the second colour turned by 150 degrees.
+  const double hue = 36.0 * k;
+  auto bgr = [](double h) {
+    cv::Mat3b px(1, 1, cv::Vec3b(static_cast<uchar>(std::fmod(h, 360.0) / 2), 220, 230));
+    cv::cvtColor(px, px, cv::COLOR_HSV2BGR);
+    return cv::Scalar(px(0, 0)[0], px(0, 0)[1], px(0, 0)[2]);
+  };
+  return {bgr(hue), bgr(hue + 150), k % 3};
+}
+
+double ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int frames = 100;
+  for (int i = 1; i + 1 < argc; ++i)
+    if (std::string(argv[i]) == "--frames") frames = std::max(1, std::atoi(argv[++i]));
+  try {
+    const Params p;
+    const double dt = p.dynamics.dt, clock_dt = 1.0 / (kFrameRate * kIterationsPerFrame);
+    std::printf("bench_scene: 640 x 480, %d iterations per frame, scene clock at %.0f Hz, %d timed frames\n",
+                kIterationsPerFrame, kFrameRate, frames);
+    std::printf("%8s %8s %10s %12s %9s %9s %9s %14s %14s\n", "objects", "listed", "ms/frame", "baseline ms",
+                "revisit", "search", "verify", "period frames", "period s");
+    for (int n : {1, 5, 10}) {
+      Memory memory(p);
+      for (int k = 0; k < n; ++k) {
+        const Look l = look(k);
+        memory.learn(neurodyn_test::syntheticObject({128, 128}, {63.5, 63.5}, 0, l.a, l.b, l.variant),
+                     "obj" + std::to_string(k), {63.5, 63.5});
+      }
+      // Five columns, two rows, 125 px apart.
+      cv::Mat img(480, 640, CV_8UC3, cv::Scalar::all(0));
+      for (int k = 0; k < n; ++k) {
+        const Look l = look(k);
+        const cv::Point2d at(70 + 125 * (k % 5), 130 + 220 * (k / 5));
+        img = cv::max(img, neurodyn_test::syntheticObject(img.size(), at, 15.0 * k, l.a, l.b, l.variant));
+      }
+      // Each frame is new maps (a video), the same picture.
+      SceneTracker tracker(p);
+      FeatureMaps maps = computeFeatures(img, p.features);
+      for (int i = 0; i < 1500 && static_cast<int>(tracker.entries().size()) < n; ++i) {
+        if (i % kIterationsPerFrame == 0) maps = computeFeatures(img, p.features);
+        tracker.step(maps, memory, dt, clock_dt);
+      }
+      const std::size_t listed = tracker.entries().size();
+      std::map<int, int> confirmations_before;
+      for (const SceneEntry& e : tracker.entries()) confirmations_before[e.id] = e.confirmations;
+      int revisit = 0, search = 0, verify = 0;
+      double scene_ms = 0;
+      for (int f = 0; f < frames; ++f) {
+        const auto t0 = Clock::now();
+        maps = computeFeatures(img, p.features);
+        for (int i = 0; i < kIterationsPerFrame; ++i) {
+          const SceneStep s = tracker.step(maps, memory, dt, clock_dt);
+          revisit += s.activity == SceneStep::Activity::kRevisit;
+          search += s.activity == SceneStep::Activity::kSearch;
+          verify += s.activity == SceneStep::Activity::kVerify;
+        }
+        scene_ms += ms(Clock::now() - t0);
+      }
+      int confirmed = 0;
+      for (const SceneEntry& e : tracker.entries())
+        if (confirmations_before.count(e.id)) confirmed += e.confirmations - confirmations_before[e.id];
+      // Baseline: the recogniser alone, tracking (the fields already settled on one object).
+      Recognizer rec(p);
+      maps = computeFeatures(img, p.features);
+      for (int i = 0; i < 60; ++i) rec.step(maps, memory, dt);
+      double base_ms = 0;
+      for (int f = 0; f < frames; ++f) {
+        const auto t0 = Clock::now();
+        maps = computeFeatures(img, p.features);
+        for (int i = 0; i < kIterationsPerFrame; ++i) rec.step(maps, memory, dt);
+        base_ms += ms(Clock::now() - t0);
+      }
+      const int total = frames * kIterationsPerFrame;
+      // Each entry's mean period between confirmations over the timed frames.
+      const double per_entry = listed > 0 && confirmed > 0 ? static_cast<double>(frames) * listed / confirmed : 0.0;
+      std::printf("%8d %8zu %10.2f %12.2f %8.0f%% %8.0f%% %8.0f%% %14.1f %14.2f\n", n, listed, scene_ms / frames,
+                  base_ms / frames, 100.0 * revisit / total, 100.0 * search / total, 100.0 * verify / total, per_entry,
+                  per_entry / kFrameRate);
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_scene: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
