@@ -112,6 +112,10 @@ scene:                       # the scene inventory: sequential attention with in
   verify_radius_cells: 3.0   # the cut: the search's back-projection and a disc of this radius [grid cells]
   confirm_fit: 0.5           # a revisit confirms only where the shape template fits this well (correlation, -1..1)
   revisit_iterations: 30     # a revisit undecided after this many iterations is a miss
+  track_cells: 2.0           # tracking between attempts: each entry's shape template fitted within this
+                             # many grid cells of its last place (0: off) ...
+  track_period: 0.1          # ... at least this often [s]; ...
+  track_fit: 0.6             # ... a fit this good (correlation, -1..1) confirms it there, a worse is a miss
   lost_after: 1.0            # not confirmed for this long, and a revisit missed since: LOST [s]
   drop_after: 10.0           # not confirmed for this long: dropped [s]
   same_place_cells: 4.0      # a decision this near an entry of its label is that entry [grid cells]

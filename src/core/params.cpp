@@ -171,6 +171,9 @@ void describe(Params& p, Visitor& v) {
   v.key("verify_radius_cells", s.verify_radius_cells);
   v.key("confirm_fit", s.confirm_fit);
   v.key("revisit_iterations", s.revisit_iterations);
+  v.key("track_cells", s.track_cells);
+  v.key("track_period", s.track_period);
+  v.key("track_fit", s.track_fit);
   v.key("lost_after", s.lost_after);
   v.key("drop_after", s.drop_after);
   v.key("same_place_cells", s.same_place_cells);
@@ -278,6 +281,9 @@ void validateScene(const SceneParams& s) {
   require(s.verify_radius_cells > 0 && s.verify_radius_cells <= 64, "scene.verify_radius_cells in (0, 64]");
   require(s.confirm_fit >= -1 && s.confirm_fit <= 1, "scene.confirm_fit in [-1, 1]");
   require(s.revisit_iterations >= 1 && s.revisit_iterations <= 10000, "scene.revisit_iterations in 1..10000");
+  require(s.track_cells >= 0 && s.track_cells <= 16, "scene.track_cells in [0, 16]");
+  require(s.track_period >= 0 && s.track_period <= 60, "scene.track_period in [0, 60] s");
+  require(s.track_fit >= -1 && s.track_fit <= 1, "scene.track_fit in [-1, 1]");
   require(s.lost_after >= 0 && s.lost_after <= 3600, "scene.lost_after in [0, 3600] s");
   require(s.drop_after >= s.lost_after && s.drop_after <= 86400, "scene.drop_after in [lost_after, 86400] s");
   require(s.same_place_cells > 0 && s.same_place_cells <= 64, "scene.same_place_cells in (0, 64]");

@@ -121,15 +121,59 @@ cv::Mat1f SceneTracker::footprintOf(const Estimate& est, const FeatureMaps& maps
 // fits (about 0.85 to 1 on the simulation), the table where it was does not (about 0.15), so that the
 // attraction of a revisit cannot confirm an object that is gone.
 double SceneTracker::shapeFit(const Estimate& est, const FeatureMaps& maps, const Memory& memory) const {
-  if (est.view < 0 || est.view >= static_cast<int>(memory.size())) return -1;
-  const View& v = memory.views()[est.view];
-  if (v.shape.empty()) return -1;
+  const cv::Mat1f t = templateOf(est.view, est.angle_deg, est.scale, memory);
+  if (t.empty()) return -1;
   RefineParams rp = params_.refine;
   rp.min_score = -1;
   rp.search_cells = 1;
-  const Refinement r = refinePosition(maps.shape, rotateTemplate(v.shape, wrapDegrees(est.angle_deg - v.angle_deg)),
-                                      params_.histograms.grid_step, maps.toMap(est.position), rp);
+  const Refinement r = refinePosition(maps.shape, t, params_.histograms.grid_step, maps.toMap(est.position), rp);
   return r.score;
+}
+
+cv::Mat1f SceneTracker::templateOf(int view, double angle_deg, double scale, const Memory& memory) const {
+  if (view < 0 || view >= static_cast<int>(memory.size())) return cv::Mat1f();
+  const View& v = memory.views()[view];
+  if (v.shape.empty()) return cv::Mat1f();
+  cv::Mat1f t = rotateTemplate(v.shape, wrapDegrees(angle_deg - v.angle_deg));
+  if (std::isfinite(scale) && scale > 0 && std::abs(scale - 1.0) > 1e-3) t = scaleTemplate(t, scale);
+  return t;
+}
+
+// Tracking: every entry due (track_period) is fitted where it was last confirmed, within track_cells;
+// the fit's peak inside that window and at least track_fit confirms the entry there and moves its
+// footprint along; else the entry is missed (a revisit attempt decides; LOST after lost_after). A
+// LOST entry whose object is back at its place is revived. The entry a revisit attends is left to it.
+void SceneTracker::track(const FeatureMaps& maps, const Memory& memory) {
+  if (scene_.track_cells <= 0) return;
+  RefineParams rp = params_.refine;
+  rp.min_score = scene_.track_fit;
+  rp.search_cells = scene_.track_cells;
+  const int step = params_.histograms.grid_step;
+  for (SceneEntry& e : entries_) {
+    if (clock_ - e.last_track < scene_.track_period) continue;
+    if (in_attempt_ && activity_ == SceneStep::Activity::kRevisit && e.id == attended_) continue;
+    e.last_track = clock_;
+    const cv::Mat1f t = templateOf(e.view, e.angle_deg, e.scale, memory);
+    if (t.empty()) continue;
+    const Refinement r = refinePosition(maps.shape, t, step, maps.toMap(e.position), rp);
+    if (!(r.valid && r.score >= scene_.track_fit)) {
+      if (e.state == EntryState::kTracked) e.missed = true;
+      continue;
+    }
+    const cv::Point2d p = maps.toImage(r.map_px);
+    const cv::Point2d d = toGrid(p, maps) - toGrid(e.position, maps);
+    if (!e.footprint.empty() && cv::norm(d) > 1e-3) {
+      const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, d.x, 0, 1, d.y);
+      cv::Mat1f moved;
+      cv::warpAffine(e.footprint, moved, shift, e.footprint.size(), cv::INTER_NEAREST, cv::BORDER_CONSTANT, 0);
+      e.footprint = moved;
+    }
+    e.position = p;
+    e.state = EntryState::kTracked;
+    e.last_confirmed = clock_;
+    e.last_visit = clock_;
+    e.missed = false;
+  }
 }
 
 int SceneTracker::freeInstance(const std::string& label) const {
@@ -149,6 +193,7 @@ void SceneTracker::confirm(SceneEntry& e, const Estimate& est, const FeatureMaps
   e.scale = est.scale;
   e.last_confirmed = clock_;
   e.last_visit = clock_;
+  e.last_track = clock_;
   e.missed = false;
   ++e.confirmations;
   e.footprint = footprintOf(est, maps, memory);
@@ -255,6 +300,9 @@ void SceneTracker::endAttempt(const SceneStep& s, const FeatureMaps& maps, const
 // Lists a decision: the entry of its label at that place is confirmed (a lost one revived), else a new
 // entry is made unless the place is another entry's. True when the inventory gained an object.
 bool SceneTracker::list(const Estimate& est, const FeatureMaps& maps, const Memory& memory) {
+  // Only where the view's shape fits the input there, as for a revisit: a decision between objects
+  // (a round view's top-down search drawn to the best colour nearby) lists nothing.
+  if (shapeFit(est, maps, memory) < scene_.confirm_fit) return false;
   SceneEntry* same = nullptr;
   double nearest = scene_.same_place_cells;
   for (SceneEntry& e : entries_) {
@@ -365,6 +413,7 @@ SceneStep SceneTracker::step(const FeatureMaps& maps, const Memory& memory, doub
     in_attempt_ = false;
   }
   clock_ += clock_dt;
+  track(maps, memory);
   updateStates();
   if (!in_attempt_) startAttempt(memory);
 

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 
 #include "neurodyn/core/error.h"
@@ -89,20 +90,57 @@ TEST(Scene, SecondObjectFoundAfterTheFirst) {
   EXPECT_LT(at({300, 80}), 0.1f);
 }
 
-// Revisits confirm an object again and again; it never becomes a second entry.
+// Tracking confirms a still object again and again, and so do revisits where tracking is off; it
+// never becomes a second entry.
 TEST(Scene, NoEntryTwice) {
+  for (const double track_cells : {2.0, 0.0}) {
+    Params p;
+    p.scene.track_cells = track_cells;
+    const Memory memory = learnAll(p);
+    SceneTracker t(p);
+    const FeatureMaps maps = computeFeatures(scene({{2, {200, 180}, 10}}), p.features);
+    int revisits = 0;
+    for (int i = 0; i < 500; ++i)
+      revisits += t.step(maps, memory, p.dynamics.dt, kClockDt).activity == SceneStep::Activity::kRevisit;
+    ASSERT_EQ(t.entries().size(), 1u) << "track_cells " << track_cells;
+    const SceneEntry& e = t.entries()[0];
+    EXPECT_EQ(e.label, "yellow-triangle");
+    EXPECT_EQ(e.state, EntryState::kTracked);
+    if (track_cells > 0) {
+      EXPECT_LT(t.clock() - e.last_confirmed, 2 * p.scene.track_period + kClockDt) << "confirmed by tracking";
+    } else {
+      EXPECT_GT(e.confirmations, 3) << "revisited and confirmed";
+      EXPECT_GT(revisits, 0);
+    }
+  }
+}
+
+// An object pushed slowly (a hand at 8 cm/s seen at 30 Hz: a few pixels a frame) is followed by
+// tracking: its entry stays on it all the way, never missed, never a second entry.
+TEST(Scene, PushedObjectIsFollowedByTracking) {
   const Params p;
   const Memory memory = learnAll(p);
   SceneTracker t(p);
-  const FeatureMaps maps = computeFeatures(scene({{2, {200, 180}, 10}}), p.features);
-  int revisits = 0;
-  for (int i = 0; i < 500; ++i)
-    revisits += t.step(maps, memory, p.dynamics.dt, kClockDt).activity == SceneStep::Activity::kRevisit;
-  ASSERT_EQ(t.entries().size(), 1u);
-  EXPECT_EQ(t.entries()[0].label, "yellow-triangle");
-  EXPECT_GT(t.entries()[0].confirmations, 3) << "revisited and confirmed";
-  EXPECT_GT(revisits, 0);
-  EXPECT_EQ(t.entries()[0].state, EntryState::kTracked);
+  const double dt = p.dynamics.dt;
+  cv::Point2d at(110, 120);
+  runStill(t, computeFeatures(scene({{0, at, 0}, {2, {280, 280}, 0}}), p.features), memory, 600, dt);
+  ASSERT_EQ(t.entries().size(), 2u);
+  const SceneEntry* before = findLabel(t, "red-L");
+  ASSERT_NE(before, nullptr);
+  const int id = before->id;
+  double worst = 0;
+  for (int frame = 0; frame < 40; ++frame) {
+    at.x += 3;  // 120 px in all
+    runFor(t, computeFeatures(scene({{0, at, 0}, {2, {280, 280}, 0}}), p.features), memory, 3, dt);
+    const SceneEntry* e = t.entry(id);
+    ASSERT_NE(e, nullptr) << "frame " << frame;
+    EXPECT_FALSE(e->missed) << "frame " << frame;
+    worst = std::max(worst, cv::norm(e->position - at));
+  }
+  const double step_px = p.histograms.grid_step * p.features.downsample;
+  EXPECT_LT(worst, 2 * step_px) << "the entry lags the object by at most a frame's push and a cell";
+  EXPECT_LT(cv::norm(t.entry(id)->position - at), step_px);
+  EXPECT_EQ(t.entries().size(), 2u);
 }
 
 // An object taken away: its entry is LOST after lost_after, the inhibition trace at its place decays,

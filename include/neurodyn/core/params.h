@@ -268,6 +268,13 @@ struct SceneParams {
   double confirm_fit = 0.5;
   /// A revisit that has not decided after this many iterations is a miss.
   int revisit_iterations = 30;
+  /// Tracking between attempts: every entry's view, turned as last confirmed, is fitted to the input's
+  /// shape map within track_cells of its last place at least every track_period seconds; a fit of at
+  /// least track_fit (correlation, -1..1) confirms it there (a moved object's entry follows it), a
+  /// worse one is a miss (a revisit attempt then decides). 0 cells turns tracking off.
+  double track_cells = 2.0;
+  double track_period = 0.1;
+  double track_fit = 0.6;
   /// An entry not confirmed for this long, with a revisit missed since, is LOST [s].
   double lost_after = 1.0;
   /// A LOST entry not confirmed for this long is dropped [s].

@@ -16,6 +16,12 @@
 // another object than the cut was made for cuts again by its own back-projection and names once more,
 // until name and cut agree (three rounds at most); that decision is listed.
 //
+// Between attempts every entry is tracked: its view's shape template, turned as last confirmed, is
+// fitted to the input's shape map within track_cells of its last place (refine.h's correlation) at
+// least every track_period; a good fit confirms it there, so that an entry follows an object that is
+// pushed or carried slowly and a still one needs no revisit attempt; a poor fit (the object gone,
+// moved farther, or hidden) is a miss, and the entry is revisited.
+//
 // Entries are revisited in turn, the oldest visit first, whenever one is older than revisit_period;
 // a search attempt follows every revisit, so a newly put down object is found while the entries are
 // kept current. An entry is thus visited at least every max(revisit_period, entries x (revisit +
@@ -68,8 +74,9 @@ struct SceneEntry {
   double scale = 1;          ///< size relative to the learned view [ratio]
   double first_seen = 0;     ///< scene clock [s]
   double last_confirmed = 0; ///< scene clock [s]
-  double last_visit = 0;     ///< scene clock [s] of the last attempt about this entry
-  bool missed = false;       ///< a revisit has missed it since it was last confirmed
+  double last_visit = 0;     ///< scene clock [s] of the last attempt about this entry (or tracking that confirmed it)
+  double last_track = 0;     ///< scene clock [s] of the last tracking fit
+  bool missed = false;       ///< a revisit or the tracking has missed it since it was last confirmed
   int confirmations = 0;
   int found_iterations = 0;  ///< iterations the attempt that created it took
   cv::Mat1f footprint;       ///< back-projected shape at the last confirmed pose (shift grid, 0..1)
@@ -133,6 +140,9 @@ private:
   void updateStates();
   int freeInstance(const std::string& label) const;
   double shapeFit(const Estimate& est, const FeatureMaps& maps, const Memory& memory) const;
+  /// The view's shape template of `e`, turned and sized as last confirmed; empty without one.
+  cv::Mat1f templateOf(int view, double angle_deg, double scale, const Memory& memory) const;
+  void track(const FeatureMaps& maps, const Memory& memory);
 
   Params params_;
   SceneParams scene_;
