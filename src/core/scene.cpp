@@ -14,6 +14,11 @@
 
 namespace neurodyn {
 
+namespace {
+// Tracking moves an entry only to a fit better than at its place by this (correlation).
+constexpr double kTrackMoveMargin = 0.05;
+}  // namespace
+
 const char* entryStateName(EntryState s) { return s == EntryState::kTracked ? "tracked" : "lost"; }
 
 SceneTracker::SceneTracker(const Params& params)
@@ -35,6 +40,7 @@ void SceneTracker::reset() {
   attempt_iterations_ = 0;
   last_was_attempt_ = false;
   search_label_index_ = -1;
+  search_by_label_ = false;
   fruitless_searches_ = 0;
   iterations_ = 0;
   clock_ = 0;
@@ -156,11 +162,19 @@ void SceneTracker::track(const FeatureMaps& maps, const Memory& memory) {
     const cv::Mat1f t = templateOf(e.view, e.angle_deg, e.scale, memory);
     if (t.empty()) continue;
     const Refinement r = refinePosition(maps.shape, t, step, maps.toMap(e.position), rp);
-    if (!(r.valid && r.score >= scene_.track_fit)) {
+    // Where it fits at its place about as well as anywhere in the window, it stays where the last
+    // decision put it (a still object keeps the recogniser's read-out; a neighbour touching it does
+    // not pull it over); it moves only to a clearly better fit.
+    RefineParams here_rp = rp;
+    here_rp.min_score = -1;
+    here_rp.search_cells = 0.5;
+    const double here = refinePosition(maps.shape, t, step, maps.toMap(e.position), here_rp).score;
+    const bool stays = here >= scene_.track_fit && !(r.valid && r.score > here + kTrackMoveMargin);
+    if (!stays && !(r.valid && r.score >= scene_.track_fit)) {
       if (e.state == EntryState::kTracked) e.missed = true;
       continue;
     }
-    const cv::Point2d p = maps.toImage(r.map_px);
+    const cv::Point2d p = stays ? e.position : maps.toImage(r.map_px);
     const cv::Point2d d = toGrid(p, maps) - toGrid(e.position, maps);
     if (!e.footprint.empty() && cv::norm(d) > 1e-3) {
       const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, d.x, 0, 1, d.y);
@@ -171,7 +185,9 @@ void SceneTracker::track(const FeatureMaps& maps, const Memory& memory) {
     e.position = p;
     e.state = EntryState::kTracked;
     e.last_confirmed = clock_;
-    e.last_visit = clock_;
+    // An entry a revisit has confirmed once needs no more revisits while tracking confirms it; a new
+    // one is revisited first (a revisit corrects a listing on the wrong object or at the wrong turn).
+    if (e.confirmations >= 2) e.last_visit = clock_;
     e.missed = false;
   }
 }
@@ -222,8 +238,10 @@ void SceneTracker::startAttempt(const Memory& memory) {
     if (static_cast<int>(labels.size()) <= scene_.search_by_label_max) {
       search_label_index_ = (search_label_index_ + 1) % static_cast<int>(labels.size());
       recognizer_.setTarget(labels[search_label_index_], memory);
+      search_by_label_ = true;
     } else {
       recognizer_.setTarget("", memory);
+      search_by_label_ = false;
     }
   }
   attempt_iterations_ = 0;
@@ -262,7 +280,10 @@ void SceneTracker::endAttempt(const SceneStep& s, const FeatureMaps& maps, const
     }
     return;
   }
-  if (activity_ == SceneStep::Activity::kSearch && s.decided && scene_.verify) {
+  // A search for one label that found it where its shape fits well: named top-down, listed at once.
+  const bool named = activity_ == SceneStep::Activity::kSearch && s.decided && search_by_label_ &&
+                     shapeFit(est, maps, memory) >= scene_.label_search_fit;
+  if (activity_ == SceneStep::Activity::kSearch && s.decided && scene_.verify && !named) {
     verify_rounds_ = 0;
     proposal_label_ = est.label;
     proposal_ = est;
@@ -300,9 +321,10 @@ void SceneTracker::endAttempt(const SceneStep& s, const FeatureMaps& maps, const
 // Lists a decision: the entry of its label at that place is confirmed (a lost one revived), else a new
 // entry is made unless the place is another entry's. True when the inventory gained an object.
 bool SceneTracker::list(const Estimate& est, const FeatureMaps& maps, const Memory& memory) {
-  // Only where the view's shape fits the input there, as for a revisit: a decision between objects
-  // (a round view's top-down search drawn to the best colour nearby) lists nothing.
-  if (shapeFit(est, maps, memory) < scene_.confirm_fit) return false;
+  // A search for one label names its object top-down: it lists only where the view's shape fits the
+  // input there, as for a revisit, so that a decision between objects (a round view's search drawn to
+  // the best colour nearby) lists nothing. A search for any object is named by its verification.
+  if (search_by_label_ && shapeFit(est, maps, memory) < scene_.confirm_fit) return false;
   SceneEntry* same = nullptr;
   double nearest = scene_.same_place_cells;
   for (SceneEntry& e : entries_) {

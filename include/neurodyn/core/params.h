@@ -262,6 +262,10 @@ struct SceneParams {
   int verify_iterations = 40;
   /// The cut: the search's back-projection, and a disc of this many grid cells around the proposal.
   double verify_radius_cells = 3.0;
+  /// A search for one label (search_by_label_max) names its object top-down; its decision is listed
+  /// without a verification where the view's shape fits the input there at least this well
+  /// (correlation, -1..1; above 1: always verified).
+  double label_search_fit = 0.8;
   /// A revisit confirms its entry only where the view's shape template, turned as decided, fits the
   /// input's shape map at least this well (normalised correlation coefficient, -1..1): the attraction
   /// alone confirms nothing.

@@ -152,6 +152,7 @@ private:
   std::string proposal_label_;  // what the cut being verified was made for
   Estimate proposal_;           // the search's decision that it was made from
   int search_label_index_ = -1; // the label the last search by label looked for
+  bool search_by_label_ = false; // the attempt running is a search for one label
   int verify_rounds_ = 0;
   std::unique_ptr<Field> inhibition_;
   cv::Mat1f bias_;
