@@ -6,7 +6,8 @@
 // one view on black) is given to the SceneTracker as a still video: 3 iterations per frame, the scene
 // clock at 30 Hz. Once every object is listed (or 1500 iterations have passed), N frames are timed:
 // milliseconds per frame, the share of iterations spent on revisits, searches and verifications, and
-// how often each entry was confirmed (the revisit period achieved, in frames and in seconds at 30 Hz).
+// how often each entry was confirmed, by a revisit or by tracking (the mean and the longest time
+// between two confirmations of one entry, in seconds at 30 Hz).
 // The baseline, measured in the same run on the same frames: the single-object recogniser tracking one
 // of the objects (3 iterations per frame, no scene).
 #include <algorithm>
@@ -58,7 +59,7 @@ int main(int argc, char** argv) {
     std::printf("bench_scene: 640 x 480, %d iterations per frame, scene clock at %.0f Hz, %d timed frames\n",
                 kIterationsPerFrame, kFrameRate, frames);
     std::printf("%8s %8s %10s %12s %9s %9s %9s %14s %14s\n", "objects", "listed", "ms/frame", "baseline ms",
-                "revisit", "search", "verify", "period frames", "period s");
+                "revisit", "search", "verify", "mean period s", "worst period s");
     for (int n : {1, 5, 10}) {
       Memory memory(p);
       for (int k = 0; k < n; ++k) {
@@ -81,8 +82,10 @@ int main(int argc, char** argv) {
         tracker.step(maps, memory, dt, clock_dt);
       }
       const std::size_t listed = tracker.entries().size();
-      std::map<int, int> confirmations_before;
-      for (const SceneEntry& e : tracker.entries()) confirmations_before[e.id] = e.confirmations;
+      std::map<int, double> last;  // each entry's last confirmation [s, scene clock]
+      for (const SceneEntry& e : tracker.entries()) last[e.id] = e.last_confirmed;
+      const double clock_start = tracker.clock();
+      std::vector<double> gaps;
       int revisit = 0, search = 0, verify = 0;
       double scene_ms = 0;
       for (int f = 0; f < frames; ++f) {
@@ -93,12 +96,18 @@ int main(int argc, char** argv) {
           revisit += s.activity == SceneStep::Activity::kRevisit;
           search += s.activity == SceneStep::Activity::kSearch;
           verify += s.activity == SceneStep::Activity::kVerify;
+          for (const SceneEntry& e : tracker.entries()) {
+            auto it = last.find(e.id);
+            if (it == last.end() || e.last_confirmed <= it->second) continue;
+            gaps.push_back(e.last_confirmed - it->second);
+            it->second = e.last_confirmed;
+          }
         }
         scene_ms += ms(Clock::now() - t0);
       }
-      int confirmed = 0;
-      for (const SceneEntry& e : tracker.entries())
-        if (confirmations_before.count(e.id)) confirmed += e.confirmations - confirmations_before[e.id];
+      // An entry not confirmed since the timing began: its gap so far.
+      for (const auto& [id, t] : last)
+        if (t < clock_start) gaps.push_back(tracker.clock() - t);
       // Baseline: the recogniser alone, tracking (the fields already settled on one object).
       Recognizer rec(p);
       maps = computeFeatures(img, p.features);
@@ -111,11 +120,11 @@ int main(int argc, char** argv) {
         base_ms += ms(Clock::now() - t0);
       }
       const int total = frames * kIterationsPerFrame;
-      // Each entry's mean period between confirmations over the timed frames.
-      const double per_entry = listed > 0 && confirmed > 0 ? static_cast<double>(frames) * listed / confirmed : 0.0;
-      std::printf("%8d %8zu %10.2f %12.2f %8.0f%% %8.0f%% %8.0f%% %14.1f %14.2f\n", n, listed, scene_ms / frames,
-                  base_ms / frames, 100.0 * revisit / total, 100.0 * search / total, 100.0 * verify / total, per_entry,
-                  per_entry / kFrameRate);
+      double mean = 0, worst = 0;
+      for (double g : gaps) mean += g / gaps.size(), worst = std::max(worst, g);
+      std::printf("%8d %8zu %10.2f %12.2f %8.0f%% %8.0f%% %8.0f%% %14.2f %14.2f\n", n, listed, scene_ms / frames,
+                  base_ms / frames, 100.0 * revisit / total, 100.0 * search / total, 100.0 * verify / total, mean,
+                  worst);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_scene: %s\n", e.what());
