@@ -1,5 +1,5 @@
 // test/ros/scene.test: the scene inventory on the simulation (config/scenarios/scene.yaml, the demo's
-// table with five objects). The scenario is held at its start; every object is learned at the pixel
+// table with five objects; the recogniser on the table view with depth, as in the demo). The scenario is held at its start; every object is learned at the pixel
 // where its ground-truth frame (gt/<name>, on the table under its middle) appears; the inventory is then
 // emptied (~reset) and must list every object, once, within 3 s of the first frame, each with its table
 // pose within 1 cm of gt/<name>. Then the scenario runs: the book is taken away (LOST within 2 s of
@@ -8,7 +8,8 @@
 // moment the scenario's clock passed the event to the ~objects message that shows it. The times are
 // figures, printed against their targets (3 s, 2 s, 3 s), not asserted: they depend on how fast the
 // machine runs the loop; the test asserts what is listed, where, and that it happens within generous
-// deadlines.
+// deadlines (wide enough for the sanitizer build). The mug's entry is printed every half second of
+// scenario time over the push.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
@@ -94,7 +95,7 @@ TEST(Scene, ListsEveryObjectFollowsLosesAndFindsThemAgain) {
       if (!tracked(n)) return false;
     return true;
   };
-  const bool listed = waitFor(allListed, 60);
+  const bool listed = waitFor(allListed, 180);
   const double listed_s = (objects->header.stamp - first_frame->header.stamp).toSec();
   std::printf("[ figures  ] scene: %zu objects listed %.2f s after the first frame (of %zu learned; target 3 s)\n",
               objects->objects.size(), listed_s, kNames.size());
@@ -137,7 +138,7 @@ TEST(Scene, ListsEveryObjectFollowsLosesAndFindsThemAgain) {
   EXPECT_TRUE(lost);
   ASSERT_TRUE(waitFor([&] { return scenario_time >= 8.06; }, 120)) << "scenario time " << scenario_time;
   const ros::WallTime back = ros::WallTime::now();
-  const bool relisted = waitFor([&] { return tracked("book") != nullptr; }, 60);
+  const bool relisted = waitFor([&] { return tracked("book") != nullptr; }, 120);
   const double relisted_s = (ros::WallTime::now() - back).toSec();
   std::printf("[ figures  ] scene: book put down: listed again %.2f s after (target 3 s)\n", relisted_s);
   EXPECT_TRUE(relisted);
