@@ -132,7 +132,7 @@ void RecognizerRos::publishMarkers(const std_msgs::Header& header, RecognitionSt
 }
 
 bool RecognizerRos::objectPose(const std_msgs::Header& header, const Estimate& e, geometry_msgs::PoseStamped& pose,
-                               std::string& why, Eigen::Isometry3d* workspace_T_camera) {
+                               std::string& why, Eigen::Isometry3d* workspace_T_camera, std::string* source) {
   const double height =
       e.view >= 0 && e.view < int(memory_.size()) ? memory_.views()[e.view].height_m : std::nan("");
   const HistogramParams& hp = params_.histograms;
@@ -143,6 +143,7 @@ bool RecognizerRos::objectPose(const std_msgs::Header& header, const Estimate& e
     why = on_table.error;
     return false;
   }
+  if (source) *source = on_table.source;
   const Eigen::Vector3d& p = on_table.position;
   tf2::Quaternion yaw;
   yaw.setRPY(0, 0, on_table.yaw);

@@ -80,6 +80,7 @@ void RecognizerRos::publishScene(const std_msgs::Header& header) {
   const bool have_camera = camera_info_ && camera.fromCameraInfo(camera_info_) && camera.fx() > 0;
   const SceneEntry* followed = followedEntry();
   int marker_base = 0;
+  std::map<int, ScenePose> depth_poses;
   for (const SceneEntry& e : scene_->entries()) {
     const Estimate e_in = asEstimate(e);
     const Estimate e_cam = table_input_->toCamera(e_in);
@@ -100,8 +101,23 @@ void RecognizerRos::publishScene(const std_msgs::Header& header) {
     if (!workspace_frame_.empty()) {
       std_msgs::Header when = header;
       when.stamp = o.last_confirmed;
-      o.pose_valid = objectPose(when, e_in, o.pose, why, &w_M_c);
+      std::string source;
+      o.pose_valid = objectPose(when, e_in, o.pose, why, &w_M_c, &source);
       if (!o.pose_valid) ROS_WARN_THROTTLE(10.0, "neurodyn recogniser: no pose for the scene's objects: %s", why.c_str());
+      // A still entry keeps its pose from depth through frames whose depth image has not come (the
+      // foot would fall back on the learned height, a centimetre or so off, and the frame jitter).
+      const auto kept = scene_depth_poses_.find(e.id);
+      const bool still = kept != scene_depth_poses_.end() && kept->second.position == e.position &&
+                         kept->second.angle_deg == e.angle_deg;
+      if (o.pose_valid && source == "depth") {
+        depth_poses[e.id] = {e.position, e.angle_deg, o.pose, w_M_c};
+      } else if (still) {
+        o.pose = kept->second.pose;
+        o.pose.header.stamp = when.stamp;
+        w_M_c = kept->second.workspace_T_camera;
+        o.pose_valid = true;
+        depth_poses[e.id] = kept->second;
+      }
     }
     const bool tracked = e.state == EntryState::kTracked;
     if (tf_broadcaster_ && tracked && o.pose_valid) {
@@ -155,6 +171,7 @@ void RecognizerRos::publishScene(const std_msgs::Header& header) {
     }
     msg->objects.push_back(std::move(o));
   }
+  scene_depth_poses_ = std::move(depth_poses);  // the entries of this frame only
   objects_pub_.publish(msg);
   if (markers_wanted) objects_markers_pub_.publish(markers);
 }

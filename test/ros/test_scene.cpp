@@ -75,15 +75,15 @@ TEST(Scene, ListsEveryObjectFollowsLosesAndFindsThemAgain) {
     // With the frame's depth, as a view is taught on the robot: it keeps the object's height and
     // footprint, which put its pose on its foot. A frame whose depth had not come yet is taught again.
     neurodyn::Learn learn = neurodyn_test::learnAtPixel(n, at.x, at.y);
-    for (int attempt = 0; attempt < 10; ++attempt) {
+    for (int attempt = 0;; ++attempt) {
       learn = neurodyn_test::learnAtPixel(n, at.x, at.y);
       ASSERT_TRUE(neurodyn_test::learnOnceAnImageIsThere(learn));
       ASSERT_TRUE(learn.response.success) << learn.response.message;
-      if (learn.response.message.find("no depth image") == std::string::npos) break;
+      if (learn.response.message.find("no depth image") == std::string::npos || attempt == 5) break;
       neurodyn::Forget forget;
       forget.request.label = n;
       ASSERT_TRUE(ros::service::call("/recognizer/forget", forget));
-      spinFor(0.3);
+      spinFor(1.0);  // the next frames, with their depth
     }
     std::printf("[ figures  ] scene: learned %s at (%.1f, %.1f) px: %s\n", n.c_str(), at.x, at.y,
                 learn.response.message.c_str());
@@ -175,9 +175,10 @@ TEST(Scene, ListsEveryObjectFollowsLosesAndFindsThemAgain) {
         if (scenario_time >= next_print && o.pose_valid) {
           next_print = scenario_time + 0.5;
           const Eigen::Vector3d now = truth("mug");
-          std::printf("[ figures  ] scene: t %.1f s mug #%d id %d %s at (%.3f, %.3f) m, %.1f mm from gt/mug, "
-                      "confirmed %.2f s before\n", scenario_time, o.instance, o.id,
-                      o.state == neurodyn::SceneObject::LOST ? "LOST" : "tracked", o.pose.pose.position.x,
+          std::printf("[ figures  ] scene: t %.1f s mug #%d id %d %s at (%.1f, %.1f) px %.1f deg, (%.3f, %.3f) m, "
+                      "%.1f mm from gt/mug, confirmed %.2f s before\n", scenario_time, o.instance, o.id,
+                      o.state == neurodyn::SceneObject::LOST ? "LOST" : "tracked", o.x, o.y, o.angle * 180 / M_PI,
+                      o.pose.pose.position.x,
                       o.pose.pose.position.y,
                       std::hypot(o.pose.pose.position.x - now.x(), o.pose.pose.position.y - now.y()) * 1000,
                       (objects->header.stamp - o.last_confirmed).toSec());

@@ -46,6 +46,7 @@
 //   stamps (the frame interval shared among the frame's iterations).
 #pragma once
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -129,8 +130,9 @@ private:
   std::string persist();
   void publish(const std_msgs::Header& header, RecognitionState state, const Estimate& estimate);
   /// The recognised object on the table plane; false (and why) when it cannot be had.
+  /// `source` (when given): where the foot came from ("depth", "height" or "table", TableInput::Pose).
   bool objectPose(const std_msgs::Header& header, const Estimate& estimate, geometry_msgs::PoseStamped& pose,
-                  std::string& why, Eigen::Isometry3d* workspace_T_camera = nullptr);
+                  std::string& why, Eigen::Isometry3d* workspace_T_camera = nullptr, std::string* source = nullptr);
   /// ~markers for this frame (src/ros/markers.cpp): at `pose` when given, else in the image's frame
   /// (`why` says why, in the diagnostics).
   void publishMarkers(const std_msgs::Header& header, RecognitionState state, const Estimate& estimate,
@@ -195,6 +197,15 @@ private:
   ros::Publisher objects_pub_, objects_markers_pub_;
   ros::Time scene_last_stamp_;
   std::string scene_follow_;        // the label ~find asked for ("" any)
+  // Each entry's last pose from depth, and where it stood then: a frame whose depth has not come
+  // does not replace it while the entry stays put (publishScene).
+  struct ScenePose {
+    cv::Point2d position;
+    double angle_deg = 0;
+    geometry_msgs::PoseStamped pose;
+    Eigen::Isometry3d workspace_T_camera = Eigen::Isometry3d::Identity();
+  };
+  std::map<int, ScenePose> scene_depth_poses_;
   sensor_msgs::CameraInfoConstPtr camera_info_;
   std::optional<ros_edge::ObjectPlacement> last_placement_;  // the markers' last RECOGNIZED place (for LOST)
   std::string markers_where_;  // the frame the last markers went out in, and why (diagnostics)
