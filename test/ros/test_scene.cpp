@@ -26,7 +26,6 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
-#include "neurodyn/Forget.h"
 #include "neurodyn/Learn.h"
 #include "neurodyn/SceneObjects.h"
 #include "ros_test_util.h"
@@ -72,19 +71,9 @@ TEST(Scene, ListsEveryObjectFollowsLosesAndFindsThemAgain) {
   for (const auto& n : kNames) {
     const Eigen::Vector3d pc = c_M_w * truth(n);
     const cv::Point2d at = cam.project3dToPixel(cv::Point3d(pc.x(), pc.y(), pc.z()));
-    // With the frame's depth, as a view is taught on the robot: it keeps the object's height and
-    // footprint, which put its pose on its foot. A frame whose depth had not come yet is taught again.
     neurodyn::Learn learn = neurodyn_test::learnAtPixel(n, at.x, at.y);
-    for (int attempt = 0;; ++attempt) {
-      learn = neurodyn_test::learnAtPixel(n, at.x, at.y);
-      ASSERT_TRUE(neurodyn_test::learnOnceAnImageIsThere(learn));
-      ASSERT_TRUE(learn.response.success) << learn.response.message;
-      if (learn.response.message.find("no depth image") == std::string::npos || attempt == 5) break;
-      neurodyn::Forget forget;
-      forget.request.label = n;
-      ASSERT_TRUE(ros::service::call("/recognizer/forget", forget));
-      spinFor(1.0);  // the next frames, with their depth
-    }
+    ASSERT_TRUE(neurodyn_test::learnOnceAnImageIsThere(learn));
+    ASSERT_TRUE(learn.response.success) << learn.response.message;
     std::printf("[ figures  ] scene: learned %s at (%.1f, %.1f) px: %s\n", n.c_str(), at.x, at.y,
                 learn.response.message.c_str());
   }
