@@ -567,3 +567,17 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_scene_node ${catkin_LIBRARIES} ${OpenCV_LIBS})
   add_dependencies(test_scene_node ${PROJECT_NAME}_generate_messages_cpp)
 endif()
+# The scene inventory's tests under make test-sanitize: the same environment as the suite's others
+# (the ASan runtime preloaded into ROS's own executables for the rostest; leak checking for the gtest).
+if(NEURODYN_SANITIZE AND CATKIN_ENABLE_TESTING)
+  get_property(neurodyn_scene_tests DIRECTORY PROPERTY TESTS)
+  foreach(t ${neurodyn_scene_tests})
+    if(t MATCHES "rostest" AND t MATCHES "ros_scene")
+      set_tests_properties(${t} PROPERTIES ENVIRONMENT
+        "LD_PRELOAD=${NEURODYN_LIBASAN};ASAN_OPTIONS=halt_on_error=1:detect_leaks=0;${NEURODYN_UBSAN_OPTIONS}")
+    elseif(t MATCHES "gtest_test_scene")
+      set_tests_properties(${t} PROPERTIES ENVIRONMENT
+        "ASAN_OPTIONS=halt_on_error=1:detect_leaks=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test/sanitize/lsan.supp:print_suppressions=0;${NEURODYN_UBSAN_OPTIONS}")
+    endif()
+  endforeach()
+endif()
