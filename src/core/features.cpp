@@ -156,6 +156,29 @@ void edgeMaps(const cv::Mat1f& channel, const cv::Mat1f& g, const cv::Mat1f& d, 
 
 }  // namespace
 
+FeatureMaps maskedMaps(const FeatureMaps& maps, const cv::Mat1b& keep) {
+  if (keep.size() != maps.size()) throw Error("maskedMaps: the mask is not of the maps' size");
+  FeatureMaps out = maps;
+  // The map where the mask lets it through, `none` elsewhere.
+  auto apply = [&keep](const cv::Mat1f& in, float none) {
+    if (in.empty()) return in;
+    cv::Mat1f o;
+    o.allocator = mapAllocator();
+    o.create(in.size());
+    for (int y = 0; y < in.rows; ++y) {
+      const uchar* m = keep[y];
+      const float* a = in[y];
+      float* b = o[y];
+      for (int x = 0; x < in.cols; ++x) b[x] = m[x] ? a[x] : none;
+    }
+    return o;
+  };
+  out.hue = apply(maps.hue, kNoFeature);
+  for (int c = 0; c < 3; ++c) out.orientation[c] = apply(maps.orientation[c], kNoFeature);
+  out.shape = apply(maps.shape, 0.0f);
+  return out;
+}
+
 cv::MatAllocator* mapAllocator() {
   static RecyclingAllocator* const allocator = new RecyclingAllocator;  // outlives every map
   return allocator;

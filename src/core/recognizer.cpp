@@ -29,28 +29,6 @@ Eigen::Map<const Eigen::VectorXf> asVector(const cv::Mat1f& m) {
   return Eigen::Map<const Eigen::VectorXf>(m.ptr<float>(), static_cast<Eigen::Index>(m.total()));
 }
 
-FeatureMaps masked(const FeatureMaps& maps, const cv::Mat1b& mask) {
-  FeatureMaps out = maps;
-  // One pass per map, into blocks a frame before has left (mapAllocator): the map where the mask
-  // lets it through, `none` elsewhere.
-  auto apply = [&mask](const cv::Mat1f& in, float none) {
-    cv::Mat1f o;
-    o.allocator = mapAllocator();
-    o.create(in.size());
-    for (int y = 0; y < in.rows; ++y) {
-      const uchar* m = mask[y];
-      const float* a = in[y];
-      float* b = o[y];
-      for (int x = 0; x < in.cols; ++x) b[x] = m[x] ? a[x] : none;
-    }
-    return o;
-  };
-  out.hue = apply(maps.hue, kNoFeature);
-  for (int c = 0; c < 3; ++c) out.orientation[c] = apply(maps.orientation[c], kNoFeature);
-  out.shape = apply(maps.shape, 0.0f);
-  return out;
-}
-
 }  // namespace
 
 Recognizer::Recognizer(const Params& params)
@@ -60,6 +38,21 @@ Recognizer::Recognizer(const Params& params)
       scale_(cv::Size(params.match.scale_steps, 1), params.dynamics.scale, false),
       neurons_(params.dynamics.pattern) {
   validate(params_);
+  // The receptive fields' Gaussians (equation 1, cut per axis) at the template cells' centres, one
+  // column per extent: the weights of the pattern match on a view's extent.
+  const HistogramParams& h = params_.histograms;
+  const int cells = h.shape_cells, half = cells / 2;
+  window_gauss_.resize(cells * cells, static_cast<Eigen::Index>(h.rf_sigmas.size()));
+  for (std::size_t k = 0; k < h.rf_sigmas.size(); ++k) {
+    const double s2 = h.rf_sigmas[k] * h.rf_sigmas[k], cut = h.rf_truncate * h.rf_sigmas[k];
+    for (int a = 0; a < cells; ++a)
+      for (int b = 0; b < cells; ++b) {
+        const double dy = (a - half) * h.grid_step, dx = (b - half) * h.grid_step;
+        const bool inside = std::abs(dx) <= cut && std::abs(dy) <= cut;
+        window_gauss_(b + a * cells, static_cast<Eigen::Index>(k)) =
+            inside ? static_cast<float>(std::exp(-0.5 * (dx * dx + dy * dy) / s2) / (2.0 * CV_PI * s2)) : 0.0f;
+      }
+  }
 }
 
 void Recognizer::reset() {
@@ -151,7 +144,7 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
                                        : (!grid_mask_.empty() && grid_mask_.size() == mask_.size() &&
                                           cv::countNonZero(grid_mask_ != mask_) == 0);
   if (!same_maps || !same_mask) {
-    const FeatureMaps cut = mask_.empty() ? FeatureMaps() : masked(maps, mask_);
+    const FeatureMaps cut = mask_.empty() ? FeatureMaps() : maskedMaps(maps, mask_);
     const FeatureMaps& source = mask_.empty() ? maps : cut;
     grid_ = std::make_unique<GridFeatures>(sampleGrid(source, params_.histograms));
     if (input_) input_->assign(*grid_, params_);  // the last frame's storage
@@ -419,9 +412,8 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     // field's Gaussian and by the view's extent turned by the rotation read-out, then summed.
     const bool on_extent = dyn_.pattern_on_extent && cell_hist_[kHue].rows() == in.positions;
     const int tcells = params_.histograms.shape_cells, half = tcells / 2;
-    const auto& sigmas = params_.histograms.rf_sigmas;
     std::array<RowMatrix, kHistogramChannels> window;  // cells^2 x feature bins
-    RowMatrix gauss;                                     // cells^2 x receptive-field extents
+    const RowMatrix& gauss = window_gauss_;
     if (on_extent) {
       for (int c = 0; c < kHistogramChannels; ++c) window[c] = RowMatrix::Zero(m.cells2, cell_hist_[c].cols());
       const float top = ws.maxCoeff();
@@ -440,18 +432,6 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
               window[c].row(b + a * tcells) += wp_ * cell_hist_[c].row(qx + qy * cols);
           }
         }
-      }
-      gauss.resize(m.cells2, static_cast<Eigen::Index>(sigmas.size()));
-      const double step = grid.grid.step;
-      for (std::size_t k = 0; k < sigmas.size(); ++k) {
-        const double s2 = sigmas[k] * sigmas[k], cut = params_.histograms.rf_truncate * sigmas[k];
-        for (int a = 0; a < tcells; ++a)
-          for (int b = 0; b < tcells; ++b) {
-            const double dy = (a - half) * step, dx = (b - half) * step;
-            const bool inside = std::abs(dx) <= cut && std::abs(dy) <= cut;
-            gauss(b + a * tcells, static_cast<Eigen::Index>(k)) =
-                inside ? static_cast<float>(std::exp(-0.5 * (dx * dx + dy * dy) / s2) / (2.0 * CV_PI * s2)) : 0.0f;
-          }
       }
     }
     const float power = static_cast<float>(params_.match.histogram_power);

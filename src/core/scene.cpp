@@ -374,20 +374,7 @@ void SceneTracker::startVerification(const Estimate& proposal, const FeatureMaps
   const cv::Point2d c = maps.toMap(proposal.position);
   const int radius = cvRound(scene_.verify_radius_cells * params_.histograms.grid_step);
   cv::circle(keep, cv::Point(cvRound(c.x), cvRound(c.y)), radius, cv::Scalar(255), cv::FILLED);
-  const cv::Mat1b outside = keep == 0;
-  FeatureMaps cut = maps;
-  auto blank = [&](const cv::Mat1f& m, float value) {
-    if (m.empty() || m.size() != outside.size()) return m;
-    cv::Mat1f out = m.clone();
-    out.setTo(value, outside);
-    return out;
-  };
-  cut.hue = blank(maps.hue, kNoFeature);
-  for (int k = 0; k < 3; ++k) {
-    cut.orientation[k] = blank(maps.orientation[k], kNoFeature);
-    cut.magnitude[k] = blank(maps.magnitude[k], 0.0f);
-  }
-  cut.shape = blank(maps.shape, 0.0f);
+  FeatureMaps cut = maskedMaps(maps, keep);
   cut.id = 0;  // not the frame's: the verifier starts from rest on it and keeps it while it runs
   verify_maps_ = std::move(cut);
   verifier_.setShiftBias(cv::Mat1f());

@@ -167,3 +167,23 @@ TEST(Features, MapsOutliveLaterFrames) {
   for (int i = 0; i < 5; ++i) (void)computeFeatures(b, p);
   EXPECT_EQ(cv::norm(first.hue, hue, cv::NORM_INF), 0.0);
 }
+
+// The maps cut to a mask: features inside it unchanged, none outside; a mask of another size is an error.
+TEST(MaskedMaps, KeepInsideAndNothingOutside) {
+  cv::Mat3b img(96, 96, cv::Vec3b(0, 0, 0));
+  cv::rectangle(img, cv::Rect(10, 10, 76, 76), cv::Scalar(40, 60, 220), cv::FILLED);
+  cv::line(img, {10, 48}, {86, 60}, cv::Scalar::all(255), 2);
+  const FeatureMaps maps = computeFeatures(img, FeatureParams());
+  cv::Mat1b keep(maps.size(), uchar(0));
+  keep(cv::Rect(0, 0, keep.cols / 2, keep.rows)).setTo(255);
+  const FeatureMaps cut = maskedMaps(maps, keep);
+  for (int c = 0; c < kHistogramChannels; ++c)
+    for (int y = 0; y < keep.rows; ++y)
+      for (int x = 0; x < keep.cols; ++x) {
+        const float want = keep(y, x) ? maps.channel(c)(y, x) : kNoFeature;
+        ASSERT_EQ(cut.channel(c)(y, x), want) << "channel " << c << " at " << x << ", " << y;
+        ASSERT_EQ(cut.shape(y, x), keep(y, x) ? maps.shape(y, x) : 0.0f);
+      }
+  EXPECT_EQ(cut.id, maps.id);
+  EXPECT_THROW(maskedMaps(maps, cv::Mat1b(3, 3, uchar(255))), Error);
+}

@@ -11,17 +11,9 @@ using namespace neurodyn;
 
 namespace {
 
-struct Obj { cv::Scalar a, b; int variant; const char* label; };
-const Obj kObjects[] = {{{40, 60, 220}, {200, 160, 30}, 0, "red-L"},
-                        {{200, 60, 20}, {20, 200, 30}, 1, "blue-disc"},
-                        {{30, 200, 200}, {150, 30, 150}, 2, "yellow-triangle"}};
-
-Memory learnAll(const Params& p) {
-  Memory m(p);
-  for (const auto& o : kObjects)
-    m.learn(neurodyn_test::syntheticObject({128, 128}, {63.5, 63.5}, 0, o.a, o.b, o.variant), o.label, {63.5, 63.5});
-  return m;
-}
+using neurodyn_test::kObjects;
+using neurodyn_test::learnAll;
+using neurodyn_test::Obj;
 
 struct Placed { int object; cv::Point2d at; double angle; };
 

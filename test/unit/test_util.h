@@ -5,6 +5,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "neurodyn/core/memory.h"
+
 namespace neurodyn_test {
 
 /// Draws the silhouette of object `variant` (0: an L of two bars, 1: a disc with a handle,
@@ -46,6 +48,20 @@ inline cv::Mat syntheticObject(cv::Size canvas, cv::Point2d centre, double angle
   cv::Mat out;
   cv::warpAffine(object, out, m, canvas, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
   return out;
+}
+
+/// Three distinct synthetic objects (colours, silhouette variant, label).
+struct Obj { cv::Scalar a, b; int variant; const char* label; };
+inline const Obj kObjects[] = {{{40, 60, 220}, {200, 160, 30}, 0, "red-L"},
+                               {{200, 60, 20}, {20, 200, 30}, 1, "blue-disc"},
+                               {{30, 200, 200}, {150, 30, 150}, 2, "yellow-triangle"}};
+
+/// A memory of kObjects, each learned once, unturned, at the centre of a 128 x 128 image.
+inline neurodyn::Memory learnAll(const neurodyn::Params& p) {
+  neurodyn::Memory m(p);
+  for (const auto& o : kObjects)
+    m.learn(syntheticObject({128, 128}, {63.5, 63.5}, 0, o.a, o.b, o.variant), o.label, {63.5, 63.5});
+  return m;
 }
 
 }  // namespace neurodyn_test

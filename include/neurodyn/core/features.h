@@ -62,6 +62,12 @@ struct FeatureMaps {
 /// Throws neurodyn::Error for an empty image, another type, or an image too small for the maps.
 FeatureMaps computeFeatures(const cv::Mat& image, const FeatureParams& params);
 
+/// The maps with no feature outside `keep` (CV_8U of the maps' size, non-zero = kept): hue and
+/// orientation kNoFeature there, shape 0; one pass per map, into mapAllocator()'s blocks. Empty maps
+/// (a mono input's hue, Cr and Cb) stay empty; the magnitudes are shared, not cut (nothing after the
+/// feature maps reads them). Throws neurodyn::Error for a mask of another size.
+FeatureMaps maskedMaps(const FeatureMaps& maps, const cv::Mat1b& keep);
+
 /// The allocator of the maps computeFeatures and sampleGrid make (set a cv::Mat's `allocator` before
 /// create()): OpenCV's own allocation, except that a freed block (up to 64 MB of them) is handed to
 /// the next map of the same size, so that a stream of frames does not fault in fresh pages for every

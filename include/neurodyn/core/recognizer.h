@@ -120,6 +120,7 @@ private:
   // The grid's per-cell histogram pieces (cellHistograms; positions x feature bins per channel), for
   // the pattern match on each view's extent; empty when that is off.
   std::array<RowMatrix, kHistogramChannels> cell_hist_;
+  RowMatrix window_gauss_;  // template cells^2 x extents: the fields' Gaussian at each cell's centre
   // The last precise read-out (refine.h) and what it was made from: maps, view, angle.
   struct {
     std::uint64_t maps = 0;
