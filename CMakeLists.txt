@@ -376,16 +376,7 @@ if(NEURODYN_SANITIZE AND CATKIN_ENABLE_TESTING)
   execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
                   OUTPUT_VARIABLE NEURODYN_LIBASAN OUTPUT_STRIP_TRAILING_WHITESPACE)
   set(NEURODYN_UBSAN_OPTIONS "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
-  get_property(neurodyn_tests DIRECTORY PROPERTY TESTS)
-  foreach(t ${neurodyn_tests})
-    if(t MATCHES "rostest")
-      set_tests_properties(${t} PROPERTIES ENVIRONMENT
-        "LD_PRELOAD=${NEURODYN_LIBASAN};ASAN_OPTIONS=halt_on_error=1:detect_leaks=0;${NEURODYN_UBSAN_OPTIONS}")
-    else()
-      set_tests_properties(${t} PROPERTIES ENVIRONMENT
-        "ASAN_OPTIONS=halt_on_error=1:detect_leaks=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test/sanitize/lsan.supp:print_suppressions=0;${NEURODYN_UBSAN_OPTIONS}")
-    endif()
-  endforeach()
+  # The environments are set at the end of this file, once every test is registered.
 endif()
 # ===========================================================================
 # End of reliability.
@@ -483,17 +474,6 @@ if(CATKIN_ENABLE_TESTING)
   add_test(NAME cli_rosrun_one COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli/test_rosrun_one.sh
            ${CMAKE_CURRENT_SOURCE_DIR})
 endif()
-# Under the sanitizers the rostests registered after the main block (the markers', the grasp reach's)
-# run as the others do (ASan preloaded into ROS's executables).
-if(NEURODYN_SANITIZE AND CATKIN_ENABLE_TESTING)
-  get_property(neurodyn_marker_tests DIRECTORY PROPERTY TESTS)
-  foreach(t ${neurodyn_marker_tests})
-    if(t MATCHES "rostest" AND (t MATCHES "markers" OR t MATCHES "servo_grasp_reach"))
-      set_tests_properties(${t} PROPERTIES ENVIRONMENT
-        "LD_PRELOAD=${NEURODYN_LIBASAN};ASAN_OPTIONS=halt_on_error=1:detect_leaks=0;${NEURODYN_UBSAN_OPTIONS}")
-    endif()
-  endforeach()
-endif()
 
 # ===========================================================================
 # The install space (make install PREFIX=DIR): what a robot's workspace uses without the sources.
@@ -567,15 +547,20 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_scene_node ${catkin_LIBRARIES} ${OpenCV_LIBS})
   add_dependencies(test_scene_node ${PROJECT_NAME}_generate_messages_cpp)
 endif()
-# The scene inventory's tests under make test-sanitize: the same environment as the suite's others
-# (the ASan runtime preloaded into ROS's own executables for the rostest; leak checking for the gtest).
+
+# make test-sanitize: every test's environment (see the reliability block), set here, after the last
+# test is registered. A test that sets an environment of its own keeps it.
 if(NEURODYN_SANITIZE AND CATKIN_ENABLE_TESTING)
-  get_property(neurodyn_scene_tests DIRECTORY PROPERTY TESTS)
-  foreach(t ${neurodyn_scene_tests})
-    if(t MATCHES "rostest" AND t MATCHES "ros_scene")
+  get_property(neurodyn_tests DIRECTORY PROPERTY TESTS)
+  foreach(t ${neurodyn_tests})
+    get_test_property(${t} ENVIRONMENT neurodyn_own_env)
+    if(neurodyn_own_env)
+      continue()
+    endif()
+    if(t MATCHES "rostest")
       set_tests_properties(${t} PROPERTIES ENVIRONMENT
         "LD_PRELOAD=${NEURODYN_LIBASAN};ASAN_OPTIONS=halt_on_error=1:detect_leaks=0;${NEURODYN_UBSAN_OPTIONS}")
-    elseif(t MATCHES "gtest_test_scene")
+    else()
       set_tests_properties(${t} PROPERTIES ENVIRONMENT
         "ASAN_OPTIONS=halt_on_error=1:detect_leaks=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test/sanitize/lsan.supp:print_suppressions=0;${NEURODYN_UBSAN_OPTIONS}")
     endif()
