@@ -220,6 +220,7 @@ DepthPoint depthPoint(const cv::Mat& depth_in, const cv::Matx33d& K, const Eigen
   if (params.keep_points) {
     result.table_points.reserve(xs.size());
     for (std::size_t i = 0; i < xs.size(); ++i) result.table_points.emplace_back(xs[i], ys[i]);
+    result.table_heights = hs;
   }
   if (result.points < params.min_points) return result;
   // Along and across the object's own axis when it is known, else the horizontal viewing direction
@@ -279,6 +280,188 @@ cv::Mat1f footprintPicture(const std::vector<Eigen::Vector2d>& table_points, con
   cv::drawContours(seen, outlines, -1, cv::Scalar(255), cv::FILLED);
   cv::Mat1f out;
   seen.convertTo(out, CV_32F, 1.0 / 255);
+  return out;
+}
+
+cv::Mat1f heightPicture(const std::vector<Eigen::Vector2d>& table_points, const std::vector<double>& heights,
+                        const Eigen::Vector2d& centre, double metres_per_cell, int side) {
+  if (table_points.size() != heights.size()) throw Error("height picture: one height per table point");
+  const cv::Mat1f outline = footprintPicture(table_points, centre, metres_per_cell, side);
+  cv::Mat1f top(side, side, 0.0f);
+  const double half = (side - 1) / 2.0;
+  for (std::size_t i = 0; i < table_points.size(); ++i) {
+    const Eigen::Vector2d& p = table_points[i];
+    const int u = int(std::lround(half + (p.x() - centre.x()) / metres_per_cell));
+    const int v = int(std::lround(half - (p.y() - centre.y()) / metres_per_cell));
+    if (u >= 0 && v >= 0 && u < side && v < side) top(v, u) = std::max(top(v, u), float(heights[i]));
+  }
+  // The cells inside the outline that no point fell into take their neighbours' height (a grey
+  // closing), the rest of the picture is table.
+  cv::Mat1f closed;
+  cv::morphologyEx(top, closed, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
+  for (int v = 0; v < side; ++v)
+    for (int u = 0; u < side; ++u) top(v, u) = outline(v, u) > 0.5f ? std::max(top(v, u), closed(v, u)) : 0.0f;
+  return top;
+}
+
+cv::Mat1f seenHeights(const cv::Mat& depth_in, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,
+                      const Eigen::Vector2d& centre, double metres_per_cell, int side, double min_height_m) {
+  if (!(metres_per_cell > 0) || side < 3) throw Error("seen heights: metres_per_cell must be positive, side >= 3");
+  const cv::Mat1f depth = depthMetres(depth_in);
+  const double fx = K(0, 0), fy = K(1, 1), cx = K(0, 2), cy = K(1, 2);
+  if (!(fx > 0) || !(fy > 0)) throw Error("depth: the camera matrix K is not a pinhole's");
+  const Eigen::Matrix3d R = table_T_camera.linear();
+  const Eigen::Vector3d t = table_T_camera.translation();
+  cv::Mat1f out(side, side, -1.0f);
+  const double half = (side - 1) / 2.0;
+  for (int v = 0; v < depth.rows; ++v) {
+    const float* z = depth[v];
+    const double yn = (v - cy) / fy;
+    for (int u = 0; u < depth.cols; ++u) {
+      const double zz = z[u];
+      if (!(zz > 0) || !std::isfinite(zz)) continue;
+      const Eigen::Vector3d p = R * Eigen::Vector3d((u - cx) / fx * zz, yn * zz, zz) + t;
+      const int cu = int(std::lround(half + (p.x() - centre.x()) / metres_per_cell));
+      const int cv_ = int(std::lround(half - (p.y() - centre.y()) / metres_per_cell));
+      if (cu < 0 || cv_ < 0 || cu >= side || cv_ >= side) continue;
+      const float h = p.z() < min_height_m ? 0.0f : float(p.z());
+      out(cv_, cu) = std::max(out(cv_, cu), h);
+    }
+  }
+  return out;
+}
+
+namespace {
+constexpr double kRingWeight = 0.3;  // of a cell of the table ring around the object, against one on it
+constexpr double kTallest = 1.25;    // seen heights count up to this times the object's top
+}  // namespace
+
+std::vector<FootprintFit> fitFootprint(const cv::Mat1f& learned, const cv::Mat1f& seen,
+                                       const std::vector<double>& turns_rad, double metres_per_cell) {
+  if (learned.empty() || learned.rows != learned.cols || seen.rows != seen.cols || seen.rows < learned.rows)
+    throw Error("footprint fit: square pictures expected, the seen one at least as large as the learned one");
+  if (!(metres_per_cell > 0)) throw Error("footprint fit: metres_per_cell must be positive");
+  double top = 0;
+  cv::minMaxLoc(learned, nullptr, &top);
+  std::vector<FootprintFit> fits(turns_rad.size());
+  if (!(top > 0)) return fits;
+  // Per placement, over the cells the learned object covers and a ring of table around it (weight w,
+  // learned height l; seen height s where seen, k = 1 there):
+  //   sum w k (l - s)^2 = corr(k, w l^2) - 2 corr(s k, w l) + corr(s^2 k, w),
+  // and the cells not seen, sum w - corr(k, w), at a quarter of the top squared.
+  cv::Mat1f known, s, s2;
+  cv::threshold(seen, known, -0.5, 1.0, cv::THRESH_BINARY);
+  // A neighbour much taller than the object costs no more than one a little taller: the fit is not
+  // pushed away from it.
+  s = cv::min(seen, kTallest * top).mul(known);
+  s2 = s.mul(s);
+  const double unseen_cost = 0.25 * top * top;
+  const cv::Point2f c((learned.cols - 1) / 2.0f, (learned.rows - 1) / 2.0f);
+  const int reach = (seen.rows - learned.rows) / 2;
+  const cv::Mat ring = cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7});
+  cv::Mat1f l, body, w, wl, wl2, a, b, d, n;
+  for (std::size_t i = 0; i < turns_rad.size(); ++i) {
+    const double deg = turns_rad[i] * 180 / M_PI;
+    cv::warpAffine(learned, l, cv::getRotationMatrix2D(c, deg, 1.0), learned.size(), cv::INTER_LINEAR,
+                   cv::BORDER_CONSTANT, cv::Scalar(0));
+    cv::threshold(l, body, 1e-4, 1.0, cv::THRESH_BINARY);
+    cv::dilate(body, w, ring);
+    w = body + kRingWeight * (w - body);
+    wl = w.mul(l);
+    wl2 = wl.mul(l);
+    const double sum_w = cv::sum(w)[0];
+    cv::matchTemplate(known, wl2, a, cv::TM_CCORR);
+    cv::matchTemplate(s, wl, b, cv::TM_CCORR);
+    cv::matchTemplate(s2, w, d, cv::TM_CCORR);
+    cv::matchTemplate(known, w, n, cv::TM_CCORR);
+    cv::Mat1f cost = (a - 2 * b + d + unseen_cost * (sum_w - n)) / sum_w;
+    cv::Point best;
+    double lo = 0;
+    cv::minMaxLoc(cost, &lo, nullptr, &best, nullptr);
+    double du = best.x, dv = best.y;
+    if (best.x > 0 && best.x < cost.cols - 1)
+      du += parabolicOffset(-cost(best.y, best.x - 1), -cost(best), -cost(best.y, best.x + 1));
+    if (best.y > 0 && best.y < cost.rows - 1)
+      dv += parabolicOffset(-cost(best.y - 1, best.x), -cost(best), -cost(best.y + 1, best.x));
+    fits[i].turn_rad = turns_rad[i];
+    fits[i].offset = Eigen::Vector2d((du - reach) * metres_per_cell, -(dv - reach) * metres_per_cell);
+    fits[i].cost = std::max(0.0, lo);
+  }
+  return fits;
+}
+
+FootprintPlace placeByFootprint(const cv::Mat1f& learned, const cv::Mat& depth, const cv::Matx33d& K,
+                                const Eigen::Isometry3d& table_T_camera, const Eigen::Vector2d& prior,
+                                double recognised, int symmetry, const FootprintPlaceParams& p) {
+  FootprintPlace out;
+  if (learned.empty() || !prior.allFinite() || !std::isfinite(recognised)) return out;
+  if (!(p.step_deg > 0) || !(p.window_deg >= 0) || !(p.reach_m >= 0))
+    throw Error("footprint place: step_deg must be positive, window_deg and reach_m not negative");
+  const int reach = int(std::lround(p.reach_m / p.metres_per_cell));
+  const cv::Mat1f seen =
+      seenHeights(depth, K, table_T_camera, prior, p.metres_per_cell, learned.rows + 2 * reach);
+  // The quarter turns the symmetry does not make alike (none for a body alike at any turn).
+  std::vector<int> quarters{0};
+  if (symmetry != 0)
+    for (int q = 1; q < 4; ++q)
+      if (std::abs(std::remainder(q * 90.0, 360.0 / std::max(1, symmetry))) > 1e-6) quarters.push_back(q);
+  const int per = 2 * int(std::floor(p.window_deg / p.step_deg)) + 1;
+  std::vector<double> turns;
+  for (int q : quarters)
+    for (int j = 0; j < per; ++j)
+      turns.push_back(recognised + (q * 90.0 + (j - per / 2) * p.step_deg) * M_PI / 180);
+  if (symmetry == 0) turns.assign(1, recognised);  // any turn alike: only the place is sought
+  const std::vector<FootprintFit> fits = fitFootprint(learned, seen, turns, p.metres_per_cell);
+  const int n_near = symmetry == 0 ? 1 : per;
+  int near = 0, other = -1;
+  for (int i = 0; i < int(fits.size()); ++i) {
+    if (i < n_near) {
+      if (fits[i].cost < fits[near].cost) near = i;
+    } else if (other < 0 || fits[i].cost < fits[other].cost) {
+      other = i;
+    }
+  }
+  if (!std::isfinite(fits[near].cost)) return out;
+  const bool turn = other >= 0 && fits[other].cost < (1.0 - p.margin) * fits[near].cost;
+  const FootprintFit& f = fits[turn ? other : near];
+  out.valid = true;
+  out.foot = prior + f.offset;
+  // The recognised turn stays unless another quarter turn fits clearly better: near it the fit's
+  // turn steps are coarser than the recogniser's read-out.
+  out.turn_rad = turn ? std::remainder(f.turn_rad, 2 * M_PI) : recognised;
+  out.turned = turn;
+  out.cost = f.cost;
+  // The pixels on the placed object: the learned body at the fit's turn, a ring of cells wider, moved
+  // by its offset into the seen picture's cells.
+  cv::Mat1f turned, body;
+  const cv::Point2f c((learned.cols - 1) / 2.0f, (learned.rows - 1) / 2.0f);
+  cv::warpAffine(learned, turned, cv::getRotationMatrix2D(c, f.turn_rad * 180 / M_PI, 1.0), learned.size(),
+                 cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::threshold(turned, body, 1e-4, 1.0, cv::THRESH_BINARY);
+  const int margin = 2 * int(std::lround(p.region_margin_m / p.metres_per_cell)) + 1;
+  cv::dilate(body, body, cv::getStructuringElement(cv::MORPH_ELLIPSE, {margin, margin}));
+  const cv::Mat1f seen_body =
+      [&] {
+        cv::Mat1f m(seen.size(), 0.0f);
+        const cv::Matx23d shift(1, 0, reach + f.offset.x() / p.metres_per_cell, 0, 1, reach - f.offset.y() / p.metres_per_cell);
+        cv::warpAffine(body, m, cv::Mat(shift), seen.size(), cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(0));
+        return m;
+      }();
+  const cv::Mat1f d = depthMetres(depth);
+  out.region = cv::Mat1b(d.size(), uchar(0));
+  const double fx = K(0, 0), fy = K(1, 1), cx = K(0, 2), cy = K(1, 2);
+  const Eigen::Matrix3d R = table_T_camera.linear();
+  const Eigen::Vector3d t = table_T_camera.translation();
+  const double half = (seen.rows - 1) / 2.0;
+  for (int v = 0; v < d.rows; ++v)
+    for (int u = 0; u < d.cols; ++u) {
+      const double zz = d(v, u);
+      if (!(zz > 0) || !std::isfinite(zz)) continue;
+      const Eigen::Vector3d q = R * Eigen::Vector3d((u - cx) / fx * zz, (v - cy) / fy * zz, zz) + t;
+      const int cu = int(std::lround(half + (q.x() - prior.x()) / p.metres_per_cell));
+      const int cv_ = int(std::lround(half - (q.y() - prior.y()) / p.metres_per_cell));
+      if (cu >= 0 && cv_ >= 0 && cu < seen.cols && cv_ < seen.rows && seen_body(cv_, cu) > 0.5f) out.region(v, u) = 255;
+    }
   return out;
 }
 

@@ -274,7 +274,8 @@ double TableInput::learnedHeight(cv::Point2d input_px, const std::string& label,
   }
   if (std::isfinite(learned_yaw)) {
     axis_offset_[label] = first.axis_rad - learned_yaw;
-    footprint_[label] = {footprintPicture(dp.table_points, dp.foot), learned_yaw};
+    footprint_[label] = {footprintPicture(dp.table_points, dp.foot), learned_yaw,
+                         heightPicture(dp.table_points, dp.table_heights, dp.foot)};
   }
   if (how) {
     char text[128];
@@ -332,23 +333,43 @@ TableInput::Pose TableInput::pose(const Estimate& e, double height_m, double tem
     // The extent along the object's own axis (its yaw on the table), or a disc's for any turn alike.
     dpp.round = symmetry == 0;
     const auto off = axis_offset_.find(e.label);
-    const double axis = out.yaw + (off != axis_offset_.end() ? off->second : 0.0);
-    dpp.axis = Eigen::Vector2d(std::cos(axis), std::sin(axis));
+    const double axis_off = off != axis_offset_.end() ? off->second : 0.0;
+    dpp.axis = Eigen::Vector2d(std::cos(out.yaw + axis_off), std::sin(out.yaw + axis_off));
     const auto fp = footprint_.find(e.label);
+    // The learned heights fitted to what is seen near the foot without depth say which depth pixels
+    // are the object's (a touching neighbour's are not), and may turn the recognised turn by a
+    // quarter turn that fits clearly better (a box's long side for its short one).
+    cv::Mat region;
+    if (fp != footprint_.end() && !fp->second.heights.empty()) {
+      const FootprintPlace placed =
+          placeByFootprint(fp->second.heights, depth_, K_, view_->tableTCamera(), dpp.near,
+                           std::remainder(out.yaw - fp->second.yaw, 2 * M_PI), symmetry);
+      if (placed.valid) {
+        region = placed.region;
+        if (placed.turned) {
+          out.yaw = fp->second.yaw + placed.turn_rad;
+          out.turn_from_depth = true;
+          dpp.axis = Eigen::Vector2d(std::cos(out.yaw + axis_off), std::sin(out.yaw + axis_off));
+        }
+      }
+    }
     dpp.keep_points = symmetry != 0 && fp != footprint_.end();
-    DepthPoint dp = depthPoint(depth_, K_, view_->tableTCamera(), toCamera(e.position), cv::Mat(), 8, dpp);
-    if (dp.valid && dpp.keep_points) {
+    const DepthPoint all = depthPoint(depth_, K_, view_->tableTCamera(), toCamera(e.position), cv::Mat(), 8, dpp);
+    if (all.valid && dpp.keep_points) {
       // The turn from the footprint seen from above where it fits the learned one clearly better
-      // than at the recognised turn (a mug's handle). The foot stays the one taken along the
+      // than at the recognised turn (a mug's handle): from all the points near the estimate, since
+      // the fit's region lies at the turn not yet corrected. The foot stays the one taken along the
       // recognised axis (as table_pose_eval measures it): along the handle's own direction the
       // handle pulls the middle of a mug's extent off its body by half its length.
       const double recognised = std::remainder(out.yaw - fp->second.yaw, 2 * M_PI);
-      const double turn = chooseTurn(fp->second.picture, footprintPicture(dp.table_points, dp.foot), recognised);
+      const double turn = chooseTurn(fp->second.picture, footprintPicture(all.table_points, all.foot), recognised);
       if (turn != recognised) {
         out.yaw = fp->second.yaw + turn;
         out.turn_from_depth = true;
       }
     }
+    const DepthPoint dp =
+        region.empty() ? all : depthPoint(depth_, K_, view_->tableTCamera(), toCamera(e.position), region, 8, dpp);
     if (dp.valid) {
       foot = dp.foot;
       have = true;

@@ -53,6 +53,7 @@ struct Options {
   std::string config;  // the recogniser's parameters (the template's size); default Params()
   double pos_tol_mm = 10, angle_tol = 15;
   bool foot_object = true;
+  bool depth_fit = true;  // --fit heights|extent: the depth foot from the learned heights' fit, or the extent's middle
   bool turn_footprint = true;  // --turn footprint|recognised: depth's footprint corrects the recognised turn  // --foot object|view: the depth foot's extent along the object's axis or the viewing ray
 };
 
@@ -166,6 +167,7 @@ int run(const Options& o) {
       double(params.histograms.shape_cells) * params.histograms.grid_step * params.features.downsample;
   std::map<std::string, double> height, radius, height_err, train_yaw_deg;
   std::map<std::string, cv::Mat1f> footprint;  // the train view's footprint from above
+  std::map<std::string, cv::Mat1f> heights;    // and its heights
   for (const auto& r : manifest.train()) {
     const cv::Mat depth = readDepth(depthPath(o.dataset, r.image));
     const cv::Point2d c(r.x, r.y);
@@ -180,6 +182,7 @@ int run(const Options& o) {
     const neurodyn::DepthPoint dp = neurodyn::depthPoint(depth, K, table_T_camera, cameraPx(c), cv::Mat(), 8, tp);
     if (dp.valid && std::isfinite(train_yaw)) {
       footprint[r.label] = neurodyn::footprintPicture(dp.table_points, dp.foot);
+      heights[r.label] = neurodyn::heightPicture(dp.table_points, dp.table_heights, dp.foot);
       train_yaw_deg[r.label] = train_yaw;
     }
     const auto at = viewPx(c);
@@ -236,14 +239,29 @@ int run(const Options& o) {
       if (std::isfinite(yaw)) dpp.axis = {std::cos(yaw * M_PI / 180), std::sin(yaw * M_PI / 180)};
     }
     dpp.keep_points = o.turn_footprint;
-    const neurodyn::DepthPoint dp =
-        neurodyn::depthPoint(readDepth(depthPath(o.dataset, r[c_img])), K, table_T_camera, cameraPx(p), cv::Mat(), 8, dpp);
-    if (dp.valid) est[2] = dp.foot;
-    // As the recogniser does with depth: the turn from the learned footprint where it disagrees.
+    const cv::Mat depth = readDepth(depthPath(o.dataset, r[c_img]));
     double yaw_used = yaw;
+    // As the recogniser does with depth: the learned heights fitted to what is seen near the foot
+    // without depth say which depth pixels are the object's (a touching neighbour's are not), and
+    // may turn the recognised turn by a quarter turn.
+    cv::Mat region;
+    if (o.depth_fit && heights.count(label) && std::isfinite(yaw)) {
+      const neurodyn::FootprintPlace fp = neurodyn::placeByFootprint(
+          heights[label], depth, K, table_T_camera, est[1], (yaw - train_yaw_deg[label]) * M_PI / 180, sym);
+      if (fp.valid) {
+        region = fp.region;
+        yaw_used = train_yaw_deg[label] + fp.turn_rad * 180 / M_PI;
+        if (o.foot_object && sym != 0) dpp.axis = {std::cos(yaw_used * M_PI / 180), std::sin(yaw_used * M_PI / 180)};
+      }
+    }
+    const neurodyn::DepthPoint dp = neurodyn::depthPoint(depth, K, table_T_camera, cameraPx(p), cv::Mat(), 8, dpp);
+    const neurodyn::DepthPoint on = region.empty() ? dp : neurodyn::depthPoint(depth, K, table_T_camera, cameraPx(p), region, 8, dpp);
+    if (on.valid) est[2] = on.foot;
+    else if (dp.valid) est[2] = dp.foot;
+    // As the recogniser does with depth: the turn from the learned footprint where it disagrees.
     if (o.turn_footprint && dp.valid && sym != 0 && footprint.count(label) && std::isfinite(yaw)) {
       const double turn = neurodyn::chooseTurn(footprint[label], neurodyn::footprintPicture(dp.table_points, dp.foot),
-                                               (yaw - train_yaw_deg[label]) * M_PI / 180);
+                                               (yaw_used - train_yaw_deg[label]) * M_PI / 180);
       yaw_used = train_yaw_deg[label] + turn * 180 / M_PI;
     }
     ang_err_recognised.push_back(angleError(yaw - t->second.yaw, sym));
@@ -283,7 +301,8 @@ int main(int argc, char** argv) {
     Options o;
     const char* usage = "usage: table_pose_eval --dataset DIR --results results.csv [--catalogue FILE]\n"
                         "                       [--pos-tol-mm MM] [--angle-tol DEG] [--out rows.csv] [--config FILE]\n"
-                        "                       [--foot object|view] [--turn footprint|recognised]\n";
+                        "                       [--foot object|view] [--turn footprint|recognised]\n"
+                        "                       [--fit heights|extent]\n";
     neurodyn::tools::forEachOption(argc, argv, usage, [&](const std::string& a, const std::string& v) {
       if (a == "--dataset") o.dataset = v;
       else if (a == "--results") o.results = v;
@@ -292,7 +311,10 @@ int main(int argc, char** argv) {
       else if (a == "--angle-tol") o.angle_tol = std::stod(v);
       else if (a == "--out") o.out = v;
       else if (a == "--config") o.config = v;
-      else if (a == "--turn") {
+      else if (a == "--fit") {
+        if (v != "heights" && v != "extent") throw Error("--fit must be heights or extent");
+        o.depth_fit = v == "heights";
+      } else if (a == "--turn") {
         if (v != "footprint" && v != "recognised") throw Error("--turn must be footprint or recognised");
         o.turn_footprint = v == "footprint";
       } else if (a == "--foot") {

@@ -387,3 +387,80 @@ TEST(Footprint, TheTurnOfAMugComesFromItsHandle) {
   EXPECT_NEAR(std::remainder(chooseTurn(b0, b40, 100 * M_PI / 180) * 180 / M_PI - 40.0, 180.0), 0.0, 3.0);
   EXPECT_THROW(footprintTurnScores(b0, cv::Mat1f(10, 10)), Error);
 }
+
+namespace {
+
+// Whether table point p lies in a box standing on the table: centre c, yaw [rad], sides and height.
+bool inBox(const Eigen::Vector3d& p, const Eigen::Vector2d& c, double yaw, double length, double width, double height) {
+  const Eigen::Vector2d d = p.head<2>() - c;
+  const double a = d.x() * std::cos(yaw) + d.y() * std::sin(yaw), b = -d.x() * std::sin(yaw) + d.y() * std::cos(yaw);
+  return p.z() >= 0 && p.z() <= height && std::abs(a) <= length / 2 && std::abs(b) <= width / 2;
+}
+
+}  // namespace
+
+TEST(FootprintPlace, LearnedHeightsKeepATouchingNeighbourOutAndCorrectAQuarterTurn) {
+  // A flat box learned alone; then turned and moved with a taller box touching its long side. The
+  // points near the estimate reach into the neighbour; the learned heights fitted to what is seen
+  // say which are the box's, and that a turn recognised a quarter off fits worse than the right one.
+  const Eigen::Isometry3d cam = oblique();
+  const double L = 0.16, W = 0.08, H = 0.05;
+  const Eigen::Vector2d c0(0.10, 0.0);
+  const cv::Mat1f learned_depth = renderSolid(cam, {c0.x() - 0.1, c0.y() - 0.1, 0}, {c0.x() + 0.1, c0.y() + 0.1, H},
+                                              [&](const Eigen::Vector3d& p) { return inBox(p, c0, 0.0, L, W, H); });
+  DepthPointParams keep;
+  keep.keep_points = true;
+  keep.axis = {1, 0};
+  const DepthPoint learned = depthPoint(learned_depth, kK, cam, project(cam, {c0.x(), c0.y(), H / 2}), cv::Mat(), 8, keep);
+  ASSERT_TRUE(learned.valid);
+  ASSERT_EQ(learned.table_heights.size(), learned.table_points.size());
+  const cv::Mat1f heights = heightPicture(learned.table_points, learned.table_heights, learned.foot);
+  double top = 0;
+  cv::minMaxLoc(heights, nullptr, &top);
+  EXPECT_NEAR(top, H, 0.004);
+  EXPECT_LT((learned.foot - c0).norm(), 0.003) << learned.foot.transpose();
+  const Eigen::Vector2d c1(0.14, 0.05), n1 = c1 + 0.5 * (W + 0.10) * Eigen::Vector2d(-std::sin(0.5), std::cos(0.5));
+  const double yaw = 0.5;  // [rad]
+  const cv::Mat1f depth = renderSolid(cam, {0.0, -0.1, 0}, {0.3, 0.25, 0.12}, [&](const Eigen::Vector3d& p) {
+    return inBox(p, c1, yaw, L, W, H) || inBox(p, n1, yaw, 0.10, 0.10, 0.12);
+  });
+  const cv::Point2d seed = project(cam, {c1.x(), c1.y(), H / 2});
+  {  // Alone, the fit alone puts it within a few millimetres.
+    const cv::Mat1f alone = renderSolid(cam, {0.0, -0.1, 0}, {0.3, 0.25, 0.12},
+                                        [&](const Eigen::Vector3d& p) { return inBox(p, c1, yaw, L, W, H); });
+    const FootprintPlace a = placeByFootprint(heights, alone, kK, cam, c1 + Eigen::Vector2d(0.010, -0.012), yaw, 2);
+    ASSERT_TRUE(a.valid);
+    EXPECT_LT((a.foot - c1).norm(), 0.003) << a.foot.transpose();
+  }
+  DepthPointParams near;
+  near.near = c1 + Eigen::Vector2d(0.010, -0.012);  // the foot without depth, a little off
+  near.within_m = 1.5 * learned.radius_m + 0.01;
+  near.axis = {std::cos(yaw), std::sin(yaw)};
+  const DepthPoint all = depthPoint(depth, kK, cam, seed, cv::Mat(), 8, near);
+  ASSERT_TRUE(all.valid);
+  EXPECT_GT((all.foot - c1).norm(), 0.010) << "the neighbour should pull the foot of all points near the estimate";
+
+  const double recognised = yaw + 0.5 * M_PI + 0.03;  // a quarter turn off
+  const FootprintPlace placed = placeByFootprint(heights, depth, kK, cam, near.near, recognised, 2);
+  ASSERT_TRUE(placed.valid);
+  EXPECT_TRUE(placed.turned);
+  EXPECT_LT(std::abs(std::remainder(placed.turn_rad - yaw, M_PI)), 3 * M_PI / 180) << placed.turn_rad;
+  // Beside the taller neighbour, which hides part of it, the fit is drawn a little off; it only
+  // places the region: the foot comes from the points in it.
+  EXPECT_LT((placed.foot - c1).norm(), 0.015) << placed.foot.transpose();
+  ASSERT_EQ(placed.region.size(), depth.size());
+  const DepthPoint own = depthPoint(depth, kK, cam, seed, placed.region, 8, near);
+  ASSERT_TRUE(own.valid);
+  EXPECT_LT((own.foot - c1).norm(), 0.005) << own.foot.transpose();
+  // Near the right turn it stays; a box alike at half a turn is not turned by half a turn.
+  const FootprintPlace kept = placeByFootprint(heights, depth, kK, cam, near.near, yaw + 0.02, 2);
+  ASSERT_TRUE(kept.valid);
+  EXPECT_FALSE(kept.turned);
+  EXPECT_DOUBLE_EQ(kept.turn_rad, yaw + 0.02);
+  // Nothing learned: nothing placed; bad parameters throw.
+  EXPECT_FALSE(placeByFootprint(cv::Mat1f(), depth, kK, cam, near.near, yaw, 2).valid);
+  FootprintPlaceParams bad;
+  bad.step_deg = 0;
+  EXPECT_THROW(placeByFootprint(heights, depth, kK, cam, near.near, yaw, 2, bad), Error);
+  EXPECT_THROW(fitFootprint(heights, cv::Mat1f(10, 10, 0.f), {0.0}, 0.003), Error);
+}

@@ -99,6 +99,7 @@ struct DepthPoint {
   /// [rad, table frame]: an elongated object's long axis; meaningless for a disc.
   double axis_rad = 0;
   std::vector<Eigen::Vector2d> table_points;  ///< its pixels' table points [m] (with keep_points)
+  std::vector<double> table_heights;          ///< their heights above the table [m] (with keep_points)
 };
 
 struct DepthPointParams {
@@ -157,6 +158,69 @@ std::vector<double> footprintTurnScores(const cv::Mat1f& learned, const cv::Mat1
 /// the recognised turn too.
 double chooseTurn(const cv::Mat1f& learned, const cv::Mat1f& seen, double recognised_rad, double margin = 0.2,
                   double window_deg = 15.0, double step_deg = 3.0);
+
+/// The object's heights seen from above, on footprintPicture's cells: the highest of its points in
+/// each cell [m], the gaps inside its outline closed from their neighbours, 0 off the object.
+cv::Mat1f heightPicture(const std::vector<Eigen::Vector2d>& table_points, const std::vector<double>& heights,
+                        const Eigen::Vector2d& centre, double metres_per_cell = 0.003, int side = 111);
+
+/// What a depth image shows of the table around `centre`, on the cells of heightPicture (side x side,
+/// cells metres_per_cell apart, x along the table's x, y up along the table's y): the highest point
+/// seen in each cell [m above the table]; 0 where only the table is seen (below min_height_m); -1
+/// where nothing is seen (outside the picture, in an object's shadow).
+cv::Mat1f seenHeights(const cv::Mat& depth, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,
+                      const Eigen::Vector2d& centre, double metres_per_cell, int side, double min_height_m = 0.005);
+
+/// A learned object's heights laid onto what is seen, at one turn.
+struct FootprintFit {
+  double turn_rad = 0;                               ///< the learned picture's turn (counter-clockwise)
+  Eigen::Vector2d offset = Eigen::Vector2d::Zero();  ///< its centre from the seen picture's centre [m]
+  /// Mean square height difference over the object and a ring of table around it [m^2]; a cell not
+  /// seen counts as a quarter of the object's top height squared.
+  double cost = std::numeric_limits<double>::infinity();
+};
+
+/// Where and at which of `turns_rad` the learned heights (heightPicture) fit what is seen
+/// (seenHeights, larger than the learned picture: the search reaches half the difference of their
+/// sides each way). One fit per turn, in the order of turns_rad, each at its best offset (refined
+/// between cells). A neighbour touching the object does not draw the fit, as the mean of the points
+/// does: its heights are not the object's, and off the object the fit expects the table.
+std::vector<FootprintFit> fitFootprint(const cv::Mat1f& learned_heights, const cv::Mat1f& seen_heights,
+                                       const std::vector<double>& turns_rad, double metres_per_cell);
+
+struct FootprintPlaceParams {
+  double metres_per_cell = 0.003;  ///< the learned height picture's cells [m]
+  double reach_m = 0.045;          ///< how far from the prior foot the fit searches, each way [m]
+  double window_deg = 0.0;         ///< the turns searched around the recognised one, each way [deg]
+  double step_deg = 3.0;           ///< between them [deg]
+  /// Another quarter turn of the recognised one (a box's long side for its short one, a bottle's
+  /// neck for its bottom) is taken when its fit costs less than (1 - margin) times the best near the
+  /// recognised turn.
+  double margin = 0.3;
+  /// The object's region reaches this far beyond its placed learned footprint [m]: the parts of it
+  /// hidden in the learned view but seen now (another turn shows another side).
+  double region_margin_m = 0.009;
+};
+
+/// The object's place from depth by its learned heights: the learned height picture fitted to what
+/// the depth image shows around `prior` (the foot without depth), at the recognised turn and near it,
+/// and at the other quarter turns that the object's turn symmetry (n: alike modulo 360 / n; 0: any
+/// turn; 1: none) does not make alike. Invalid when nothing could be fitted (no learned heights).
+struct FootprintPlace {
+  bool valid = false;
+  Eigen::Vector2d foot = Eigen::Vector2d::Zero();  ///< [m, table frame]
+  double turn_rad = 0;   ///< the object's turn since it was learned (the recognised one, or a fit's)
+  bool turned = false;   ///< the turn is another quarter turn than the recognised one
+  double cost = 0;       ///< FootprintFit::cost of the fit taken [m^2]
+  /// The depth image's pixels that lie on the placed object or the table ring around it (255; depth's
+  /// size): the `region` for depthPoint, which leaves a touching neighbour out. At the fit's turn: a
+  /// turn read from the footprint afterwards (a mug's handle) needs the points without it.
+  cv::Mat1b region;
+};
+FootprintPlace placeByFootprint(const cv::Mat1f& learned_heights, const cv::Mat& depth, const cv::Matx33d& K,
+                                const Eigen::Isometry3d& table_T_camera, const Eigen::Vector2d& prior,
+                                double recognised_turn_rad, int symmetry,
+                                const FootprintPlaceParams& params = FootprintPlaceParams());
 
 /// A depth image as CV_32F metres: CV_32F is taken as metres, CV_16U as millimetres (0 stays 0).
 /// Throws neurodyn::Error for another type.

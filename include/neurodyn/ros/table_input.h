@@ -145,10 +145,11 @@ private:
   // The long axis's turn from the learned view's yaw (depth at learning), by label [rad]; the depth
   // foot takes the object's extent along and across it.
   std::map<std::string, double> axis_offset_;
-  // The learned view's footprint seen from above and its yaw, by label (depth at learning).
+  // The learned view's footprint and heights seen from above and its yaw, by label (depth at learning).
   struct Footprint {
     cv::Mat1f picture;
     double yaw = 0;
+    cv::Mat1f heights;
   };
   std::map<std::string, Footprint> footprint_;
   cv::Mat view_image_;
