@@ -55,6 +55,14 @@ int main(int argc, char** argv) {
   });
   // A new homography every frame, as while the head moves.
   const double ms_warp = medianMs(n, [&](int i) { neurodyn::TableView::make(K, head(0.001 * i), {1, 0}, p).warp(frame, out); });
+  // The same through TableWarper: a new homography every frame (the head moving), and one
+  // homography (the head still).
+  neurodyn::TableWarper warper;
+  cv::Mat wout;
+  const double ms_warper_moving =
+      medianMs(n, [&](int i) { warper.warp(neurodyn::TableView::make(K, head(0.001 * i), {1, 0}, p), frame, wout); });
+  const neurodyn::TableView still = neurodyn::TableView::make(K, head(0.0), {1, 0}, p);
+  const double ms_warper_still = medianMs(n, [&](int) { warper.warp(still, frame, wout); });
   p.metres_per_pixel = 0.0015;
   const double ms_warp_fine = medianMs(n, [&](int i) { neurodyn::TableView::make(K, head(0.001 * i), {1, 0}, p).warp(frame, out); });
   std::printf("table view of a 640 x 480 bgr8 frame, median of %d frames [ms]:\n", n);
@@ -62,6 +70,9 @@ int main(int argc, char** argv) {
   std::printf("  homography from K and the camera pose: %.4f\n", ms_make);
   std::printf("  rectification (homography + warpPerspective) to 480 x 360 (2 mm/px): %.3f\n", ms_warp);
   std::printf("  rectification to 640 x 480 (1.5 mm/px): %.3f\n", ms_warp_fine);
-  std::printf("  target: rectification within 1 ms per frame: %s\n", ms_warp <= 1.0 ? "met" : "NOT met");
+  std::printf("  TableWarper (the node's), 480 x 360: head moving (new maps each frame) %.3f, head still %.3f\n",
+              ms_warper_moving, ms_warper_still);
+  std::printf("  target: rectification within 1 ms per frame (the node's, head moving): %s\n",
+              ms_warper_moving <= 1.0 ? "met" : "NOT met");
   return 0;
 }

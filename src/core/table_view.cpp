@@ -1,6 +1,7 @@
 #include "neurodyn/core/table_view.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -82,6 +83,63 @@ cv::Mat TableView::warp(const cv::Mat& camera_image, int interpolation) const {
   cv::Mat out;
   warp(camera_image, out, interpolation);
   return out;
+}
+
+void TableWarper::warp(const TableView& view, const cv::Mat& camera_image, cv::Mat& out) {
+  if (camera_image.empty()) throw Error("table view: the camera image is empty");
+  const cv::Matx33d& G = view.viewToCamera();
+  if (maps_made_ == 0 || G != H_ || view.size() != size_ || camera_image.size() != source_) {
+    // Per view pixel its camera pixel in 1/32 px (OpenCV's INTER_TAB_SIZE), split as remap's fixed
+    // point maps take it: the whole pixel (CV_16SC2) and the fraction's table index (CV_16UC1). The
+    // projection is exact every kSpan pixels along a row and linear between (the homography's
+    // curvature over kSpan view pixels stays far below the map's 1/32 px; a test measures it).
+    constexpr int kBits = cv::INTER_BITS, kTab = 1 << kBits, kSpan = 16;
+    const cv::Size sz = view.size();
+    map1_.create(sz, CV_16SC2);
+    map2_.create(sz, CV_16UC1);
+    const double lim = 30000.0;  // whole pixels a short holds, far outside any camera image
+    auto project = [&](double u, double v, double& x, double& y) {
+      const double w = G(2, 0) * u + G(2, 1) * v + G(2, 2);
+      if (w > 1e-12) {
+        x = std::clamp((G(0, 0) * u + G(0, 1) * v + G(0, 2)) / w, -lim, lim);
+        y = std::clamp((G(1, 0) * u + G(1, 1) * v + G(1, 2)) / w, -lim, lim);
+      } else {
+        x = y = -lim;  // behind the camera: outside its picture
+      }
+    };
+    std::vector<int> xr(sz.width), yr(sz.width);  // a row's camera pixels in 1/32 px
+    for (int v = 0; v < sz.height; ++v) {
+      double xa, ya;
+      project(0, v, xa, ya);
+      for (int u0 = 0; u0 < sz.width; u0 += kSpan) {
+        const int u1 = std::min(u0 + kSpan, sz.width - 1);
+        double xb = xa, yb = ya;
+        if (u1 > u0) project(u1, v, xb, yb);
+        const int n = std::max(1, u1 - u0);
+        // In 1/1024 of the map's unit (|30000 px| * 32 * 1024 fits an int).
+        const int xs = int(std::lround(xa * kTab * 1024)), ys = int(std::lround(ya * kTab * 1024));
+        const int sx = int(std::lround((xb - xa) * kTab * 1024 / n)), sy = int(std::lround((yb - ya) * kTab * 1024 / n));
+        const int end = u1 == sz.width - 1 ? u1 + 1 : u1;
+        for (int k = 0; k < end - u0; ++k) {
+          xr[u0 + k] = (xs + k * sx + 512) >> 10;
+          yr[u0 + k] = (ys + k * sy + 512) >> 10;
+        }
+        xa = xb, ya = yb;
+      }
+      short* m1 = map1_.ptr<short>(v);
+      ushort* m2 = map2_.ptr<ushort>(v);
+      for (int u = 0; u < sz.width; ++u) {
+        m1[2 * u] = short(xr[u] >> kBits);
+        m1[2 * u + 1] = short(yr[u] >> kBits);
+        m2[u] = ushort((yr[u] & (kTab - 1)) * kTab + (xr[u] & (kTab - 1)));
+      }
+    }
+    H_ = G;
+    size_ = sz;
+    source_ = camera_image.size();
+    ++maps_made_;
+  }
+  cv::remap(camera_image, out, map1_, map2_, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(0));
 }
 
 cv::Mat1b TableView::coverage(cv::Size camera_size) const {

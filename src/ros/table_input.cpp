@@ -195,7 +195,7 @@ void TableInput::follow(const std::optional<cv::Point2d>& input_px) {
 cv::Mat TableInput::input(const cv::Mat& camera_image) {
   if (!table_view_) return camera_image;
   if (!view_) throw Error("table view: no geometry for this frame");
-  view_->warp(camera_image, view_image_);
+  warper_.warp(*view_, camera_image, view_image_);
   return view_image_;
 }
 

@@ -464,3 +464,31 @@ TEST(FootprintPlace, LearnedHeightsKeepATouchingNeighbourOutAndCorrectAQuarterTu
   EXPECT_THROW(placeByFootprint(heights, depth, kK, cam, near.near, yaw, 2, bad), Error);
   EXPECT_THROW(fitFootprint(heights, cv::Mat1f(10, 10, 0.f), {0.0}, 0.003), Error);
 }
+
+TEST(TableWarper, AgreesWithWarpPerspectiveAndKeepsItsMapsWhileTheViewStays) {
+  const TableView a = TableView::make(kK, oblique(), {1, 0});
+  const TableView b = TableView::make(kK, lookAt({-0.45, 0.05, 0.9}, {0.12, 0.06, 0.0}), {1, 0});
+  cv::Mat3b frame(480, 640);
+  cv::randu(frame, cv::Scalar::all(0), cv::Scalar::all(255));
+  cv::GaussianBlur(frame, frame, {7, 7}, 2.0);
+  TableWarper w;
+  cv::Mat out, diff;
+  for (const TableView* v : {&a, &a, &b, &b, &a}) {
+    w.warp(*v, frame, out);
+    const cv::Mat ref = v->warp(frame);
+    ASSERT_EQ(out.size(), ref.size());
+    ASSERT_EQ(out.type(), ref.type());
+    cv::absdiff(out, ref, diff);
+    double worst = 0;
+    cv::minMaxLoc(diff.reshape(1), nullptr, &worst);
+    // Both sample at 1/32 px; they may round a sample's place differently by one step.
+    EXPECT_LE(worst, 3.0);
+    EXPECT_LT(cv::mean(diff.reshape(1))[0], 0.3);
+  }
+  EXPECT_EQ(w.mapsMade(), 3);  // a, b, a again
+  // Outside the camera's picture: black, as warpPerspective.
+  const TableView wide = TableView::make(kK, oblique(), {1, 0}, TableViewParams{0.004, 3.0, 2.0});
+  w.warp(wide, frame, out);
+  EXPECT_EQ(out.at<cv::Vec3b>(0, 0), cv::Vec3b(0, 0, 0));
+  EXPECT_THROW(w.warp(a, cv::Mat(), out), Error);
+}

@@ -88,6 +88,23 @@ private:
   cv::Matx33d view_to_camera_, camera_to_view_;
 };
 
+/// Warps camera images into table views (bilinear, black outside the camera's picture), keeping the
+/// pixel maps of the last homography: while the camera stands still a frame costs one remap; when
+/// the homography changes, its maps are made again (exactly, per pixel, in fixed point as
+/// warpPerspective's). Not thread-safe: one per image stream.
+class TableWarper {
+public:
+  void warp(const TableView& view, const cv::Mat& camera_image, cv::Mat& out);
+  /// How many times the maps were made (for tests and benchmarks).
+  long mapsMade() const { return maps_made_; }
+
+private:
+  cv::Matx33d H_;
+  cv::Size size_, source_;
+  cv::Mat map1_, map2_;
+  long maps_made_ = 0;
+};
+
 /// An object's place from a registered depth image.
 struct DepthPoint {
   bool valid = false;
