@@ -220,6 +220,30 @@ double quantile(std::vector<double>& v, double q) {
 }
 }  // namespace
 
+namespace {
+// The camera pixels that can see a table square of side `side_m` around `centre` up to height
+// `up_to_m` above it: the bounding box of its corners' projections, clipped to the image (the whole
+// image when a corner lies behind the camera).
+cv::Rect pixelsOver(const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera, const Eigen::Vector2d& centre,
+                    double side_m, double up_to_m, cv::Size image) {
+  const Eigen::Isometry3d camera_T_table = table_T_camera.inverse();
+  double u0 = 1e300, v0 = 1e300, u1 = -1e300, v1 = -1e300;
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Vector3d p(centre.x() + ((i & 1) ? 0.5 : -0.5) * side_m, centre.y() + ((i & 2) ? 0.5 : -0.5) * side_m,
+                            (i & 4) ? up_to_m : 0.0);
+    const Eigen::Vector3d c = camera_T_table * p;
+    if (!(c.z() > 1e-3)) return cv::Rect(cv::Point(0, 0), image);
+    const double u = K(0, 0) * c.x() / c.z() + K(0, 2), v = K(1, 1) * c.y() / c.z() + K(1, 2);
+    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+  }
+  const cv::Rect box(cv::Point(int(std::floor(std::max(u0, -1.0))), int(std::floor(std::max(v0, -1.0)))),
+                     cv::Point(int(std::ceil(std::min(u1, double(image.width)))) + 1,
+                               int(std::ceil(std::min(v1, double(image.height)))) + 1));
+  return box & cv::Rect(cv::Point(0, 0), image);
+}
+constexpr double kTallestObject = 0.6;  // [m] above the table: what the depth fit looks for
+}  // namespace
+
 DepthPoint depthPoint(const cv::Mat& depth_in, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,
                       cv::Point2d seed, const cv::Mat& region, int search_px, const DepthPointParams& params) {
   DepthPoint result;
@@ -233,14 +257,16 @@ DepthPoint depthPoint(const cv::Mat& depth_in, const cv::Matx33d& K, const Eigen
   const Eigen::Vector3d t = table_T_camera.translation();
   const bool near_only = std::isfinite(params.within_m);
   const double within2 = params.within_m * params.within_m;
-  // Height above the table of every pixel with depth.
+  // Height above the table of every pixel with depth (of those that can see the disc around `near`).
+  const cv::Rect roi = near_only ? pixelsOver(K, table_T_camera, params.near, 2 * params.within_m, kTallestObject, depth.size())
+                                 : cv::Rect(cv::Point(0, 0), depth.size());
   cv::Mat1b above(depth.size(), uchar(0));
-  for (int v = 0; v < depth.rows; ++v) {
+  for (int v = roi.y; v < roi.y + roi.height; ++v) {
     const float* z = depth[v];
     const uchar* allowed = region.empty() ? nullptr : region.ptr<uchar>(v);
     uchar* a = above[v];
     const double yn = (v - cy) / fy;
-    for (int u = 0; u < depth.cols; ++u) {
+    for (int u = roi.x; u < roi.x + roi.width; ++u) {
       const double zz = z[u];
       if (!(zz > 0) || !std::isfinite(zz) || (allowed && !allowed[u])) continue;
       const Eigen::Vector3d p = R * Eigen::Vector3d((u - cx) / fx * zz, yn * zz, zz) + t;
@@ -261,13 +287,14 @@ DepthPoint depthPoint(const cv::Mat& depth_in, const cv::Matx33d& K, const Eigen
       if (d2 < best_d2) best_d2 = d2, best = {u, v};
     }
   if (best.x < 0) return result;
+  if (!roi.contains(best)) return result;
   cv::Mat1i labels;
-  cv::connectedComponents(above, labels, 8, CV_32S);
-  const int id = labels(best);
+  cv::connectedComponents(above(roi), labels, 8, CV_32S);
+  const int id = labels(best - roi.tl());
   std::vector<double> xs, ys, hs;
-  for (int v = 0; v < depth.rows; ++v)
-    for (int u = 0; u < depth.cols; ++u) {
-      if (labels(v, u) != id) continue;
+  for (int v = roi.y; v < roi.y + roi.height; ++v)
+    for (int u = roi.x; u < roi.x + roi.width; ++u) {
+      if (labels(v - roi.y, u - roi.x) != id) continue;
       const double zz = depth(v, u);
       const Eigen::Vector3d p = R * Eigen::Vector3d((u - cx) / fx * zz, (v - cy) / fy * zz, zz) + t;
       xs.push_back(p.x());
@@ -326,8 +353,8 @@ cv::Mat1f footprintPicture(const std::vector<Eigen::Vector2d>& table_points, con
   cv::Mat1b seen(side, side, uchar(0));
   const double half = (side - 1) / 2.0;
   for (const Eigen::Vector2d& p : table_points) {
-    const int u = int(std::lround(half + (p.x() - centre.x()) / metres_per_cell));
-    const int v = int(std::lround(half - (p.y() - centre.y()) / metres_per_cell));
+    const int u = cvRound(half + (p.x() - centre.x()) / metres_per_cell);
+    const int v = cvRound(half - (p.y() - centre.y()) / metres_per_cell);
     if (u >= 0 && v >= 0 && u < side && v < side) seen(v, u) = 255;
   }
   // Close the gaps between the depth pixels' cells, then fill the outline's inside (a mug's hidden
@@ -349,21 +376,25 @@ cv::Mat1f heightPicture(const std::vector<Eigen::Vector2d>& table_points, const 
   const double half = (side - 1) / 2.0;
   for (std::size_t i = 0; i < table_points.size(); ++i) {
     const Eigen::Vector2d& p = table_points[i];
-    const int u = int(std::lround(half + (p.x() - centre.x()) / metres_per_cell));
-    const int v = int(std::lround(half - (p.y() - centre.y()) / metres_per_cell));
+    const int u = cvRound(half + (p.x() - centre.x()) / metres_per_cell);
+    const int v = cvRound(half - (p.y() - centre.y()) / metres_per_cell);
     if (u >= 0 && v >= 0 && u < side && v < side) top(v, u) = std::max(top(v, u), float(heights[i]));
   }
   // The cells inside the outline that no point fell into take their neighbours' height (a grey
   // closing), the rest of the picture is table.
   cv::Mat1f closed;
-  cv::morphologyEx(top, closed, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
+  const int gap = std::max(1, int(std::lround(0.006 / metres_per_cell)));  // cells: 6 mm either way
+  cv::morphologyEx(top, closed, cv::MORPH_CLOSE,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * gap + 1, 2 * gap + 1}));
   for (int v = 0; v < side; ++v)
     for (int u = 0; u < side; ++u) top(v, u) = outline(v, u) > 0.5f ? std::max(top(v, u), closed(v, u)) : 0.0f;
   return top;
 }
 
+
 cv::Mat1f seenHeights(const cv::Mat& depth_in, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,
-                      const Eigen::Vector2d& centre, double metres_per_cell, int side, double min_height_m) {
+                      const Eigen::Vector2d& centre, double metres_per_cell, int side, double min_height_m,
+                      double max_height_m) {
   if (!(metres_per_cell > 0) || side < 3) throw Error("seen heights: metres_per_cell must be positive, side >= 3");
   const cv::Mat1f depth = depthMetres(depth_in);
   const double fx = K(0, 0), fy = K(1, 1), cx = K(0, 2), cy = K(1, 2);
@@ -372,15 +403,16 @@ cv::Mat1f seenHeights(const cv::Mat& depth_in, const cv::Matx33d& K, const Eigen
   const Eigen::Vector3d t = table_T_camera.translation();
   cv::Mat1f out(side, side, -1.0f);
   const double half = (side - 1) / 2.0;
-  for (int v = 0; v < depth.rows; ++v) {
+  const cv::Rect roi = pixelsOver(K, table_T_camera, centre, side * metres_per_cell, max_height_m, depth.size());
+  for (int v = roi.y; v < roi.y + roi.height; ++v) {
     const float* z = depth[v];
     const double yn = (v - cy) / fy;
-    for (int u = 0; u < depth.cols; ++u) {
+    for (int u = roi.x; u < roi.x + roi.width; ++u) {
       const double zz = z[u];
       if (!(zz > 0) || !std::isfinite(zz)) continue;
       const Eigen::Vector3d p = R * Eigen::Vector3d((u - cx) / fx * zz, yn * zz, zz) + t;
-      const int cu = int(std::lround(half + (p.x() - centre.x()) / metres_per_cell));
-      const int cv_ = int(std::lround(half - (p.y() - centre.y()) / metres_per_cell));
+      const int cu = cvRound(half + (p.x() - centre.x()) / metres_per_cell);
+      const int cv_ = cvRound(half - (p.y() - centre.y()) / metres_per_cell);
       if (cu < 0 || cv_ < 0 || cu >= side || cv_ >= side) continue;
       const float h = p.z() < min_height_m ? 0.0f : float(p.z());
       out(cv_, cu) = std::max(out(cv_, cu), h);
@@ -391,6 +423,7 @@ cv::Mat1f seenHeights(const cv::Mat& depth_in, const cv::Matx33d& K, const Eigen
 
 namespace {
 constexpr double kRingWeight = 0.3;  // of a cell of the table ring around the object, against one on it
+constexpr double kRingWidth = 0.009;  // [m] of that ring
 constexpr double kTallest = 1.25;    // seen heights count up to this times the object's top
 }  // namespace
 
@@ -416,8 +449,23 @@ std::vector<FootprintFit> fitFootprint(const cv::Mat1f& learned, const cv::Mat1f
   const double unseen_cost = 0.25 * top * top;
   const cv::Point2f c((learned.cols - 1) / 2.0f, (learned.rows - 1) / 2.0f);
   const int reach = (seen.rows - learned.rows) / 2;
-  const cv::Mat ring = cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7});
-  cv::Mat1f l, body, w, wl, wl2, a, b, d, n;
+  const int ring_cells = std::max(1, int(std::lround(kRingWidth / metres_per_cell)));
+  const cv::Mat ring = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * ring_cells + 1, 2 * ring_cells + 1});
+  // The correlations through one discrete Fourier transform of each picture: of the seen ones once,
+  // of the turned learned ones per turn, and one inverse per turn of their spectra summed. The
+  // transform's side holds the seen picture, so that the placements wanted do not wrap around.
+  const int side = cv::getOptimalDFTSize(seen.rows);
+  auto spectrum = [&](const cv::Mat1f& m) {
+    cv::Mat1f padded = cv::Mat1f::zeros(side, side);
+    m.copyTo(padded(cv::Rect(0, 0, m.cols, m.rows)));
+    cv::Mat f;
+    cv::dft(padded, f, 0, m.rows);
+    return f;
+  };
+  const cv::Mat f_known = spectrum(known), f_s = spectrum(s), f_s2 = spectrum(s2);
+  const int places = 2 * reach + 1;
+  cv::Mat1f l, body, w, wl, wl2, cost, r;
+  cv::Mat sum, term;
   for (std::size_t i = 0; i < turns_rad.size(); ++i) {
     const double deg = turns_rad[i] * 180 / M_PI;
     cv::warpAffine(learned, l, cv::getRotationMatrix2D(c, deg, 1.0), learned.size(), cv::INTER_LINEAR,
@@ -428,11 +476,15 @@ std::vector<FootprintFit> fitFootprint(const cv::Mat1f& learned, const cv::Mat1f
     wl = w.mul(l);
     wl2 = wl.mul(l);
     const double sum_w = cv::sum(w)[0];
-    cv::matchTemplate(known, wl2, a, cv::TM_CCORR);
-    cv::matchTemplate(s, wl, b, cv::TM_CCORR);
-    cv::matchTemplate(s2, w, d, cv::TM_CCORR);
-    cv::matchTemplate(known, w, n, cv::TM_CCORR);
-    cv::Mat1f cost = (a - 2 * b + d + unseen_cost * (sum_w - n)) / sum_w;
+    // corr(k, w l^2 - u w) - 2 corr(s, w l) + corr(s^2, w), u the cost of a cell not seen.
+    const cv::Mat f_w = spectrum(w);
+    cv::mulSpectrums(f_known, spectrum(cv::Mat1f(wl2 - unseen_cost * w)), sum, 0, true);
+    cv::mulSpectrums(f_s, spectrum(wl), term, 0, true);
+    cv::scaleAdd(term, -2.0, sum, sum);
+    cv::mulSpectrums(f_s2, f_w, term, 0, true);
+    sum += term;
+    cv::idft(sum, r, cv::DFT_SCALE | cv::DFT_REAL_OUTPUT, places);
+    cost = (r(cv::Rect(0, 0, places, places)) + unseen_cost * sum_w) / sum_w;
     cv::Point best;
     double lo = 0;
     cv::minMaxLoc(cost, &lo, nullptr, &best, nullptr);
@@ -456,8 +508,13 @@ FootprintPlace placeByFootprint(const cv::Mat1f& learned, const cv::Mat& depth, 
   if (!(p.step_deg > 0) || !(p.window_deg >= 0) || !(p.reach_m >= 0))
     throw Error("footprint place: step_deg must be positive, window_deg and reach_m not negative");
   const int reach = int(std::lround(p.reach_m / p.metres_per_cell));
+  // Heights above twice the object's top (and a few centimetres) count no more than a little above it
+  // in the fit: the pixels that see only such heights over the picture's edge need not be read.
+  double top = 0;
+  cv::minMaxLoc(learned, nullptr, &top);
+  const double reach_up = std::min(kTallestObject, 2 * top + 0.03);
   const cv::Mat1f seen =
-      seenHeights(depth, K, table_T_camera, prior, p.metres_per_cell, learned.rows + 2 * reach);
+      seenHeights(depth, K, table_T_camera, prior, p.metres_per_cell, learned.rows + 2 * reach, 0.005, reach_up);
   // The quarter turns the symmetry does not make alike (none for a body alike at any turn).
   std::vector<int> quarters{0};
   if (symmetry != 0)
@@ -511,13 +568,14 @@ FootprintPlace placeByFootprint(const cv::Mat1f& learned, const cv::Mat& depth, 
   const Eigen::Matrix3d R = table_T_camera.linear();
   const Eigen::Vector3d t = table_T_camera.translation();
   const double half = (seen.rows - 1) / 2.0;
-  for (int v = 0; v < d.rows; ++v)
-    for (int u = 0; u < d.cols; ++u) {
+  const cv::Rect roi = pixelsOver(K, table_T_camera, prior, seen.rows * p.metres_per_cell, reach_up, d.size());
+  for (int v = roi.y; v < roi.y + roi.height; ++v)
+    for (int u = roi.x; u < roi.x + roi.width; ++u) {
       const double zz = d(v, u);
       if (!(zz > 0) || !std::isfinite(zz)) continue;
       const Eigen::Vector3d q = R * Eigen::Vector3d((u - cx) / fx * zz, (v - cy) / fy * zz, zz) + t;
-      const int cu = int(std::lround(half + (q.x() - prior.x()) / p.metres_per_cell));
-      const int cv_ = int(std::lround(half - (q.y() - prior.y()) / p.metres_per_cell));
+      const int cu = cvRound(half + (q.x() - prior.x()) / p.metres_per_cell);
+      const int cv_ = cvRound(half - (q.y() - prior.y()) / p.metres_per_cell);
       if (cu >= 0 && cv_ >= 0 && cu < seen.cols && cv_ < seen.rows && seen_body(cv_, cu) > 0.5f) out.region(v, u) = 255;
     }
   return out;
@@ -533,13 +591,13 @@ cv::Mat1f unevenPart(const cv::Mat1f& picture) {
   std::vector<double> sum(rings, 0.0), count(rings, 0.0);
   for (int v = 0; v < picture.rows; ++v)
     for (int u = 0; u < picture.cols; ++u) {
-      const int k = int(std::lround(std::hypot(u - cx, v - cy)));
+      const int k = cvRound(std::hypot(u - cx, v - cy));
       sum[k] += picture(v, u), count[k] += 1;
     }
   cv::Mat1f out(picture.size());
   for (int v = 0; v < picture.rows; ++v)
     for (int u = 0; u < picture.cols; ++u) {
-      const int k = int(std::lround(std::hypot(u - cx, v - cy)));
+      const int k = cvRound(std::hypot(u - cx, v - cy));
       out(v, u) = float(picture(v, u) - sum[k] / count[k]);
     }
   cv::GaussianBlur(out, out, cv::Size(5, 5), 1.0);

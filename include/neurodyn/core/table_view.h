@@ -184,9 +184,11 @@ cv::Mat1f heightPicture(const std::vector<Eigen::Vector2d>& table_points, const 
 /// What a depth image shows of the table around `centre`, on the cells of heightPicture (side x side,
 /// cells metres_per_cell apart, x along the table's x, y up along the table's y): the highest point
 /// seen in each cell [m above the table]; 0 where only the table is seen (below min_height_m); -1
-/// where nothing is seen (outside the picture, in an object's shadow).
+/// where nothing is seen (outside the picture, in an object's shadow). Only the pixels that can see
+/// the picture's square up to max_height_m above the table are read.
 cv::Mat1f seenHeights(const cv::Mat& depth, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,
-                      const Eigen::Vector2d& centre, double metres_per_cell, int side, double min_height_m = 0.005);
+                      const Eigen::Vector2d& centre, double metres_per_cell, int side, double min_height_m = 0.005,
+                      double max_height_m = 0.6);
 
 /// A learned object's heights laid onto what is seen, at one turn.
 struct FootprintFit {
@@ -206,7 +208,7 @@ std::vector<FootprintFit> fitFootprint(const cv::Mat1f& learned_heights, const c
                                        const std::vector<double>& turns_rad, double metres_per_cell);
 
 struct FootprintPlaceParams {
-  double metres_per_cell = 0.003;  ///< the learned height picture's cells [m]
+  double metres_per_cell = 0.003;  ///< the learned height picture's cells (heightPicture's default) [m]
   double reach_m = 0.045;          ///< how far from the prior foot the fit searches, each way [m]
   double window_deg = 0.0;         ///< the turns searched around the recognised one, each way [deg]
   double step_deg = 3.0;           ///< between them [deg]
