@@ -85,7 +85,9 @@ RecognizerRos::RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   markers_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("markers", 1);
   objects_pub_ = pnh_.advertise<SceneObjects>("objects", 10);
   objects_markers_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("objects_markers", 1);
-  tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_, nh_, false);  // no thread of its own
+  // A thread of its own: a frame waits (tf_wait) for the camera's pose at its stamp, which the
+  // nodelet's single-threaded queue would only deliver after that frame.
+  tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_, nh_, true);
   table_input_ = std::make_unique<ros_edge::TableInput>(nh_, pnh_, tf_buffer_, workspace_frame_, table_z_);
   if (!workspace_frame_.empty()) {
     pose_pub_ = pnh_.advertise<geometry_msgs::PoseStamped>("object_pose", 10);

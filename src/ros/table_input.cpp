@@ -39,9 +39,16 @@ TableInput::TableInput(ros::NodeHandle nh, ros::NodeHandle pnh, tf2_ros::Buffer&
   depth_for_pose_ = pnh.param("depth_for_pose", true);
   depth_max_offset_ = pnh.param("depth_max_offset", depth_max_offset_);
   depth_wait_ = std::max(0.0, pnh.param("depth_wait", depth_wait_));
+  tf_wait_ = std::max(0.0, pnh.param("tf_wait", tf_wait_));
   if (pnh.param("depth", false)) {
-    image_transport::ImageTransport it(nh);
+    // Its own queue and thread: the colour frame's callback waits for the depth of its stamp, which
+    // the nodelet's single-threaded queue would only deliver after that callback.
+    ros::NodeHandle dnh(nh);
+    dnh.setCallbackQueue(&depth_queue_);
+    image_transport::ImageTransport it(dnh);
     depth_sub_ = it.subscribe("depth/image_raw", 2, &TableInput::depthCallback, this);
+    depth_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &depth_queue_);
+    depth_spinner_->start();
   }
   if (table_view_)
     ROS_INFO("neurodyn recogniser: table view, %.1f mm a pixel, %.2f x %.2f m (%d x %d px), up along %s",
@@ -51,7 +58,10 @@ TableInput::TableInput(ros::NodeHandle nh, ros::NodeHandle pnh, tf2_ros::Buffer&
              up_frame_.empty() ? "the camera's heading" : (up_frame_ + "'s x axis").c_str());
 }
 
-TableInput::~TableInput() { depth_sub_.shutdown(); }
+TableInput::~TableInput() {
+  depth_sub_.shutdown();
+  if (depth_spinner_) depth_spinner_->stop();
+}
 
 void TableInput::depthCallback(const sensor_msgs::ImageConstPtr& msg) {
   namespace enc = sensor_msgs::image_encodings;
@@ -102,8 +112,12 @@ std::string TableInput::prepare(const std_msgs::Header& header, const sensor_msg
     try {
       geometry_msgs::TransformStamped t;
       try {
-        t = tf_.lookupTransform(workspace_frame_, camera_frame, header.stamp);
-      } catch (const tf2::TransformException&) {
+        // The camera's pose at the frame's own stamp: while the head turns, the latest pose is another
+        // frame's, and the object's place would move with the head.
+        t = tf_.lookupTransform(workspace_frame_, camera_frame, header.stamp, ros::Duration(tf_wait_));
+      } catch (const tf2::TransformException& e) {
+        ROS_WARN_THROTTLE(10.0, "neurodyn recogniser: no camera pose at the image's stamp within %.3f s (%s); "
+                                "taking the latest", tf_wait_, e.what());
         t = tf_.lookupTransform(workspace_frame_, camera_frame, ros::Time(0));  // the latest
       }
       workspace_T_camera_ = tf2::transformToEigen(t);

@@ -20,12 +20,15 @@
 //   it to subscribe depth/image_raw, 32FC1 in m or 16UC1 in mm, registered to the colour image),
 //   depth_for_pose (true; false uses depth only to learn heights), depth_max_offset (0.05 s between the
 //   colour image's stamp and the depth image's), depth_wait (0.1 s: how long a colour frame waits for
-//   the depth image of its own stamp when that has not come yet; then the nearest within the offset).
-// Subscribes (public, when depth): depth/image_raw.
+//   the depth image of its own stamp when that has not come yet; then the nearest within the offset),
+//   tf_wait (0.05 s: how long a frame waits for the camera's pose at its own stamp; then the latest).
+// Subscribes (public, when depth): depth/image_raw, on a callback queue and thread of its own, so that
+// it comes while a colour frame waits for it.
 #pragma once
 #include <condition_variable>
 #include <deque>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -34,6 +37,7 @@
 #include <image_geometry/pinhole_camera_model.h>
 #include <image_transport/image_transport.h>
 #include <opencv2/core.hpp>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
@@ -122,7 +126,10 @@ private:
   bool table_view_ = false, depth_for_pose_ = true;
   double depth_max_offset_ = 0.05;
   TableViewParams params_;
+  ros::CallbackQueue depth_queue_;  // the depth subscription's, served by depth_spinner_
+  std::unique_ptr<ros::AsyncSpinner> depth_spinner_;
   image_transport::Subscriber depth_sub_;
+  double tf_wait_ = 0.05;
   std::mutex depth_mutex_;
   std::condition_variable depth_cv_;
   double depth_wait_ = 0.1;
