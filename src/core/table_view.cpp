@@ -540,11 +540,25 @@ FootprintPlace placeByFootprint(const cv::Mat1f& learned, const cv::Mat& depth, 
   const bool turn = other >= 0 && fits[other].cost < (1.0 - p.margin) * fits[near].cost;
   const FootprintFit& f = fits[turn ? other : near];
   out.valid = true;
-  out.foot = prior + f.offset;
-  // The recognised turn stays unless another quarter turn fits clearly better: near it the fit's
-  // turn steps are coarser than the recogniser's read-out.
-  out.turn_rad = turn ? std::remainder(f.turn_rad, 2 * M_PI) : recognised;
   out.turned = turn;
+  out.turn_rad = turn ? std::remainder(f.turn_rad, 2 * M_PI) : recognised;
+  if (p.fine_deg > 0 && symmetry != 0) {
+    // The turn refined on the footprint's outline: the fits a step or two either side, and a
+    // parabola through the best and its neighbours.
+    const double st = p.fine_deg * M_PI / 180;
+    std::vector<double> around{f.turn_rad - 2 * st, f.turn_rad - st, f.turn_rad + st, f.turn_rad + 2 * st};
+    const std::vector<FootprintFit> fine = fitFootprint(learned, seen, around, p.metres_per_cell);
+    const FootprintFit* row[5] = {&fine[0], &fine[1], &f, &fine[2], &fine[3]};
+    int b = 2;
+    for (int k = 0; k < 5; ++k)
+      if (row[k]->cost < row[b]->cost) b = k;
+    if (b > 0 && b < 4) {
+      const double off = parabolicOffset(-row[b - 1]->cost, -row[b]->cost, -row[b + 1]->cost);
+      out.turn_rad = std::remainder(f.turn_rad + ((b - 2) + off) * st, 2 * M_PI);
+      out.refined = true;
+    }
+  }
+  out.foot = prior + f.offset;
   out.cost = f.cost;
   // The pixels on the placed object: the learned body at the fit's turn, a ring of cells wider, moved
   // by its offset into the seen picture's cells.

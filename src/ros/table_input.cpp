@@ -360,7 +360,7 @@ TableInput::Pose TableInput::pose(const Estimate& e, double height_m, double tem
                            std::remainder(out.yaw - fp->second.yaw, 2 * M_PI), symmetry);
       if (placed.valid) {
         region = placed.region;
-        if (placed.turned) {
+        if (placed.turned || placed.refined) {
           out.yaw = fp->second.yaw + placed.turn_rad;
           out.turn_from_depth = true;
           dpp.axis = Eigen::Vector2d(std::cos(out.yaw + axis_off), std::sin(out.yaw + axis_off));

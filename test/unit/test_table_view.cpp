@@ -431,6 +431,16 @@ TEST(FootprintPlace, LearnedHeightsKeepATouchingNeighbourOutAndCorrectAQuarterTu
     const FootprintPlace a = placeByFootprint(heights, alone, kK, cam, c1 + Eigen::Vector2d(0.010, -0.012), yaw, 2);
     ASSERT_TRUE(a.valid);
     EXPECT_LT((a.foot - c1).norm(), 0.003) << a.foot.transpose();
+    // A turn recognised a few degrees off is refined on the outline; without the fine search it stays.
+    const FootprintPlace off = placeByFootprint(heights, alone, kK, cam, c1, yaw + 2.4 * M_PI / 180, 2);
+    ASSERT_TRUE(off.valid);
+    EXPECT_TRUE(off.refined);
+    EXPECT_LT(std::abs(off.turn_rad - yaw), 0.7 * M_PI / 180) << (off.turn_rad - yaw) * 180 / M_PI;
+    FootprintPlaceParams coarse;
+    coarse.fine_deg = 0;
+    const FootprintPlace kept = placeByFootprint(heights, alone, kK, cam, c1, yaw + 2.4 * M_PI / 180, 2, coarse);
+    EXPECT_FALSE(kept.refined);
+    EXPECT_DOUBLE_EQ(kept.turn_rad, yaw + 2.4 * M_PI / 180);
   }
   DepthPointParams near;
   near.near = c1 + Eigen::Vector2d(0.010, -0.012);  // the foot without depth, a little off
@@ -452,11 +462,13 @@ TEST(FootprintPlace, LearnedHeightsKeepATouchingNeighbourOutAndCorrectAQuarterTu
   const DepthPoint own = depthPoint(depth, kK, cam, seed, placed.region, 8, near);
   ASSERT_TRUE(own.valid);
   EXPECT_LT((own.foot - c1).norm(), 0.005) << own.foot.transpose();
-  // Near the right turn it stays; a box alike at half a turn is not turned by half a turn.
+  // Near the right turn it is not turned by a quarter (a box alike at half a turn not by half a
+  // turn either); beside the neighbour that hides part of it the outline's best turn lies beyond the
+  // fine search, and the recognised turn stays.
   const FootprintPlace kept = placeByFootprint(heights, depth, kK, cam, near.near, yaw + 0.02, 2);
   ASSERT_TRUE(kept.valid);
   EXPECT_FALSE(kept.turned);
-  EXPECT_DOUBLE_EQ(kept.turn_rad, yaw + 0.02);
+  EXPECT_LT(std::abs(kept.turn_rad - yaw), 0.03);
   // Nothing learned: nothing placed; bad parameters throw.
   EXPECT_FALSE(placeByFootprint(cv::Mat1f(), depth, kK, cam, near.near, yaw, 2).valid);
   FootprintPlaceParams bad;

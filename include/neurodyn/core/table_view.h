@@ -219,6 +219,10 @@ struct FootprintPlaceParams {
   /// The object's region reaches this far beyond its placed learned footprint [m]: the parts of it
   /// hidden in the learned view but seen now (another turn shows another side).
   double region_margin_m = 0.009;
+  /// The step of the fine turn search around the turn taken [deg]; 0: none. The recogniser's turn
+  /// of an object whose look is not alike at half a turn, while its footprint is (a book), may settle
+  /// a few degrees off between its two twins; its outline on the table says where it lies.
+  double fine_deg = 2.0;
 };
 
 /// The object's place from depth by its learned heights: the learned height picture fitted to what
@@ -228,8 +232,11 @@ struct FootprintPlaceParams {
 struct FootprintPlace {
   bool valid = false;
   Eigen::Vector2d foot = Eigen::Vector2d::Zero();  ///< [m, table frame]
-  double turn_rad = 0;   ///< the object's turn since it was learned (the recognised one, or a fit's)
-  bool turned = false;   ///< the turn is another quarter turn than the recognised one
+  /// The object's turn since it was learned: the recognised one or another quarter turn, refined on
+  /// the footprint's outline where the fit has a clear best within two fine_deg steps of it.
+  double turn_rad = 0;
+  bool turned = false;   ///< another quarter turn than the recognised one
+  bool refined = false;  ///< refined on the footprint (else as recognised, or the quarter turn)
   double cost = 0;       ///< FootprintFit::cost of the fit taken [m^2]
   /// The depth image's pixels that lie on the placed object or the table ring around it (255; depth's
   /// size): the `region` for depthPoint, which leaves a touching neighbour out. At the fit's turn: a
