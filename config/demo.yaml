@@ -9,7 +9,9 @@ teach:
   - {name: mug, label: mug, cue_s: 19.4}
   - {name: book, label: book, cue_s: 23.5}
 all_placed_s: 27.0          # every object on the table (by 26.1 s), the hand not yet in
-# found in this order; the pushed one is followed through the push and the passing hand
+# First the head follows the pushed one: found, followed through the push and the passing hand, then
+# the head goes back to its start. Then each is found afresh from there, in this order, and grasped;
+# its time runs from that find to the approach's `reached`.
 find: [mug, juice, book]
 push: {name: mug, until_s: 51.5, hand_over_s: [40.59, 41.59]}   # the hand out of view by until_s
 # the head's speed limit for the demo (launch/demo_servo.launch; servo.yaml has 1.0): the recogniser
@@ -21,13 +23,13 @@ measure_frames: 30          # the figures: means over this many frames once sett
 deadline_recognise_s: 60.0
 deadline_settle_s: 20.0
 deadline_reach_s: 90.0
-# The arm reaches for the pose the recogniser gave once the head had settled (its median over
-# measure_frames), republished to GraspApproach: the arm crosses the camera's view on its way and
+# The arm reaches for the pose the recogniser gave once the head had settled (the median of its poses
+# over measure_frames: position, and yaw modulo the grasp's symmetry), republished to GraspApproach: the arm crosses the camera's view on its way and
 # would disturb the recognition it depends on. The head holds still while the arm moves. Between
 # objects the arm goes back to its start (all joints 0, upright, out of view) and the head to its
 # start (the overview of the table), with a joint-space proportional move.
 home: {gain: 1.5, max_velocity: 0.8, tolerance_rad: 0.02, deadline_s: 40.0}   # [1/s], [rad/s], [rad], [s]
-deadline_start_s: 120.0     # for the camera, the recogniser's services, tf
+deadline_start_s: 120.0     # for the camera, the recogniser's services, tf, and each object's controllers
 # the GIF: a 240 px wide overlay frame every every_s of wall time; frames whose mean absolute change
 # from the last kept one is under min_change (of 255) are dropped; then at most max_frames, evenly
 gif: {width: 240, every_s: 0.5, min_change: 1.5, max_frames: 120, colours: 64, fps: 5}

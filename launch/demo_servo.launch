@@ -8,6 +8,8 @@
   <arg name="object_pose" default="/recognizer/object_pose" />
   <arg name="require_recognition" default="true" />
   <arg name="gaze_max_velocity" default="[1.0, 1.0]" />
+  <!-- further gaze_controller parameters over config/servo.yaml's, a YAML map (config/demo.yaml's gaze) -->
+  <arg name="gaze_params" default="{}" />
   <arg name="symmetry" default="1" />
   <include file="$(find neurodyn)/launch/servo.launch">
     <arg name="gaze" value="$(arg gaze)" />
@@ -18,4 +20,5 @@
     <arg name="symmetry" value="$(arg symmetry)" />
   </include>
   <rosparam param="gaze_controller/max_velocity" subst_value="true">$(arg gaze_max_velocity)</rosparam>
+  <rosparam param="gaze_controller" subst_value="true">$(arg gaze_params)</rosparam>
 </launch>

@@ -17,6 +17,7 @@ cannot run (no camera, a service missing, a learn refused).
     scripts/demo.py --out DIR [--config config/demo.yaml] [--rviz rviz/neurodyn.rviz] [--no-rviz]
 """
 import argparse
+import copy
 import io
 import json
 import math
@@ -159,7 +160,10 @@ class Demo:
         self.poses = []          # PoseStamped from the recogniser
         self.gt = None
         self.grasp_state = ""
+        self.gaze_state = ""
         self.grasp_target = None
+        self.grasp_phases = None
+        self.grasp_t0 = T0
         self.gif_frames = []
         self.last_gif = 0.0
         self.last_small = 0.0
@@ -191,6 +195,7 @@ class Demo:
         self.head_pub = rospy.Publisher("/head/joint_velocity", Float64MultiArray, queue_size=10)
         self.seen_pub = rospy.Publisher("/demo/grasp_object_pose", PoseStamped, queue_size=10)
         rospy.Subscriber("/grasp_approach/state", String, self.on_grasp_state, queue_size=10)
+        rospy.Subscriber("/gaze_controller/state", String, self.on_gaze_state, queue_size=10)
         rospy.Subscriber("/grasp_approach/grasp_target", PoseStamped, self.on_grasp_target, queue_size=10)
 
     def symmetry(self, name):
@@ -258,8 +263,17 @@ class Demo:
             self.publish_markers(m)
 
     def on_grasp_state(self, m):
+        now = time.monotonic()
         self.grasp_state = m.data
-        self.events.append((time.monotonic() - T0, self.scen_t, "grasp_approach: " + m.data))
+        self.events.append((now - T0, self.scen_t, "grasp_approach: " + m.data))
+        phases = getattr(self, "grasp_phases", None)
+        key = m.data.split(" (")[0]  # the approach's phase, without a reason in brackets
+        if phases is not None and key in ("approaching", "approaching: second look", "approaching: final descent",
+                                          "reached") and key not in phases:
+            phases[key] = now - self.grasp_t0
+
+    def on_gaze_state(self, m):
+        self.gaze_state = m.data
 
     def on_grasp_target(self, m):
         self.grasp_target = m
@@ -543,16 +557,38 @@ class Demo:
                "pose_mm": 1000 * float(np.median(pos)) if pos else None,
                "pose_deg": math.degrees(float(np.median(ang))) if ang else None,
                "pose_samples": len(pos)}
-        # the pose the arm will reach for: the sample nearest the median position
+        # The pose the arm will reach for: the median of these poses, its position and its yaw (the yaws
+        # taken modulo the grasp's symmetry about the sample nearest the median position).
         mine = [ps for ps in poses if ps.header.frame_id == "workspace"]
         if mine:
             xy = np.array([[ps.pose.position.x, ps.pose.position.y] for ps in mine])
             med = np.median(xy, axis=0)
-            self.seen[name] = mine[int(np.argmin(np.linalg.norm(xy - med, axis=1)))]
+            ref = copy.deepcopy(mine[int(np.argmin(np.linalg.norm(xy - med, axis=1)))])
+            q = ref.pose.orientation
+            r_ref = quat_to_rot((q.x, q.y, q.z, q.w))
+            order = self.grasp_order(name)
+            turn = 0.0
+            if order != 0:
+                yaw_ref = yaw_of(r_ref)
+                turn = float(np.median([wrap_symmetric(yaw_of(quat_to_rot((p.pose.orientation.x, p.pose.orientation.y,
+                                                                             p.pose.orientation.z, p.pose.orientation.w)))
+                                                       - yaw_ref, order) for p in mine]))
+            ref.pose.position.x, ref.pose.position.y = float(med[0]), float(med[1])
+            (ref.pose.orientation.x, ref.pose.orientation.y, ref.pose.orientation.z,
+             ref.pose.orientation.w) = rot_to_quat(rot_z(turn) @ r_ref)
+            self.seen[name] = ref
+            out["reach_for_samples"] = len(mine)
         return out
 
-    def follow_push(self, name, label):
-        """Lets the hand push the object and pass over it; the head must keep it in view."""
+    def grasp_order(self, name):
+        """The order of the grasp's turn symmetry: the object's (grasp_symmetry), with a two-finger
+        gripper's half turn (0: any angle)."""
+        n = self.grasp_symmetry(name)
+        two_finger = rospy.get_param("/grasp_approach/symmetric_gripper", True)
+        return n * 2 // math.gcd(n, 2) if (two_finger and n > 0) else n
+
+    def follow_push(self, name, label, res):
+        """Lets the hand push the object and pass over it; the head must keep it in view. Figures into res."""
         push = self.cfg["push"]
         cx, cy = self.centre()
         i_rec = len(self.recs)
@@ -560,6 +596,7 @@ class Demo:
         hover = push["hand_over_s"]
         self.want_ids(True)
         self.hold(push["until_s"])
+        t_push = time.monotonic()
         log(f"a hand pushes '{label}' and passes over it", self.scen_t)
         captured = False
         end = time.monotonic() + 120
@@ -578,7 +615,7 @@ class Demo:
         for m in recs:
             if m.state == Recognition.RECOGNIZED and m.label != label:
                 others.add(m.label)
-        res = self.results[name]
+        res["push_wall_s"] = time.monotonic() - t_push
         res["push_worst_px"] = worst
         res["push_worst_at_s"] = worst_t
         res["push_other_labels"] = sorted(others)
@@ -602,12 +639,21 @@ class Demo:
             return 2
         return 1
 
-    def grasp(self, name, label, deadline_s):
-        self.grasp_state = ""
+    def grasp_cmd(self, name):
+        return ["roslaunch", "neurodyn", "demo_servo.launch", "gaze:=false", "manager:=grasp_manager",
+                "object_pose:=/demo/grasp_object_pose", "require_recognition:=false",
+                f"symmetry:={self.grasp_symmetry(name)}"]
+
+    def grasp(self, name, label, deadline_s, p, t_find):
+        """Hands GraspApproach (p, running and idle) the pose to reach for and waits for its last state.
+        res["time_s"]: from the find (t_find, monotonic) to the state `reached` coming in."""
         self.grasp_target = None
+        self.grasp_t0 = t_find
+        self.grasp_phases = {}
         seen = self.seen.get(name)
         if seen is None:
             log(f"MISSED: no pose of '{label}' to reach for")
+            self.stop(p)
             return False
         done = threading.Event()
 
@@ -629,10 +675,9 @@ class Demo:
         ok, tries = False, 0
         while not ok and time.monotonic() < end:
             tries += 1
-            self.grasp_state = ""
-            p = self.spawn(["roslaunch", "neurodyn", "demo_servo.launch", "gaze:=false", "manager:=grasp_manager",
-                            "object_pose:=/demo/grasp_object_pose", "require_recognition:=false",
-                            f"symmetry:={symmetry}"], f"grasp_{name}_{tries}")
+            if tries > 1:
+                self.grasp_state = ""
+                p = self.spawn(self.grasp_cmd(name), f"grasp_{name}_{tries}")
             ok = self.wait(lambda: self.grasp_state.startswith(final), max(1.0, end - time.monotonic()),
                            f"the arm reaching the pre-grasp pose of '{label}'")
             ok = ok and self.grasp_state.startswith("reached")
@@ -642,9 +687,11 @@ class Demo:
             elif not ok:
                 log(f"GraspApproach says '{self.grasp_state}'", self.scen_t)
                 break
-        self.results[name]["grasp_tries"] = tries
-        self.frames_pass(3)
         res = self.results[name]
+        res["grasp_tries"] = tries
+        res["approach_s"] = dict(self.grasp_phases)
+        res["time_s"] = self.grasp_phases.get("reached", time.monotonic() - t_find)
+        self.frames_pass(3)
         res["grasp_state"] = self.grasp_state
         res["grasp_symmetry"] = symmetry
         # The chosen grasp relative to the pose the arm reached for (E), carried onto the ground truth:
@@ -655,8 +702,7 @@ class Demo:
         q = seen.pose.orientation
         r_e = quat_to_rot((q.x, q.y, q.z, q.w))
         t_e = np.array([seen.pose.position.x, seen.pose.position.y, seen.pose.position.z])
-        two_finger = rospy.get_param("/grasp_approach/symmetric_gripper", True)
-        order = symmetry * 2 // math.gcd(symmetry, 2) if (two_finger and symmetry > 0) else symmetry
+        order = self.grasp_order(name)
         yaw_e = yaw_of(r_e)
         yaw_t = yaw_of(r_o) + res["yaw_offset"]
         yaw_t = yaw_e if order == 0 else yaw_e + math.remainder(yaw_t - yaw_e, 2 * math.pi / order)
@@ -711,61 +757,124 @@ class Demo:
         self.head_pub.publish(head)
         return ok
 
+    def bring_up(self, name, grasp=True):
+        """The controllers for one object, up before its find: the GazeController, and (grasp) a
+        GraspApproach with the object's turn symmetry, idle until the demo hands it a pose. The time from
+        find starts once both are running, as a robot's controllers are before anyone asks for an object."""
+        vmax = "[%s]" % ", ".join(str(v) for v in self.cfg["gaze_max_velocity"])
+        self.gaze_state = ""
+        extra = self.cfg.get("gaze_params") or {}
+        gaze = self.spawn(["roslaunch", "neurodyn", "demo_servo.launch", "grasp:=false", "manager:=gaze_manager",
+                           "gaze_max_velocity:=" + vmax,
+                           "gaze_params:={%s}" % ", ".join(f"{k}: {v}" for k, v in extra.items())], "gaze_" + name)
+        arm = None
+        if grasp:
+            self.grasp_state = ""
+            arm = self.spawn(self.grasp_cmd(name), f"grasp_{name}_1")
+        self.wait(lambda: self.gaze_state != "" and (arm is None or self.grasp_state.startswith("idle")),
+                  self.cfg["deadline_start_s"], "the controllers up", fatal=True)
+        return gaze, arm
+
+    def look_for(self, name, res):
+        """find: restricts recognition to the object's label (the fields start over), waits until it is
+        RECOGNIZED and the head has settled on it, then measures the gaze and the pose the arm will reach
+        for. Times in res are from the find [s]. False when it was not recognised."""
+        label = res["label"]
+        with self.lock:
+            before = self.recs[-1][1].iterations if self.recs else 0
+        t_start = time.monotonic()
+        res["t_find"] = t_start - T0
+        i0 = len(self.recs)
+        if self.have_find:
+            r = self.find(FindRequest(label=label))
+            if not r.success:
+                raise DemoError(f"/recognizer/find {label} refused: {r.message}")
+        else:
+            self.reset()
+        log(f"find '{label}'", self.scen_t)
+        # Only decisions after the fields started over count (the loop's iteration count falls): one
+        # already on its way would otherwise count for an object the recogniser was looking at.
+        if before > 1:
+            def started_over():
+                with self.lock:
+                    its = [m.iterations for _, m in self.recs[i0:]]
+                k = next((j for j, n in enumerate(its) if n < before), None)
+                if k is not None:
+                    started_over.at = i0 + k
+                return k is not None
+            if self.wait(started_over, 10.0, f"the recogniser starting over for '{label}'"):
+                i0 = started_over.at
+        res["recognised"] = self.wait(lambda: self.recognised_now(label, i0), self.cfg["deadline_recognise_s"],
+                                      f"'{label}' recognised")
+        with self.lock:
+            seen = [m.label for _, m in self.recs[i0:] if m.state == Recognition.RECOGNIZED]
+        res["labels_seen"] = sorted(set(seen))
+        if not res["recognised"]:
+            res["time_s"] = time.monotonic() - t_start
+            return False
+        res["recognise_s"] = time.monotonic() - t_start
+        log(f"recognised '{label}' after {res['recognise_s']:.1f} s; the head turns to it", self.scen_t)
+        res["settled"] = self.settle(label, self.cfg["deadline_settle_s"])
+        res["settle_s"] = time.monotonic() - t_start
+        log(f"the head {'settled' if res['settled'] else 'did not settle'} on '{label}' after {res['settle_s']:.1f} s",
+            self.scen_t)
+        res.update(self.measure(name, label))
+        res["measured_s"] = time.monotonic() - t_start
+        log(f"gaze on '{label}': {fmt(res['gaze_px'])} px off the centre (ground truth), "
+            f"pose {fmt(res['pose_mm'])} mm / {fmt(res['pose_deg'])} deg ({res['pose_samples']} poses; "
+            f"{res['measured_s']:.1f} s since find)", self.scen_t)
+        return True
+
+    def follow(self):
+        """The head follows the pushed object: found, settled on, pushed by the hand and passed over by it;
+        then the head goes back to its start. The figures go to results[name]["follow"]."""
+        name = self.cfg["push"]["name"]
+        fol = {"label": self.results[name]["label"]}
+        self.results[name]["follow"] = fol
+        gaze, _ = self.bring_up(name + "_follow", grasp=False)
+        if self.look_for(name, fol):
+            self.save_overlay(f"overlay_gaze_{name}", doc=False)
+            self.capture("rviz_3_gaze")
+            self.follow_push(name, fol["label"], fol)
+            fol["after_push_settled"] = self.settle(fol["label"], self.cfg["deadline_settle_s"])
+            after = self.measure(name, fol["label"])
+            fol["after_push_pose_mm"], fol["after_push_pose_deg"] = after["pose_mm"], after["pose_deg"]
+            fol["after_push_gaze_px"] = after["gaze_px"]
+            log(f"after the push: gaze {fmt(after['gaze_px'])} px, pose {fmt(after['pose_mm'])} mm / "
+                f"{fmt(after['pose_deg'])} deg", self.scen_t)
+        self.stop(gaze)
+        self.home()
+
     def find_all(self):
         self.wait(lambda: self.tf.can_transform("workspace", "gripper_frame", rospy.Time(0)), 30, "tf of the arm",
                   fatal=True)
+        self.follow()
         for k, name in enumerate(self.cfg["find"]):
             res = self.results[name]
             label = res["label"]
-            vmax = "[%s]" % ", ".join(str(v) for v in self.cfg["gaze_max_velocity"])
-            gaze = self.spawn(["roslaunch", "neurodyn", "demo_servo.launch", "grasp:=false", "manager:=gaze_manager",
-                               "gaze_max_velocity:=" + vmax], "gaze_" + name)
-            t_start = time.monotonic()
-            i0 = len(self.recs)
-            if self.have_find:
-                r = self.find(FindRequest(label=label))
-                if not r.success:
-                    raise DemoError(f"/recognizer/find {label} refused: {r.message}")
-            else:
-                self.reset()
-            log(f"find '{label}'", self.scen_t)
-            res["recognised"] = self.wait(lambda: self.recognised_now(label, i0), self.cfg["deadline_recognise_s"],
-                                          f"'{label}' recognised")
-            with self.lock:
-                seen = [m.label for _, m in self.recs[i0:] if m.state == Recognition.RECOGNIZED]
-            res["labels_seen"] = sorted(set(seen))
-            if not res["recognised"]:
-                res["time_s"] = time.monotonic() - t_start
+            gaze, arm = self.bring_up(name)
+            if not self.look_for(name, res):
                 self.stop(gaze)
+                self.stop(arm)
                 self.home()
                 continue
-            res["recognise_s"] = time.monotonic() - t_start
-            log(f"recognised '{label}' after {res['recognise_s']:.1f} s; the head turns to it", self.scen_t)
-            res["settled"] = self.settle(label, self.cfg["deadline_settle_s"])
-            res["settle_s"] = time.monotonic() - t_start
-            res.update(self.measure(name, label))
-            log(f"gaze on '{label}': {fmt(res['gaze_px'])} px off the centre (ground truth), "
-                f"pose {fmt(res['pose_mm'])} mm / {fmt(res['pose_deg'])} deg", self.scen_t)
             self.save_overlay(f"overlay_gaze_{name}", doc=False)
-            if k == 0:
-                self.capture("rviz_3_gaze")
-            if name == self.cfg["push"]["name"]:
-                self.follow_push(name, label)
-                self.settle(label, self.cfg["deadline_settle_s"])
-                after = self.measure(name, label)  # where it is now: the arm reaches for this
-                res["after_push_pose_mm"], res["after_push_pose_deg"] = after["pose_mm"], after["pose_deg"]
-                res["after_push_gaze_px"] = after["gaze_px"]
-                log(f"after the push: gaze {fmt(after['gaze_px'])} px, pose {fmt(after['pose_mm'])} mm / "
-                    f"{fmt(after['pose_deg'])} deg", self.scen_t)
             self.stop(gaze)  # the head holds still while the arm crosses its view
-            ok = self.grasp(name, label, self.cfg["deadline_reach_s"])
-            res["time_s"] = time.monotonic() - t_start
+            ok = self.grasp(name, label, self.cfg["deadline_reach_s"], arm, res["t_find"] + T0)
             log(f"arm {'at' if ok else 'short of'} the pre-grasp pose of '{label}' ({res.get('grasp_state')}): "
                 f"{fmt(res.get('grasp_mm'))} mm / {fmt(res.get('grasp_deg'), '.2f')} deg from the ground truth's; "
-                f"{res['time_s']:.1f} s since find", self.scen_t)
+                f"{fmt(res.get('time_s'))} s from find to {res.get('grasp_state')} "
+                f"({self.phase_line(res)})", self.scen_t)
             self.capture(f"rviz_{5 + k}_grasp_{name}")
             if k < len(self.cfg["find"]) - 1:
                 self.home()
+
+    @staticmethod
+    def phase_line(res):
+        """When each step came, in s from the find: recognised, settled, measured, then the approach's states."""
+        steps = [("recognised", res.get("recognise_s")), ("settled", res.get("settle_s")),
+                 ("measured", res.get("measured_s"))] + [(k, v) for k, v in res.get("approach_s", {}).items()]
+        return ", ".join(f"{k} {v:.1f}" for k, v in steps if v is not None)
 
     # --- rviz under Xvfb --------------------------------------------------------------------------
     def start_rviz(self):
@@ -879,21 +988,35 @@ class Demo:
                         f"{f(r.get('gaze_px'), '.1f')} | {f(r.get('grasp_mm'), '.1f')} / {f(r.get('grasp_deg'), '.2f')}"
                         f" | {r.get('grasp_state', '-')}, tilt {f(r.get('grasp_tilt_deg'), '.0f')} deg | "
                         f"{f(r.get('time_s'), '.1f')} |")
-        push = self.results[self.cfg["push"]["name"]]
+        steps = ["recognised", "settled", "measured", "approaching", "second look", "final descent", "reached"]
+        rows += ["", "| object | " + " | ".join(steps) + " |", "|---|" + "---|" * len(steps)]
+        for name in self.cfg["find"]:
+            r = self.results[name]
+            a = {k.replace("approaching: ", ""): v for k, v in r.get("approach_s", {}).items()}
+            vals = [r.get("recognise_s"), r.get("settle_s"), r.get("measured_s")] + [a.get(k) for k in steps[3:]]
+            rows.append(f"| {r['label']} | " + " | ".join(f(v, '.1f') for v in vals) + " |")
+        push = self.results[self.cfg["push"]["name"]].get("follow", {})
         notes = []
         if "push_worst_px" in push:
-            notes.append(f"While pushed and passed over by the hand, '{push['label']}' was at worst "
+            notes.append(f"Following (before the grasps): '{push['label']}' found, recognised after "
+                         f"{f(push.get('recognise_s'), '.1f')} s, the head settled after {f(push.get('settle_s'), '.1f')} s "
+                         f"({f(push.get('gaze_px'), '.1f')} px off the centre). While pushed and passed over by the hand "
+                         f"({push['push_wall_s']:.1f} s), it was at worst "
                          f"{push['push_worst_px']:.1f} px off the image centre (ground truth); other labels reported: "
                          f"{', '.join(push['push_other_labels']) or 'none'}; {push['push_lost_frames']} of "
-                         f"{push['push_frames']} frames not RECOGNIZED.")
+                         f"{push['push_frames']} frames not RECOGNIZED; after the push the head "
+                         f"{'settled' if push.get('after_push_settled') else 'did not settle'} "
+                         f"({f(push.get('after_push_gaze_px'), '.1f')} px), pose {f(push.get('after_push_pose_mm'), '.1f')} "
+                         f"mm / {f(push.get('after_push_pose_deg'), '.1f')} deg. The head then went back to its start, "
+                         "and the grasps below each began with a find from there.")
         notes.append("Pose error: median over the settled frames of the recogniser's ~object_pose against the "
                      "gt/<name> frame (table distance; yaw relative to the learned view). Gaze error: mean distance "
                      "of the object's visible pixels' centroid from the image centre once settled. Grasp-approach "
                      "error: gripper_frame against the chosen grasp (~grasp_target relative to the pose the arm reached for) "
                      "carried onto the ground truth, its yaw taken modulo the grasp's symmetry. Grasp: the approach's "
                      "last state and the chosen grasp's tilt from vertical. Time: from find "
-                     "to the arm at its pre-grasp pose (wall clock; load "
-                     f"{os.getloadavg()[0]:.1f}).")
+                     "to the approach's state `reached` (the arm at its pre-grasp pose; wall clock, load "
+                     f"{os.getloadavg()[0]:.1f}); the second table gives when each step came, in s from the find.")
         notes.append(f"Recogniser: view {self.view}, depth {'on' if self.depth else 'off'}; angles compare modulo "
                      "the object's turn symmetry (catalogue).")
         if not self.have_find:
