@@ -17,6 +17,12 @@ push: {name: mug, until_s: 51.5, hand_over_s: [40.59, 41.59]}   # the hand out o
 # the head's speed limit for the demo (launch/demo_servo.launch; servo.yaml has 1.0): the recogniser
 # follows an object moving a few pixels a frame, and a turn at 1 rad/s moves the picture by tens
 gaze_max_velocity: [0.12, 0.12]   # [rad/s] pan, tilt
+# further GazeController parameters over servo.yaml's: its gain near the centre halved (6.0 there). The
+# recogniser answers some 7 frames a second, a few frames late, and its estimate of a tall object (the
+# juice carton) steps by a few px as the head turns; at 6/s the head swung between its speed limits
+# around the carton and took 6 to 20 s to settle, at 3/s a few seconds. Following the pushed mug
+# rests on the feed-forward of its velocity and stays as close (worst some 36 px either way).
+gaze_params: {gain_at_zero: 3.0}   # [1/s] vpAdaptiveGain lambda(0)
 settle_px: 4.0              # gaze settled: recognised this near the image centre ...
 settle_frames: 15           # ... this many recognised frames of the last 20
 measure_frames: 30          # the figures: means over this many frames once settled
@@ -24,8 +30,8 @@ deadline_recognise_s: 60.0
 deadline_settle_s: 20.0
 deadline_reach_s: 90.0
 # The arm reaches for the pose the recogniser gave once the head had settled (the median of its poses
-# over measure_frames: position, and yaw modulo the grasp's symmetry), republished to GraspApproach: the arm crosses the camera's view on its way and
-# would disturb the recognition it depends on. The head holds still while the arm moves. Between
+# over measure_frames: position, and yaw modulo the grasp's symmetry), republished to GraspApproach:
+# the arm crosses the camera's view on its way and would disturb the recognition it depends on. The head holds still while the arm moves. Between
 # objects the arm goes back to its start (all joints 0, upright, out of view) and the head to its
 # start (the overview of the table), with a joint-space proportional move.
 home: {gain: 1.5, max_velocity: 0.8, tolerance_rad: 0.02, deadline_s: 40.0}   # [1/s], [rad/s], [rad], [s]
