@@ -95,6 +95,7 @@ void GraspApproach::onInit() {
   workspace_frame_ = pnh.param<std::string>("workspace_frame", "workspace");
   base_link_ = pnh.param<std::string>("arm_base_link", "base_link");
   camera_frame_ = pnh.param<std::string>("camera_frame", "camera_optical_frame");
+  double rate = 0;
   try {
     arm_ = std::make_unique<servo::ChainKinematics>(ros_edge::robotDescription(nh, pnh), base_link_,
                                                     pnh.param<std::string>("gripper_link", "gripper_frame"));
@@ -103,7 +104,7 @@ void GraspApproach::onInit() {
     pnh.getParam("symmetry_by_label", symmetry_by_label_);
     approach_ = std::make_unique<servo::Approach>(*arm_, params_, ros_edge::loadAdaptiveGain(pnh, {3.0, 1.0, 20.0}),
                                                   ros_edge::loadJointLimitAvoidance(pnh));
-    timer_ = nh.createTimer(ros::Duration(1.0 / ros_edge::loadRate(pnh)), &GraspApproach::tick, this);
+    rate = ros_edge::loadRate(pnh);
   } catch (const std::exception& e) {
     NODELET_FATAL("GraspApproach: %s", e.what());
     return;
@@ -123,6 +124,9 @@ void GraspApproach::onInit() {
   pose_sub_ = nh.subscribe("object_pose", 10, &GraspApproach::onPose, this);
   if (require_recognition_) rec_sub_ = nh.subscribe("recognition", 10, &GraspApproach::onRecognition, this);
   joints_sub_ = nh.subscribe("joint_states", 10, &GraspApproach::onJoints, this);
+  // Last: the control cycle runs on the manager's worker threads at once, and its first state must
+  // find the publishers there (a state published on none is lost, and the same state is not sent again).
+  timer_ = nh.createTimer(ros::Duration(1.0 / rate), &GraspApproach::tick, this);
 }
 
 void GraspApproach::onJoints(const sensor_msgs::JointState::ConstPtr& m) {
