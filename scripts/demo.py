@@ -640,9 +640,8 @@ class Demo:
         return 1
 
     def grasp_cmd(self, name):
-        return ["roslaunch", "neurodyn", "demo_servo.launch", "gaze:=false", "manager:=grasp_manager",
-                "object_pose:=/demo/grasp_object_pose", "require_recognition:=false",
-                f"symmetry:={self.grasp_symmetry(name)}"]
+        return self.servo_launch("gaze:=false", "manager:=grasp_manager", "object_pose:=/demo/grasp_object_pose",
+                                 "require_recognition:=false", f"symmetry:={self.grasp_symmetry(name)}")
 
     def grasp(self, name, label, deadline_s, p, t_find):
         """Hands GraspApproach (p, running and idle) the pose to reach for and waits for its last state.
@@ -757,22 +756,30 @@ class Demo:
         self.head_pub.publish(head)
         return ok
 
-    def bring_up(self, name, grasp=True):
-        """The controllers for one object, up before its find: the GazeController, and (grasp) a
-        GraspApproach with the object's turn symmetry, idle until the demo hands it a pose. The time from
-        find starts once both are running, as a robot's controllers are before anyone asks for an object."""
+    def servo_launch(self, *args):
+        """roslaunch demo_servo.launch with the demo's gaze parameters. Every such launch loads
+        config/servo.yaml and then these over it, so that one starting while the other's nodelet reads
+        its parameters gives it the same values."""
         vmax = "[%s]" % ", ".join(str(v) for v in self.cfg["gaze_max_velocity"])
-        self.gaze_state = ""
         extra = self.cfg.get("gaze_params") or {}
-        gaze = self.spawn(["roslaunch", "neurodyn", "demo_servo.launch", "grasp:=false", "manager:=gaze_manager",
-                           "gaze_max_velocity:=" + vmax,
-                           "gaze_params:={%s}" % ", ".join(f"{k}: {v}" for k, v in extra.items())], "gaze_" + name)
+        return ["roslaunch", "neurodyn", "demo_servo.launch", "gaze_max_velocity:=" + vmax,
+                "gaze_params:={%s}" % ", ".join(f"{k}: {v}" for k, v in extra.items())] + list(args)
+
+    def bring_up(self, name, grasp=True):
+        """The controllers for one object, up before its find: the GazeController, then (grasp) a
+        GraspApproach with the object's turn symmetry, idle until the demo hands it a pose; one after
+        the other, so that neither launch's parameters land while the other's nodelet reads its own.
+        The time from find starts once both are running, as a robot's controllers are before anyone
+        asks for an object."""
+        self.gaze_state = ""
+        gaze = self.spawn(self.servo_launch("grasp:=false", "manager:=gaze_manager"), "gaze_" + name)
+        self.wait(lambda: self.gaze_state != "", self.cfg["deadline_start_s"], "the GazeController up", fatal=True)
         arm = None
         if grasp:
             self.grasp_state = ""
             arm = self.spawn(self.grasp_cmd(name), f"grasp_{name}_1")
-        self.wait(lambda: self.gaze_state != "" and (arm is None or self.grasp_state.startswith("idle")),
-                  self.cfg["deadline_start_s"], "the controllers up", fatal=True)
+            self.wait(lambda: self.grasp_state.startswith("idle"), self.cfg["deadline_start_s"], "GraspApproach up",
+                      fatal=True)
         return gaze, arm
 
     def look_for(self, name, res):
