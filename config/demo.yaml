@@ -20,8 +20,10 @@ gaze_max_velocity: [0.12, 0.12]   # [rad/s] pan, tilt
 # further GazeController parameters over servo.yaml's: its gain near the centre halved (6.0 there). The
 # recogniser answers some 7 frames a second, a few frames late, and its estimate of a tall object (the
 # juice carton) steps by a few px as the head turns; at 6/s the head swung between its speed limits
-# around the carton and took 6 to 20 s to settle, at 3/s a few seconds. Following the pushed mug
-# rests on the feed-forward of its velocity and stays as close (worst some 36 px either way).
+# around the carton (5 to 23 % of its commands at the limit while it settled, 6 to 19 s after the
+# carton was recognised, the longer under load), at 3/s none at the limit (4.0 to 6.7 s). Following the
+# pushed mug rests on the feed-forward of its velocity and stays as close (worst 32 to 37 px at 6/s,
+# 36 to 38 px at 3/s).
 gaze_params: {gain_at_zero: 3.0}   # [1/s] vpAdaptiveGain lambda(0)
 settle_px: 4.0              # gaze settled: recognised this near the image centre ...
 settle_frames: 15           # ... this many recognised frames of the last 20
