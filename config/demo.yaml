@@ -14,8 +14,8 @@ all_placed_s: 27.0          # every object on the table (by 26.1 s), the hand no
 # its time runs from that find to the approach's `reached`.
 find: [mug, juice, book]
 push: {name: mug, until_s: 51.5, hand_over_s: [40.59, 41.59]}   # the hand out of view by until_s
-# the head's speed limit for the demo (launch/demo_servo.launch; servo.yaml has 1.0): the recogniser
-# follows an object moving a few pixels a frame, and a turn at 1 rad/s moves the picture by tens
+# the head's speed limit for the demo (launch/demo_servo.launch; servo.yaml has 0.2): the recogniser
+# follows an object moving a few pixels a frame, and a faster turn moves the picture by tens
 gaze_max_velocity: [0.12, 0.12]   # [rad/s] pan, tilt
 # further GazeController parameters over servo.yaml's: its gain near the centre halved (6.0 there). The
 # recogniser answers some 7 frames a second, a few frames late, and its estimate of a tall object (the

@@ -1,6 +1,8 @@
 <!-- launch/servo.launch for the demo (scripts/demo.py starts it per phase), with the head's
-     speed limit of config/demo.yaml (gaze_max_velocity, rad/s): the recogniser follows an object over
-     a few pixels a frame, and at servo.yaml's 1 rad/s the head's turn moves the picture by tens. -->
+     speed limit of config/demo.yaml (gaze_max_velocity, rad/s; this file's default 1.0, servo.yaml's
+     0.2): the recogniser follows an object over a few pixels a frame, and a faster turn moves the
+     picture by tens. Every launch of it loads config/servo.yaml whole: scripts/demo.py passes the same
+     gaze arguments to each, and starts one only once the last is up. -->
 <launch>
   <arg name="gaze" default="true" />
   <arg name="grasp" default="true" />
