@@ -1,6 +1,8 @@
 <!-- launch/servo.launch for the demo (scripts/demo.py starts it per phase), with the head's
-     speed limit of config/demo.yaml (gaze_max_velocity, rad/s): the recogniser follows an object over
-     a few pixels a frame, and at servo.yaml's 1 rad/s the head's turn moves the picture by tens. -->
+     speed limit of config/demo.yaml (gaze_max_velocity, rad/s; this file's default 1.0, servo.yaml's
+     0.2): the recogniser follows an object over a few pixels a frame, and a faster turn moves the
+     picture by tens. Every launch of it loads config/servo.yaml whole: scripts/demo.py passes the same
+     gaze arguments to each, and starts one only once the last is up. -->
 <launch>
   <arg name="gaze" default="true" />
   <arg name="grasp" default="true" />
@@ -8,6 +10,8 @@
   <arg name="object_pose" default="/recognizer/object_pose" />
   <arg name="require_recognition" default="true" />
   <arg name="gaze_max_velocity" default="[1.0, 1.0]" />
+  <!-- further gaze_controller parameters over config/servo.yaml's, a YAML map (config/demo.yaml's gaze) -->
+  <arg name="gaze_params" default="{}" />
   <arg name="symmetry" default="1" />
   <include file="$(find neurodyn)/launch/servo.launch">
     <arg name="gaze" value="$(arg gaze)" />
@@ -18,4 +22,5 @@
     <arg name="symmetry" value="$(arg symmetry)" />
   </include>
   <rosparam param="gaze_controller/max_velocity" subst_value="true">$(arg gaze_max_velocity)</rosparam>
+  <rosparam param="gaze_controller" subst_value="true">$(arg gaze_params)</rosparam>
 </launch>
