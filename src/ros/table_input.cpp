@@ -83,6 +83,7 @@ std::string TableInput::prepare(const std_msgs::Header& header, const sensor_msg
   view_.reset();
   workspace_T_camera_.reset();
   depth_.release();
+  depth_msg_.reset();
   have_camera_ = false;
   image_size_ = image_size;
   std::string why;
@@ -193,7 +194,8 @@ void TableInput::findDepth(double wait_s) {
       ROS_WARN_THROTTLE(kThrottle, "neurodyn recogniser: depth image %d x %d is not registered to the %d x %d "
                         "colour image; not used", d.cols, d.rows, image_size_.width, image_size_.height);
     } else {
-      depth_ = depthMetres(d);
+      depth_ = depthMetres(d);  // a 32FC1 image's header over the message's buffer: the message is kept
+      depth_msg_ = best;
     }
   } catch (const std::exception& e) {
     ROS_ERROR_THROTTLE(kThrottle, "neurodyn recogniser: depth image dropped: %s", e.what());

@@ -147,7 +147,8 @@ private:
   double recentre_ = 0.5;
   std::optional<Eigen::Vector2d> centre_;  // the view's centre on the table while it stays put
   std::optional<Eigen::Vector2d> followed_;  // the recognised object's table point (view's plane) [m]
-  cv::Mat1f depth_;
+  cv::Mat1f depth_;                       // this frame's depth [m]; may share depth_msg_'s buffer
+  sensor_msgs::ImageConstPtr depth_msg_;  // keeps that buffer alive while the depth thread drops it from the queue
   ros::Time stamp_;
   std::map<std::string, double> radius_;  // footprint radius learned with depth, by label [m]
   // The long axis's turn from the learned view's yaw (depth at learning), by label [rad]; the depth
