@@ -101,14 +101,17 @@ void RecognizerRos::publishScene(const std_msgs::Header& header) {
     if (!workspace_frame_.empty()) {
       std_msgs::Header when = header;
       when.stamp = o.last_confirmed;
-      std::string source;
-      o.pose_valid = objectPose(when, e_in, o.pose, why, &w_M_c, &source);
-      if (!o.pose_valid) ROS_WARN_THROTTLE(10.0, "neurodyn recogniser: no pose for the scene's objects: %s", why.c_str());
-      // A still entry keeps its pose from depth through frames whose depth image has not come (the
-      // foot would fall back on the learned height, a centimetre or so off, and the frame jitter).
+      // A still entry (its place and turn as when its pose came from depth) keeps that pose: the
+      // object has not moved in the input, and the depth fit costs milliseconds an entry; so do the
+      // frames whose depth image has not come (the foot would fall back on the learned height, a
+      // centimetre or so off, and the frame jitter).
       const auto kept = scene_depth_poses_.find(e.id);
       const bool still = kept != scene_depth_poses_.end() && kept->second.position == e.position &&
                          kept->second.angle_deg == e.angle_deg;
+      std::string source;
+      o.pose_valid = !still && objectPose(when, e_in, o.pose, why, &w_M_c, &source);
+      if (!still && !o.pose_valid)
+        ROS_WARN_THROTTLE(10.0, "neurodyn recogniser: no pose for the scene's objects: %s", why.c_str());
       if (o.pose_valid && source == "depth") {
         depth_poses[e.id] = {e.position, e.angle_deg, o.pose, w_M_c};
       } else if (still) {
