@@ -243,13 +243,15 @@ TEST(ServoGaze, CentresTheLearnedObjectAndHoldsStillWhenRecognitionIsLost) {
   t_lost = rec_t[lost];
   std::size_t c0 = 0;  // the first command that arrived after the lost state's message
   while (c0 < cmds.size() && cmds[c0].t < t_lost - ros::WallDuration(0.05)) ++c0;  // order across topics
-  // until recognised again (or 1 s)
-  waitFor([&] {
+  // until recognised again (or 1 s): the window ends where the RECOGNIZED message came (less the
+  // two topics' 20 ms of transport order), after which the head may move again.
+  std::size_t back = 0;
+  const bool again = waitFor([&] {
     for (std::size_t i = lost; i < recs.size(); ++i)
-      if (recs[i].state == neurodyn::Recognition::RECOGNIZED) return true;
+      if (recs[i].state == neurodyn::Recognition::RECOGNIZED) return back = i, true;
     return false;
   }, 1.0);
-  const ros::WallTime t_back = ros::WallTime::now();
+  const ros::WallTime t_back = again ? rec_t[back] - ros::WallDuration(0.02) : ros::WallTime::now();
   const double cycle = 1.0 / 30;
   int nonzero_late = 0, n_window = 0;
   double first_zero = -1;
