@@ -513,8 +513,9 @@ FootprintPlace placeByFootprint(const cv::Mat1f& learned, const cv::Mat& depth, 
   double top = 0;
   cv::minMaxLoc(learned, nullptr, &top);
   const double reach_up = std::min(kTallestObject, 2 * top + 0.03);
+  const cv::Mat1f d = depthMetres(depth);  // once: a 16-bit image is converted, a 32-bit one shared
   const cv::Mat1f seen =
-      seenHeights(depth, K, table_T_camera, prior, p.metres_per_cell, learned.rows + 2 * reach, 0.005, reach_up);
+      seenHeights(d, K, table_T_camera, prior, p.metres_per_cell, learned.rows + 2 * reach, 0.005, reach_up);
   // The quarter turns the symmetry does not make alike (none for a body alike at any turn).
   std::vector<int> quarters{0};
   if (symmetry != 0)
@@ -576,7 +577,6 @@ FootprintPlace placeByFootprint(const cv::Mat1f& learned, const cv::Mat& depth, 
         cv::warpAffine(body, m, cv::Mat(shift), seen.size(), cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(0));
         return m;
       }();
-  const cv::Mat1f d = depthMetres(depth);
   out.region = cv::Mat1b(d.size(), uchar(0));
   const double fx = K(0, 0), fy = K(1, 1), cx = K(0, 2), cy = K(1, 2);
   const Eigen::Matrix3d R = table_T_camera.linear();
