@@ -384,8 +384,13 @@ TableInput::Pose TableInput::pose(const Estimate& e, double height_m, double tem
         out.turn_from_depth = true;
       }
     }
-    const DepthPoint dp =
-        region.empty() ? all : depthPoint(depth_, K_, view_->tableTCamera(), toCamera(e.position), region, 8, dpp);
+    // The foot from the fit's region; from all the points near the estimate where the region has too
+    // few (as table_pose_eval measures it).
+    DepthPoint dp = all;
+    if (!region.empty()) {
+      const DepthPoint on = depthPoint(depth_, K_, view_->tableTCamera(), toCamera(e.position), region, 8, dpp);
+      if (on.valid) dp = on;
+    }
     if (dp.valid) {
       foot = dp.foot;
       have = true;
