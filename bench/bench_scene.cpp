@@ -1,10 +1,12 @@
 // bench_scene: what keeping the scene inventory current costs per frame, at 1, 5 and 10 objects listed.
 //
-//   rosrun neurodyn bench_scene [--frames N]   (figures printed, never asserted)
+//   rosrun neurodyn bench_scene [--frames N] [--iterations K]   (figures printed, never asserted)
 //
 // A 640 x 480 picture of N synthetic objects (three silhouettes in ten colourings, each learned from
-// one view on black) is given to the SceneTracker as a still video: 3 iterations per frame, the scene
-// clock at 30 Hz. Once every object is listed (or 1500 iterations have passed), N frames are timed:
+// one view on black) is given to the SceneTracker as a still video: K iterations per frame (3, as the
+// node without the scene, and 6, the node's default with it; or K alone), the scene clock at 30 Hz.
+// How long the listing took (scene clock) is printed. Once every object is listed (or 1500
+// iterations have passed), N frames are timed:
 // milliseconds per frame, the share of iterations spent on revisits, searches and verifications, and
 // how often each entry was confirmed, by a revisit or by tracking (the mean and the longest time
 // between two confirmations of one entry, in seconds at 30 Hz).
@@ -29,7 +31,7 @@ using namespace neurodyn;
 
 namespace {
 
-constexpr int kIterationsPerFrame = 3;
+constexpr int kBaselineIterations = 3;
 constexpr double kFrameRate = 30;
 
 struct Look { cv::Scalar a, b; int variant; };
@@ -51,16 +53,21 @@ double ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(
 
 int main(int argc, char** argv) {
   int frames = 100;
-  for (int i = 1; i + 1 < argc; ++i)
+  std::vector<int> per_frame{3, 6};
+  for (int i = 1; i + 1 < argc; ++i) {
     if (std::string(argv[i]) == "--frames") frames = std::max(1, std::atoi(argv[++i]));
+    else if (std::string(argv[i]) == "--iterations") per_frame = {std::max(1, std::atoi(argv[++i]))};
+  }
   try {
     const Params p;
-    const double dt = p.dynamics.dt, clock_dt = 1.0 / (kFrameRate * kIterationsPerFrame);
-    std::printf("bench_scene: 640 x 480, %d iterations per frame, scene clock at %.0f Hz, %d timed frames\n",
-                kIterationsPerFrame, kFrameRate, frames);
-    std::printf("%8s %8s %10s %12s %9s %9s %9s %14s %14s\n", "objects", "listed", "ms/frame", "baseline ms",
-                "revisit", "search", "verify", "mean period s", "worst period s");
+    const double dt = p.dynamics.dt;
+    std::printf("bench_scene: 640 x 480, scene clock at %.0f Hz, %d timed frames; baseline: %d iterations per frame\n",
+                kFrameRate, frames, kBaselineIterations);
+    std::printf("%6s %8s %8s %8s %10s %12s %9s %9s %9s %14s %14s\n", "it/fr", "objects", "listed", "list s",
+                "ms/frame", "baseline ms", "revisit", "search", "verify", "mean period s", "worst period s");
+    for (int kIterationsPerFrame : per_frame)
     for (int n : {1, 5, 10}) {
+      const double clock_dt = 1.0 / (kFrameRate * kIterationsPerFrame);
       Memory memory(p);
       for (int k = 0; k < n; ++k) {
         const Look l = look(k);
@@ -82,6 +89,8 @@ int main(int argc, char** argv) {
         tracker.step(maps, memory, dt, clock_dt);
       }
       const std::size_t listed = tracker.entries().size();
+      double list_s = 0;  // when the last of them was first seen [s, scene clock]
+      for (const SceneEntry& e : tracker.entries()) list_s = std::max(list_s, e.first_seen);
       std::map<int, double> last;  // each entry's last confirmation [s, scene clock]
       for (const SceneEntry& e : tracker.entries()) last[e.id] = e.last_confirmed;
       const double clock_start = tracker.clock();
@@ -116,13 +125,14 @@ int main(int argc, char** argv) {
       for (int f = 0; f < frames; ++f) {
         const auto t0 = Clock::now();
         maps = computeFeatures(img, p.features);
-        for (int i = 0; i < kIterationsPerFrame; ++i) rec.step(maps, memory, dt);
+        for (int i = 0; i < kBaselineIterations; ++i) rec.step(maps, memory, dt);
         base_ms += ms(Clock::now() - t0);
       }
       const int total = frames * kIterationsPerFrame;
       double mean = 0, worst = 0;
       for (double g : gaps) mean += g / gaps.size(), worst = std::max(worst, g);
-      std::printf("%8d %8zu %10.2f %12.2f %8.0f%% %8.0f%% %8.0f%% %14.2f %14.2f\n", n, listed, scene_ms / frames,
+      std::printf("%6d %8d %8zu %8.2f %10.2f %12.2f %8.0f%% %8.0f%% %8.0f%% %14.2f %14.2f\n", kIterationsPerFrame, n,
+                  listed, list_s, scene_ms / frames,
                   base_ms / frames, 100.0 * revisit / total, 100.0 * search / total, 100.0 * verify / total, mean,
                   worst);
     }

@@ -113,6 +113,7 @@ scene:                       # the scene inventory: sequential attention with in
   verify_radius_cells: 3.0   # the cut: the search's back-projection and a disc of this radius [grid cells]
   label_search_fit: 0.8      # a search for one label lists without verification where its shape fits this well
   confirm_fit: 0.5           # a revisit confirms only where the shape template fits this well (correlation, -1..1)
+  revisit_reach_cells: 4.0   # ... and only this near the entry's last place [grid cells]
   revisit_iterations: 30     # a revisit undecided after this many iterations is a miss
   track_cells: 2.0           # tracking between attempts: each entry's shape template fitted within this
                              # many grid cells of its last place (0: off) ...

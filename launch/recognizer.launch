@@ -35,6 +35,8 @@
   <arg name="depth_for_pose" default="true" />
   <!-- the scene inventory: ~objects, a tf frame per object (doc/scene.md) -->
   <arg name="scene" default="false" />
+  <!-- loop iterations per image with the scene on (0: iterations_per_frame) -->
+  <arg name="scene_iterations_per_frame" default="6" />
   <arg name="manager" default="recognizer_manager" />
   <arg name="start_manager" default="true" />
   <arg name="bond" default="false" />
@@ -61,5 +63,6 @@
     <param name="depth" value="$(arg depth)" />
     <param name="depth_for_pose" value="$(arg depth_for_pose)" />
     <param name="scene" value="$(arg scene)" />
+    <param name="scene_iterations_per_frame" value="$(arg scene_iterations_per_frame)" />
   </node>
 </launch>

@@ -172,6 +172,7 @@ void describe(Params& p, Visitor& v) {
   v.key("verify_radius_cells", s.verify_radius_cells);
   v.key("label_search_fit", s.label_search_fit);
   v.key("confirm_fit", s.confirm_fit);
+  v.key("revisit_reach_cells", s.revisit_reach_cells);
   v.key("revisit_iterations", s.revisit_iterations);
   v.key("track_cells", s.track_cells);
   v.key("track_period", s.track_period);
@@ -282,6 +283,7 @@ void validateScene(const SceneParams& s) {
   require(s.verify_iterations >= 1 && s.verify_iterations <= 10000, "scene.verify_iterations in 1..10000");
   require(s.verify_radius_cells > 0 && s.verify_radius_cells <= 64, "scene.verify_radius_cells in (0, 64]");
   require(s.confirm_fit >= -1 && s.confirm_fit <= 1, "scene.confirm_fit in [-1, 1]");
+  require(s.revisit_reach_cells >= 0 && std::isfinite(s.revisit_reach_cells), "scene.revisit_reach_cells >= 0");
   require(s.label_search_fit >= -1 && s.label_search_fit <= 2, "scene.label_search_fit in [-1, 2]");
   require(s.revisit_iterations >= 1 && s.revisit_iterations <= 10000, "scene.revisit_iterations in 1..10000");
   require(s.track_cells >= 0 && s.track_cells <= 16, "scene.track_cells in [0, 16]");

@@ -257,7 +257,10 @@ void SceneTracker::endAttempt(const SceneStep& s, const FeatureMaps& maps, const
     for (SceneEntry& x : entries_)
       if (x.id == attended_) e = &x;
     if (!e) return;  // dropped meanwhile
-    bool found = s.decided && est.label == e->label && shapeFit(est, maps, memory) >= scene_.confirm_fit;
+    // Found at its place: a revisit confirms its entry there; an object that moved is followed by
+    // tracking, or found again by the search (whose naming is stricter) where it went.
+    bool found = s.decided && est.label == e->label && cellsApart(e->position, est.position, maps) <= scene_.revisit_reach_cells &&
+                 shapeFit(est, maps, memory) >= scene_.confirm_fit;
     // Found another instance of its label: not this one.
     for (const SceneEntry& o : entries_)
       if (found && o.id != e->id && o.label == e->label &&

@@ -54,6 +54,12 @@ RecognizerRos::RecognizerRos(ros::NodeHandle nh, ros::NodeHandle pnh)
               iterations_per_frame_);
     iterations_per_frame_ = 1;
   }
+  pnh_.param("scene_iterations_per_frame", scene_iterations_per_frame_, 6);
+  if (scene_iterations_per_frame_ < 0) {
+    ROS_ERROR("neurodyn recogniser: scene_iterations_per_frame must be 0 (as iterations_per_frame) or more, "
+              "got %d; using 0", scene_iterations_per_frame_);
+    scene_iterations_per_frame_ = 0;
+  }
   // OpenCV's worker threads for the whole process (cv::setNumThreads): 1, the default, keeps the
   // recogniser on one core; 2 or more runs the feature maps' channels and the grid histograms' bins
   // in parallel; 0 leaves OpenCV's own choice (every core) in place.
@@ -253,6 +259,7 @@ RecognizerConfig RecognizerRos::currentConfig() const {
   Params p = params_;
   mirror(p, c, true);
   c.iterations_per_frame = iterations_per_frame_;
+  c.scene_iterations_per_frame = scene_iterations_per_frame_;
   c.lost_after_frames = lost_after_frames_;
   c.scene = scene_enabled_;
   return c;
@@ -261,6 +268,7 @@ RecognizerConfig RecognizerRos::currentConfig() const {
 void RecognizerRos::reconfigure(RecognizerConfig& config, uint32_t level) {
   std::lock_guard<std::mutex> lock(mutex_);
   iterations_per_frame_ = std::max(1, config.iterations_per_frame);
+  scene_iterations_per_frame_ = std::max(0, config.scene_iterations_per_frame);
   lost_after_frames_ = std::max(0, config.lost_after_frames);
   tracker_.setLostAfterFrames(lost_after_frames_);
   Params p = params_;
@@ -300,7 +308,8 @@ void RecognizerRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status
   status.add("looking for", recognizer_.target().empty() ? std::string("any object") : recognizer_.target());
   status.add("time per frame [ms]", f.frames ? f.frame_ms / f.frames : 0.0);
   status.add("time per iteration [ms]", f.iterations ? f.iteration_ms / f.iterations : 0.0);
-  status.add("iterations per frame", iterations_per_frame_);
+  status.add("iterations per frame", scene_enabled_ && scene_iterations_per_frame_ > 0 ? scene_iterations_per_frame_
+                                                                                      : iterations_per_frame_);
   status.add("scene objects", scene_enabled_ ? std::to_string(scene_->entries().size()) : std::string("off"));
   status.add("views", memory_.size());
   status.add("objects", memory_.labels().size());

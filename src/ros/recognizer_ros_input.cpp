@@ -90,10 +90,12 @@ void RecognizerRos::processImage(const sensor_msgs::ImageConstPtr& msg) {
   if (!memory_.empty()) {
     const FeatureMaps maps = computeFeatures(last_input_, params_.features);
     const Clock::time_point t1 = Clock::now();
-    if (scene_enabled_) estimate = stepScene(maps, msg->header.stamp);
-    else
+    if (scene_enabled_) {
+      estimate = stepScene(maps, msg->header.stamp);  // counts its own iterations
+    } else {
       for (int i = 0; i < iterations_per_frame_; ++i) estimate = recognizer_.step(maps, memory_, params_.dynamics.dt);
-    figures_.iterations += iterations_per_frame_;
+      figures_.iterations += iterations_per_frame_;
+    }
     figures_.iteration_ms += std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
   }
   ++figures_.frames;

@@ -46,10 +46,12 @@ Estimate RecognizerRos::stepScene(const FeatureMaps& maps, const ros::Time& stam
   double interval = 0;
   if (!scene_last_stamp_.isZero() && stamp > scene_last_stamp_) interval = (stamp - scene_last_stamp_).toSec();
   scene_last_stamp_ = stamp;
-  if (!(interval > 0) || interval > 1.0) interval = params_.dynamics.dt * iterations_per_frame_;
-  const double clock_dt = interval / iterations_per_frame_;
+  const int iterations = scene_iterations_per_frame_ > 0 ? scene_iterations_per_frame_ : iterations_per_frame_;
+  if (!(interval > 0) || interval > 1.0) interval = params_.dynamics.dt * iterations;
+  const double clock_dt = interval / iterations;
   Estimate e;
-  for (int i = 0; i < iterations_per_frame_; ++i) e = scene_->step(maps, memory_, params_.dynamics.dt, clock_dt).estimate;
+  for (int i = 0; i < iterations; ++i) e = scene_->step(maps, memory_, params_.dynamics.dt, clock_dt).estimate;
+  figures_.iterations += iterations;
   return e;
 }
 

@@ -184,6 +184,17 @@ TEST(Scene, ListsEveryObjectFollowsLosesAndFindsThemAgain) {
   std::printf("[ figures  ] scene: mug pushed 12 cm: entry id %d (before %d), %s during the push, %.1f mm from "
               "gt/mug after it; %zu objects listed\n", mug->id, mug_id, mug_lost ? "LOST for a while" : "tracked throughout",
               mug_mm, objects->objects.size());
+  // Every entry once the hand is off the mug, against the ground truth of its label.
+  for (const auto& o : objects->objects) {
+    const Eigen::Vector3d at = truth(o.label);
+    std::printf("[ figures  ] scene: after the push: %s #%d id %d %s at (%.1f, %.1f) px, %s\n", o.label.c_str(),
+                o.instance, o.id, o.state == neurodyn::SceneObject::LOST ? "LOST" : "tracked", o.x, o.y,
+                o.pose_valid ? (std::to_string(static_cast<int>(std::lround(std::hypot(o.pose.pose.position.x - at.x(),
+                                                                                        o.pose.pose.position.y - at.y()) * 1000))) +
+                                " mm from gt/" + o.label).c_str()
+                             : "no pose");
+  }
+  EXPECT_LE(objects->objects.size(), kNames.size()) << "an object listed twice, or something else listed as one";
   EXPECT_EQ(mug->id, mug_id) << "the pushed mug keeps its entry";
   EXPECT_EQ(mug_ids.size(), 1u);
   // The entry went with the mug: nearer its new place than half the push, and away from where it

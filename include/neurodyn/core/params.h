@@ -279,6 +279,9 @@ struct SceneParams {
   /// input's shape map at least this well (normalised correlation coefficient, -1..1): the attraction
   /// alone confirms nothing.
   double confirm_fit = 0.5;
+  /// A revisit confirms its entry only within this many grid cells of the entry's last place (its
+  /// attraction's reach): a look-alike elsewhere, decided while the object is hidden, is a miss.
+  double revisit_reach_cells = 4.0;
   /// A revisit that has not decided after this many iterations is a miss.
   int revisit_iterations = 30;
   /// Tracking between attempts: every entry's view, turned as last confirmed, is fitted to the input's

@@ -43,7 +43,10 @@
 //   recognition is the object attended in this frame; find picks the object of that label ("" any) that
 //   is most confident (ties: nearest the image centre) and drives object_pose and "neurodyn_<label>"
 //   with it. The scene's parameters are config's scene section; the scene clock follows the image
-//   stamps (the frame interval shared among the frame's iterations).
+//   stamps (the frame interval shared among the frame's iterations). scene_iterations_per_frame (6;
+//   0: iterations_per_frame): the scene's search goes through every object in turn, about 20
+//   iterations each, so it takes more iterations of a frame than tracking one object does (each
+//   further iteration on one frame costs a small part of the frame's features and grid).
 #pragma once
 #include <cstdint>
 #include <map>
@@ -178,6 +181,7 @@ private:
   Recognizer recognizer_;
   StateTracker tracker_;
   int iterations_per_frame_ = 3;
+  int scene_iterations_per_frame_ = 6;  // with the scene on (0: iterations_per_frame_)
   int lost_after_frames_ = 10;
   double image_timeout_ = 1.0;
   std::string workspace_frame_;
