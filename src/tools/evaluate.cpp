@@ -173,7 +173,9 @@ std::string num(double v, int precision = 4) {
 }
 
 // --mode scene: the inventory of every test image, from an empty scene, until two search attempts in
-// a row list nothing new (or the iteration budget is spent). Each row (an object in the image) is
+// a row list nothing new (or the iteration budget is spent); when the searches look for one label at
+// a time (scene.search_by_label_max), until every label has been looked for once with nothing new,
+// the budget one more search per label. Each row (an object in the image) is
 // matched to at most one entry of its label within --pos-tol, nearest pairs first; an entry matches at
 // most one row.
 int runScene(const Options& o, const neurodyn::Params& params, const neurodyn::Memory& memory,
@@ -197,8 +199,11 @@ int runScene(const Options& o, const neurodyn::Params& params, const neurodyn::M
     const auto t0 = Clock::now();
     const neurodyn::FeatureMaps maps = neurodyn::computeFeatures(img, params.features);
     tracker.reset();
-    const long budget = static_cast<long>(params.scene.search_iterations) * (2 * static_cast<long>(t.answers.size()) + 4);
-    while (tracker.iterations() < budget && tracker.fruitlessSearches() < 2) tracker.step(maps, memory, dt);
+    const long labels = static_cast<long>(memory.labels().size());
+    const bool by_label = labels <= params.scene.search_by_label_max;
+    const long budget = static_cast<long>(params.scene.search_iterations) * (2 * static_cast<long>(t.answers.size()) + 4 + (by_label ? labels : 0));
+    const long patience = by_label ? labels + 1 : 2;
+    while (tracker.iterations() < budget && tracker.fruitlessSearches() < patience) tracker.step(maps, memory, dt);
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     total_ms += ms;
     total_iterations += tracker.iterations();
