@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <set>
@@ -194,7 +195,12 @@ TEST(Scene, ListsEveryObjectFollowsLosesAndFindsThemAgain) {
                                 " mm from gt/" + o.label).c_str()
                              : "no pose");
   }
-  EXPECT_LE(objects->objects.size(), kNames.size()) << "an object listed twice, or something else listed as one";
+  // Tracked, no more entries than objects lie on the table (a LOST one, listed on the way and gone
+  // since, is the scene's memory of it until drop_after).
+  const auto tracked_now = std::count_if(objects->objects.begin(), objects->objects.end(), [](const neurodyn::SceneObject& o) {
+    return o.state == neurodyn::SceneObject::TRACKED;
+  });
+  EXPECT_LE(static_cast<std::size_t>(tracked_now), kNames.size()) << "an object tracked twice, or something else as one";
   EXPECT_EQ(mug->id, mug_id) << "the pushed mug keeps its entry";
   EXPECT_EQ(mug_ids.size(), 1u);
   // The entry went with the mug: nearer its new place than half the push, and away from where it
