@@ -670,4 +670,94 @@ double chooseTurn(const cv::Mat1f& learned, const cv::Mat1f& seen, double recogn
   return std::remainder((best + off) * step_deg, 360.0) * M_PI / 180;
 }
 
+LearnedFootprint learnFootprint(const cv::Mat& depth, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,
+                                cv::Point2d camera_px, double learned_yaw_rad, int symmetry) {
+  LearnedFootprint out;
+  const DepthPoint first = depthPoint(depth, K, table_T_camera, camera_px);
+  if (!first.valid) return out;
+  // The foot as depthPose takes it: along and across the object's long axis, here the principal axis
+  // of its points on the table.
+  DepthPointParams dpp;
+  dpp.round = symmetry == 0;
+  dpp.axis = Eigen::Vector2d(std::cos(first.axis_rad), std::sin(first.axis_rad));
+  dpp.keep_points = true;
+  const DepthPoint dp = depthPoint(depth, K, table_T_camera, camera_px, cv::Mat(), 8, dpp);
+  if (!dp.valid) return out;
+  out.valid = true;
+  out.foot = dp.foot;
+  out.radius_m = dp.radius_m;
+  out.top_m = dp.top_m;
+  out.points = dp.points;
+  if (std::isfinite(learned_yaw_rad)) {
+    out.yaw_rad = learned_yaw_rad;
+    out.axis_offset_rad = first.axis_rad - learned_yaw_rad;
+    out.picture = footprintPicture(dp.table_points, dp.foot);
+    out.heights = heightPicture(dp.table_points, dp.table_heights, dp.foot);
+  }
+  return out;
+}
+
+DepthPose depthPose(const cv::Mat& depth, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,
+                    cv::Point2d camera_px, const Eigen::Vector2d& near, double within_m, double yaw_rad,
+                    int symmetry, const LearnedFootprint* learned, const DepthPoseOptions& o) {
+  DepthPose out;
+  out.yaw_rad = yaw_rad;
+  const bool known = learned && learned->valid && std::isfinite(learned->yaw_rad) && std::isfinite(yaw_rad);
+  DepthPointParams& dpp = out.used;
+  dpp.near = near;
+  dpp.within_m = within_m;
+  // The extent along the object's own axis (its yaw on the table), or a disc's for any turn alike.
+  const double axis_off = known ? learned->axis_offset_rad : 0.0;
+  auto alongYaw = [&](double yaw) {
+    if (o.along_object && std::isfinite(yaw)) dpp.axis = Eigen::Vector2d(std::cos(yaw + axis_off), std::sin(yaw + axis_off));
+  };
+  dpp.round = o.along_object && symmetry == 0;
+  alongYaw(yaw_rad);
+  // The learned heights fitted to what is seen near the foot without depth say which depth pixels are
+  // the object's, and may turn the recognised turn by a quarter turn that fits clearly better (a
+  // box's long side for its short one).
+  cv::Mat region;
+  if (o.fit_heights && known && !learned->heights.empty()) {
+    const FootprintPlace placed = placeByFootprint(learned->heights, depth, K, table_T_camera, near,
+                                                   std::remainder(yaw_rad - learned->yaw_rad, 2 * M_PI), symmetry);
+    if (placed.valid) {
+      region = placed.region;
+      if (placed.turned || placed.refined) {
+        out.yaw_rad = learned->yaw_rad + placed.turn_rad;
+        out.turn_from_depth = true;
+        alongYaw(out.yaw_rad);
+      }
+    }
+  }
+  const bool turn_by_picture = o.turn_from_footprint && symmetry != 0 && known && !learned->picture.empty();
+  dpp.keep_points = turn_by_picture;
+  const DepthPoint all = depthPoint(depth, K, table_T_camera, camera_px, cv::Mat(), 8, dpp);
+  if (all.valid && turn_by_picture) {
+    // The turn from the footprint seen from above where it fits the learned one clearly better than
+    // at the recognised turn (a mug's handle): from all the points near the estimate, since the fit's
+    // region lies at the turn not yet corrected. The foot stays the one taken along the recognised
+    // axis: along the handle's own direction the handle pulls the middle of a mug's extent off its
+    // body by half its length.
+    const double recognised = std::remainder(out.yaw_rad - learned->yaw_rad, 2 * M_PI);
+    const double turn = chooseTurn(learned->picture, footprintPicture(all.table_points, all.foot), recognised);
+    if (turn != recognised) {
+      out.yaw_rad = learned->yaw_rad + turn;
+      out.turn_from_depth = true;
+    }
+  }
+  // The foot from the fit's region; from all the points near the estimate where the region has too few.
+  DepthPoint dp = all;
+  if (!region.empty()) {
+    DepthPointParams on_params = dpp;
+    on_params.keep_points = false;
+    const DepthPoint on = depthPoint(depth, K, table_T_camera, camera_px, region, 8, on_params);
+    if (on.valid) dp = on;
+  }
+  if (dp.valid) {
+    out.valid = true;
+    out.foot = dp.foot;
+  }
+  return out;
+}
+
 }  // namespace neurodyn

@@ -261,25 +261,7 @@ double TableInput::learnedHeight(cv::Point2d input_px, const std::string& label,
     return nan;
   }
   const cv::Point2d cam = toCamera(input_px);
-  // The foot as pose() takes it: along and across the object's long axis (here the principal axis of
-  // its points on the table), or a disc's for any turn alike.
-  const DepthPoint first = depthPoint(depth_, K_, view_->tableTCamera(), cam);
-  DepthPoint dp = first;
-  if (first.valid) {
-    DepthPointParams dpp;
-    dpp.round = symmetry == 0;
-    dpp.axis = Eigen::Vector2d(std::cos(first.axis_rad), std::sin(first.axis_rad));
-    dpp.keep_points = true;
-    dp = depthPoint(depth_, K_, view_->tableTCamera(), cam, cv::Mat(), 8, dpp);
-  }
-  if (!dp.valid) {
-    if (how) *how = "no object in the depth image there";
-    return nan;
-  }
   const std::optional<cv::Point2d> at = table_view_ ? std::optional<cv::Point2d>(input_px) : view_->toView(camera_.rectifyPoint(cam));
-  if (!at) return nan;
-  const double h = view_->heightOver(*at, dp.foot);
-  radius_[label] = dp.radius_m;
   // The learned view's yaw (its angle 0) as pose() puts it on the table.
   double learned_yaw = std::nan("");
   if (table_view_) {
@@ -288,15 +270,18 @@ double TableInput::learnedHeight(cv::Point2d input_px, const std::string& label,
     const TablePose tp = imageToTable(camera_, *workspace_T_camera_, cam, 0.0, table_z_);
     if (tp.valid) learned_yaw = tp.yaw;
   }
-  if (std::isfinite(learned_yaw)) {
-    axis_offset_[label] = first.axis_rad - learned_yaw;
-    footprint_[label] = {footprintPicture(dp.table_points, dp.foot), learned_yaw,
-                         heightPicture(dp.table_points, dp.table_heights, dp.foot)};
+  const LearnedFootprint learned = learnFootprint(depth_, K_, view_->tableTCamera(), cam, learned_yaw, symmetry);
+  if (!learned.valid) {
+    if (how) *how = "no object in the depth image there";
+    return nan;
   }
+  if (!at) return nan;
+  const double h = view_->heightOver(*at, learned.foot);
+  learned_[label] = learned;
   if (how) {
     char text[128];
     std::snprintf(text, sizeof text, "height %.0f mm above the table (depth: top %.0f mm, %d px)", 1e3 * h,
-                  1e3 * dp.top_m, dp.points);
+                  1e3 * learned.top_m, learned.points);
     *how = text;
   }
   return h;
@@ -337,59 +322,22 @@ TableInput::Pose TableInput::pose(const Estimate& e, double height_m, double tem
   bool have = false;
   findDepth(0.0);
   if (depth_for_pose_ && !depth_.empty()) {
-    // Near the estimate without depth, within half the template's side on the table (metres per input
-    // pixel: the view's, or the camera's at the distance of that table point).
-    DepthPointParams dpp;
-    dpp.near = view_->footAt(*at, height_m);
+    // Near the estimate without depth, within the learned footprint's reach, else half the template's
+    // side on the table (metres per input pixel: the view's, or the camera's at the distance of that
+    // table point).
+    const Eigen::Vector2d near = view_->footAt(*at, height_m);
     const double mpp = table_view_ ? view_->metresPerPixel()
-                                   : (view_->tableTCamera().inverse() * Eigen::Vector3d(dpp.near.x(), dpp.near.y(), 0)).z() / K_(0, 0);
-    const auto r = radius_.find(e.label);
-    if (r != radius_.end()) dpp.within_m = kRadiusFactor * r->second + kRadiusMargin;
-    else if (template_px > 0 && mpp > 0) dpp.within_m = 0.5 * template_px * mpp;
-    // The extent along the object's own axis (its yaw on the table), or a disc's for any turn alike.
-    dpp.round = symmetry == 0;
-    const auto off = axis_offset_.find(e.label);
-    const double axis_off = off != axis_offset_.end() ? off->second : 0.0;
-    dpp.axis = Eigen::Vector2d(std::cos(out.yaw + axis_off), std::sin(out.yaw + axis_off));
-    const auto fp = footprint_.find(e.label);
-    // The learned heights fitted to what is seen near the foot without depth say which depth pixels
-    // are the object's (a touching neighbour's are not), and may turn the recognised turn by a
-    // quarter turn that fits clearly better (a box's long side for its short one).
-    cv::Mat region;
-    if (fp != footprint_.end() && !fp->second.heights.empty()) {
-      const FootprintPlace placed =
-          placeByFootprint(fp->second.heights, depth_, K_, view_->tableTCamera(), dpp.near,
-                           std::remainder(out.yaw - fp->second.yaw, 2 * M_PI), symmetry);
-      if (placed.valid) {
-        region = placed.region;
-        if (placed.turned || placed.refined) {
-          out.yaw = fp->second.yaw + placed.turn_rad;
-          out.turn_from_depth = true;
-          dpp.axis = Eigen::Vector2d(std::cos(out.yaw + axis_off), std::sin(out.yaw + axis_off));
-        }
-      }
-    }
-    dpp.keep_points = symmetry != 0 && fp != footprint_.end();
-    const DepthPoint all = depthPoint(depth_, K_, view_->tableTCamera(), toCamera(e.position), cv::Mat(), 8, dpp);
-    if (all.valid && dpp.keep_points) {
-      // The turn from the footprint seen from above where it fits the learned one clearly better
-      // than at the recognised turn (a mug's handle): from all the points near the estimate, since
-      // the fit's region lies at the turn not yet corrected. The foot stays the one taken along the
-      // recognised axis (as table_pose_eval measures it): along the handle's own direction the
-      // handle pulls the middle of a mug's extent off its body by half its length.
-      const double recognised = std::remainder(out.yaw - fp->second.yaw, 2 * M_PI);
-      const double turn = chooseTurn(fp->second.picture, footprintPicture(all.table_points, all.foot), recognised);
-      if (turn != recognised) {
-        out.yaw = fp->second.yaw + turn;
-        out.turn_from_depth = true;
-      }
-    }
-    // The foot from the fit's region; from all the points near the estimate where the region has too
-    // few (as table_pose_eval measures it).
-    DepthPoint dp = all;
-    if (!region.empty()) {
-      const DepthPoint on = depthPoint(depth_, K_, view_->tableTCamera(), toCamera(e.position), region, 8, dpp);
-      if (on.valid) dp = on;
+                                   : (view_->tableTCamera().inverse() * Eigen::Vector3d(near.x(), near.y(), 0)).z() / K_(0, 0);
+    const auto l = learned_.find(e.label);
+    const LearnedFootprint* learned = l != learned_.end() ? &l->second : nullptr;
+    double within = std::numeric_limits<double>::infinity();
+    if (learned && std::isfinite(learned->radius_m)) within = kRadiusFactor * learned->radius_m + kRadiusMargin;
+    else if (template_px > 0 && mpp > 0) within = 0.5 * template_px * mpp;
+    const DepthPose dp = depthPose(depth_, K_, view_->tableTCamera(), toCamera(e.position), near, within, out.yaw,
+                                   symmetry, learned);
+    if (dp.turn_from_depth) {
+      out.yaw = dp.yaw_rad;
+      out.turn_from_depth = true;
     }
     if (dp.valid) {
       foot = dp.foot;

@@ -165,29 +165,18 @@ int run(const Options& o) {
   const neurodyn::Params params = o.config.empty() ? neurodyn::Params() : neurodyn::loadParams(o.config);
   const double template_px =
       double(params.histograms.shape_cells) * params.histograms.grid_step * params.features.downsample;
-  std::map<std::string, double> height, radius, height_err, train_yaw_deg;
-  std::map<std::string, cv::Mat1f> footprint;  // the train view's footprint from above
-  std::map<std::string, cv::Mat1f> heights;    // and its heights
+  std::map<std::string, double> height, height_err;
+  std::map<std::string, neurodyn::LearnedFootprint> learned;  // as the recogniser learns it with depth
   for (const auto& r : manifest.train()) {
     const cv::Mat depth = readDepth(depthPath(o.dataset, r.image));
     const cv::Point2d c(r.x, r.y);
-    neurodyn::DepthPointParams tp;  // the foot as at recognition, along the learned view's axis
     const int sym = symmetry.count(r.label) ? symmetry[r.label] : 1;
     const double train_yaw = tableYaw(c, r.angle);
-    if (o.foot_object) {
-      tp.round = sym == 0;
-      if (std::isfinite(train_yaw)) tp.axis = {std::cos(train_yaw * M_PI / 180), std::sin(train_yaw * M_PI / 180)};
-    }
-    tp.keep_points = true;
-    const neurodyn::DepthPoint dp = neurodyn::depthPoint(depth, K, table_T_camera, cameraPx(c), cv::Mat(), 8, tp);
-    if (dp.valid && std::isfinite(train_yaw)) {
-      footprint[r.label] = neurodyn::footprintPicture(dp.table_points, dp.foot);
-      heights[r.label] = neurodyn::heightPicture(dp.table_points, dp.table_heights, dp.foot);
-      train_yaw_deg[r.label] = train_yaw;
-    }
+    const neurodyn::LearnedFootprint lf = neurodyn::learnFootprint(
+        depth, K, table_T_camera, cameraPx(c), std::isfinite(train_yaw) ? train_yaw * M_PI / 180 : NAN, sym);
+    learned[r.label] = lf;
     const auto at = viewPx(c);
-    height[r.label] = dp.valid && at ? view.heightOver(*at, dp.foot) : NAN;
-    radius[r.label] = dp.valid ? dp.radius_m : NAN;
+    height[r.label] = lf.valid && at ? view.heightOver(*at, lf.foot) : NAN;
     const auto t = truth.find({r.image, r.label});
     if (t != truth.end() && at) height_err[r.label] = height[r.label] - view.heightOver(*at, {t->second.x, t->second.y});
   }
@@ -222,48 +211,25 @@ int run(const Options& o) {
     est[0] = view.toTable(*at);
     est[1] = view.footAt(*at, hl);
     est[2] = est[1];
-    // As the recogniser does: near the estimate without depth, within the learned footprint's reach
-    // (half the template's side where none was learned).
-    neurodyn::DepthPointParams dpp;
-    dpp.near = est[1];
+    // As the recogniser does (depthPose): near the estimate without depth, within the learned
+    // footprint's reach (half the template's side where none was learned).
     const double mpp = table_view ? view.metresPerPixel()
                                   : (table_T_camera.inverse() * Eigen::Vector3d(est[1].x(), est[1].y(), 0)).z() / K(0, 0);
-    dpp.within_m = std::isfinite(radius[label]) ? kRadiusFactor * radius[label] + kRadiusMargin
-                                                : 0.5 * template_px * mpp;
+    const auto l = learned.find(label);
+    const neurodyn::LearnedFootprint* lf = l != learned.end() && l->second.valid ? &l->second : nullptr;
+    const double within = lf && std::isfinite(lf->radius_m) ? kRadiusFactor * lf->radius_m + kRadiusMargin
+                                                           : 0.5 * template_px * mpp;
     const double yaw = tableYaw(p, std::stod(r[c_angle]));
     const int sym = symmetry.count(label) ? symmetry[label] : 1;
-    // As the recogniser does: the extent along and across the object's own axis (its recognised yaw),
-    // a disc's (near edge plus half the width) for any turn alike; --foot view: along the viewing ray.
-    if (o.foot_object) {
-      dpp.round = sym == 0;
-      if (std::isfinite(yaw)) dpp.axis = {std::cos(yaw * M_PI / 180), std::sin(yaw * M_PI / 180)};
-    }
-    dpp.keep_points = o.turn_footprint;
+    neurodyn::DepthPoseOptions dpo;
+    dpo.fit_heights = o.depth_fit;
+    dpo.along_object = o.foot_object;
+    dpo.turn_from_footprint = o.turn_footprint;
     const cv::Mat depth = readDepth(depthPath(o.dataset, r[c_img]));
-    double yaw_used = yaw;
-    // As the recogniser does with depth: the learned heights fitted to what is seen near the foot
-    // without depth say which depth pixels are the object's (a touching neighbour's are not), and
-    // may turn the recognised turn by a quarter turn.
-    cv::Mat region;
-    if (o.depth_fit && heights.count(label) && std::isfinite(yaw)) {
-      const neurodyn::FootprintPlace fp = neurodyn::placeByFootprint(
-          heights[label], depth, K, table_T_camera, est[1], (yaw - train_yaw_deg[label]) * M_PI / 180, sym);
-      if (fp.valid) {
-        region = fp.region;
-        yaw_used = train_yaw_deg[label] + fp.turn_rad * 180 / M_PI;
-        if (o.foot_object && sym != 0) dpp.axis = {std::cos(yaw_used * M_PI / 180), std::sin(yaw_used * M_PI / 180)};
-      }
-    }
-    const neurodyn::DepthPoint dp = neurodyn::depthPoint(depth, K, table_T_camera, cameraPx(p), cv::Mat(), 8, dpp);
-    const neurodyn::DepthPoint on = region.empty() ? dp : neurodyn::depthPoint(depth, K, table_T_camera, cameraPx(p), region, 8, dpp);
-    if (on.valid) est[2] = on.foot;
-    else if (dp.valid) est[2] = dp.foot;
-    // As the recogniser does with depth: the turn from the learned footprint where it disagrees.
-    if (o.turn_footprint && dp.valid && sym != 0 && footprint.count(label) && std::isfinite(yaw)) {
-      const double turn = neurodyn::chooseTurn(footprint[label], neurodyn::footprintPicture(dp.table_points, dp.foot),
-                                               (yaw_used - train_yaw_deg[label]) * M_PI / 180);
-      yaw_used = train_yaw_deg[label] + turn * 180 / M_PI;
-    }
+    const neurodyn::DepthPose dp = neurodyn::depthPose(depth, K, table_T_camera, cameraPx(p), est[1], within,
+                                                       std::isfinite(yaw) ? yaw * M_PI / 180 : NAN, sym, lf, dpo);
+    if (dp.valid) est[2] = dp.foot;
+    const double yaw_used = dp.turn_from_depth ? dp.yaw_rad * 180 / M_PI : yaw;
     ang_err_recognised.push_back(angleError(yaw - t->second.yaw, sym));
     const double ae = angleError(yaw_used - t->second.yaw, sym);
     ang_err.push_back(ae);

@@ -477,6 +477,56 @@ TEST(FootprintPlace, LearnedHeightsKeepATouchingNeighbourOutAndCorrectAQuarterTu
   EXPECT_THROW(fitFootprint(heights, cv::Mat1f(10, 10, 0.f), {0.0}, 0.003), Error);
 }
 
+TEST(DepthPose, LearnedWithDepthThenFoundBesideATallerNeighbourTurnedAQuarterOff) {
+  // What the recogniser's edge does with depth: a flat box learned alone (learnFootprint), then
+  // found with a taller box touching its long side and recognised a quarter turn off (depthPose): the
+  // foot and the turn come right; without the learned heights the neighbour pulls the foot off.
+  const Eigen::Isometry3d cam = oblique();
+  const double L = 0.16, W = 0.08, H = 0.05;
+  const Eigen::Vector2d c0(0.10, 0.0);
+  const cv::Mat1f learned_depth = renderSolid(cam, {c0.x() - 0.1, c0.y() - 0.1, 0}, {c0.x() + 0.1, c0.y() + 0.1, H},
+                                              [&](const Eigen::Vector3d& p) { return inBox(p, c0, 0.0, L, W, H); });
+  const LearnedFootprint learned = learnFootprint(learned_depth, kK, cam, project(cam, {c0.x(), c0.y(), H / 2}), 0.0, 2);
+  ASSERT_TRUE(learned.valid);
+  EXPECT_LT((learned.foot - c0).norm(), 0.003) << learned.foot.transpose();
+  EXPECT_NEAR(learned.top_m, H, 0.004);
+  EXPECT_LT(std::abs(std::remainder(learned.axis_offset_rad, M_PI)), 2 * M_PI / 180) << "its long axis along x";
+  ASSERT_FALSE(learned.heights.empty());
+  ASSERT_FALSE(learned.picture.empty());
+  // Without a yaw for the learned view: the reach only, no pictures.
+  const LearnedFootprint no_yaw = learnFootprint(learned_depth, kK, cam, project(cam, {c0.x(), c0.y(), H / 2}), NAN, 2);
+  EXPECT_TRUE(no_yaw.valid);
+  EXPECT_TRUE(no_yaw.heights.empty());
+
+  const Eigen::Vector2d c1(0.14, 0.05), n1 = c1 + 0.5 * (W + 0.10) * Eigen::Vector2d(-std::sin(0.5), std::cos(0.5));
+  const double yaw = 0.5;
+  const cv::Mat1f depth = renderSolid(cam, {0.0, -0.1, 0}, {0.3, 0.25, 0.12}, [&](const Eigen::Vector3d& p) {
+    return inBox(p, c1, yaw, L, W, H) || inBox(p, n1, yaw, 0.10, 0.10, 0.12);
+  });
+  const cv::Point2d seed = project(cam, {c1.x(), c1.y(), H / 2});
+  const Eigen::Vector2d near = c1 + Eigen::Vector2d(0.010, -0.012);
+  const double within = 1.5 * learned.radius_m + 0.01;
+  const double recognised = yaw + 0.5 * M_PI + 0.03;  // a quarter turn off
+  const DepthPose dp = depthPose(depth, kK, cam, seed, near, within, recognised, 2, &learned);
+  ASSERT_TRUE(dp.valid);
+  EXPECT_LT((dp.foot - c1).norm(), 0.005) << dp.foot.transpose();
+  EXPECT_TRUE(dp.turn_from_depth);
+  EXPECT_LT(std::abs(std::remainder(dp.yaw_rad - yaw, M_PI)), 3 * M_PI / 180) << dp.yaw_rad;
+  DepthPoseOptions extent;
+  extent.fit_heights = false;
+  const DepthPose all = depthPose(depth, kK, cam, seed, near, within, yaw, 2, &learned, extent);
+  ASSERT_TRUE(all.valid);
+  EXPECT_GT((all.foot - c1).norm(), 0.010) << "the neighbour should pull the foot of all points near the estimate";
+  // Nothing learned: the points near the estimate, the recognised turn kept.
+  const DepthPose blind = depthPose(depth, kK, cam, seed, near, within, recognised, 2, nullptr);
+  ASSERT_TRUE(blind.valid);
+  EXPECT_FALSE(blind.turn_from_depth);
+  EXPECT_DOUBLE_EQ(blind.yaw_rad, recognised);
+  // No object in the depth image there.
+  const cv::Mat1f empty(depth.size(), 0.0f);
+  EXPECT_FALSE(depthPose(empty, kK, cam, seed, near, within, yaw, 2, &learned).valid);
+}
+
 TEST(TableWarper, AgreesWithWarpPerspectiveAndKeepsItsMapsWhileTheViewStays) {
   const TableView a = TableView::make(kK, oblique(), {1, 0});
   const TableView b = TableView::make(kK, lookAt({-0.45, 0.05, 0.9}, {0.12, 0.06, 0.0}), {1, 0});

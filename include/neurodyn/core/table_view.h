@@ -252,4 +252,52 @@ FootprintPlace placeByFootprint(const cv::Mat1f& learned_heights, const cv::Mat&
 /// Throws neurodyn::Error for another type.
 cv::Mat1f depthMetres(const cv::Mat& depth);
 
+/// What a view learned with depth knows of its object on the table (learnFootprint), for depthPose.
+struct LearnedFootprint {
+  bool valid = false;                              ///< its depth pixels were found
+  Eigen::Vector2d foot = Eigen::Vector2d::Zero();  ///< its foot when learned [m, table frame]
+  double radius_m = std::numeric_limits<double>::quiet_NaN();  ///< DepthPoint::radius_m
+  double top_m = 0;                                ///< its highest point above the table [m]
+  int points = 0;                                  ///< depth pixels on it
+  /// The learned view's yaw on the table (its angle 0) [rad]; not finite: unknown, and then the
+  /// pictures below are empty.
+  double yaw_rad = std::numeric_limits<double>::quiet_NaN();
+  double axis_offset_rad = 0;  ///< its long axis (the principal axis of its points) less yaw_rad
+  cv::Mat1f picture;           ///< footprintPicture of its points about the foot
+  cv::Mat1f heights;           ///< heightPicture of its points about the foot
+};
+
+/// The object at camera pixel `camera_px` of a depth image, learned: its foot along and across its
+/// long axis (the principal axis of its points; a disc's, symmetry 0, for any turn alike), and where
+/// `learned_yaw_rad` is finite its footprint and heights from above and its axis's turn from that yaw.
+LearnedFootprint learnFootprint(const cv::Mat& depth, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,
+                                cv::Point2d camera_px, double learned_yaw_rad, int symmetry);
+
+/// How depthPose takes the pose (the defaults: as the recogniser does; the others measure what each
+/// step brings, table_pose_eval).
+struct DepthPoseOptions {
+  bool fit_heights = true;          ///< the learned heights' fit picks the object's pixels (placeByFootprint)
+  bool along_object = true;         ///< the foot along and across the object's axis (false: the viewing ray's)
+  bool turn_from_footprint = true;  ///< the turn from the footprint seen from above where it fits clearly better
+};
+struct DepthPose {
+  bool valid = false;
+  Eigen::Vector2d foot = Eigen::Vector2d::Zero();  ///< [m, table frame]
+  double yaw_rad = 0;            ///< the recognised yaw, or the one depth gave
+  bool turn_from_depth = false;  ///< yaw_rad is not the recognised one
+  DepthPointParams used;         ///< the foot's parameters (reach, axis)
+};
+
+/// An object's pose on the table from depth, as the recogniser's edge takes it: the object recognised
+/// at camera pixel `camera_px` with yaw `yaw_rad` on the table, its foot without depth at `near`
+/// (the ray at its learned height). Its depth pixels are those connected to the pixel within
+/// `within_m` of `near`, and of them, where the view was learned with depth (`learned`, may be null),
+/// those the learned heights' fit places on the object (a touching neighbour's are not), which may
+/// also turn the yaw by a quarter turn that fits clearly better; the turn of the footprint seen from
+/// above where it fits the learned one clearly better (a mug's handle). The foot is the middle of
+/// their extent along and across the object's axis. Invalid where depth shows no object there.
+DepthPose depthPose(const cv::Mat& depth, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,
+                    cv::Point2d camera_px, const Eigen::Vector2d& near, double within_m, double yaw_rad,
+                    int symmetry, const LearnedFootprint* learned, const DepthPoseOptions& options = DepthPoseOptions());
+
 }  // namespace neurodyn

@@ -150,17 +150,9 @@ private:
   cv::Mat1f depth_;                       // this frame's depth [m]; may share depth_msg_'s buffer
   sensor_msgs::ImageConstPtr depth_msg_;  // keeps that buffer alive while the depth thread drops it from the queue
   ros::Time stamp_;
-  std::map<std::string, double> radius_;  // footprint radius learned with depth, by label [m]
-  // The long axis's turn from the learned view's yaw (depth at learning), by label [rad]; the depth
-  // foot takes the object's extent along and across it.
-  std::map<std::string, double> axis_offset_;
-  // The learned view's footprint and heights seen from above and its yaw, by label (depth at learning).
-  struct Footprint {
-    cv::Mat1f picture;
-    double yaw = 0;
-    cv::Mat1f heights;
-  };
-  std::map<std::string, Footprint> footprint_;
+  // What the views learned with depth know of their objects on the table, by label: reach, long
+  // axis, footprint and heights from above (depthPose).
+  std::map<std::string, LearnedFootprint> learned_;
   cv::Mat view_image_;
 };
 
