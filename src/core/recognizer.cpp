@@ -345,9 +345,21 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   s_shift *= gate(in.max_mass);
 
   // Forward pathway (eq. 3), compared with the memories turned by every rotation (cascade, II-D).
+  // The read-out (raised to forward_power) is a narrow peak: the places where its weight is below
+  // 1e-9 of its largest, which change the sums by less than float rounding, are left out (most of
+  // the grid, and there the weights are subnormal numbers, slow to multiply).
   std::array<Eigen::VectorXf, kHistogramChannels> f;
-  for (int c = 0; c < kHistogramChannels; ++c) f[c] = in.hist[c].transpose() * ws;
-  const Eigen::VectorXf fshape_input = in.patches.transpose() * ws;  // at the input's size
+  for (int c = 0; c < kHistogramChannels; ++c) f[c] = Eigen::VectorXf::Zero(in.hist[c].cols());
+  Eigen::VectorXf fshape_input = Eigen::VectorXf::Zero(in.patches.cols());  // at the input's size
+  {
+    const float floor = 1e-9f * ws.maxCoeff();
+    for (Eigen::Index p = 0; p < ws.size(); ++p) {
+      const float wp_ = ws(p);
+      if (!(wp_ > floor)) continue;
+      for (int c = 0; c < kHistogramChannels; ++c) f[c].noalias() += wp_ * in.hist[c].row(p).transpose();
+      fshape_input.noalias() += wp_ * in.patches.row(p).transpose();
+    }
+  }
   const Eigen::VectorXf fshape = bySize(m.to_learned, fshape_input);  // at the learned size
   float forward_mass = 0;
   for (int c = 0; c < kHistogramChannels; ++c) forward_mass += f[c].squaredNorm();
