@@ -177,6 +177,38 @@ TEST(Scene, GoneObjectIsLostTraceDecaysThenDropped) {
   EXPECT_EQ(t.entries()[0].label, "blue-disc");
 }
 
+// A revisit confirms its entry only near its place: the object gone from there and one like it far
+// away, a revisit's decision on that one is a miss; the search then finds it and, the entry missed,
+// moves it there (its naming is the stricter).
+TEST(Scene, RevisitConfirmsOnlyNearItsPlace) {
+  Params p;
+  p.scene.revisit_period = 0;  // a revisit after every search
+  const Memory memory = learnAll(p);
+  SceneTracker t(p);
+  const double dt = p.dynamics.dt;
+  const cv::Point2d a(110, 110), b(280, 270);
+  runFor(t, computeFeatures(scene({{1, a, 0}}), p.features), memory, 150, dt);
+  ASSERT_EQ(t.entries().size(), 1u);
+  const int id = t.entries()[0].id;
+  const double step_px = p.histograms.grid_step * p.features.downsample;
+  ASSERT_LT(cv::norm(t.entries()[0].position - a), step_px);
+  const FeatureMaps there = computeFeatures(scene({{1, b, 0}}), p.features);
+  int revisits = 0;
+  for (int i = 0; i < 600; ++i) {
+    const cv::Point2d before = t.entry(id) ? t.entry(id)->position : cv::Point2d(-1, -1);
+    const SceneStep s = t.step(there, memory, dt, kClockDt);
+    if (s.activity != SceneStep::Activity::kRevisit || s.attended != id) continue;
+    ++revisits;
+    ASSERT_NE(t.entry(id), nullptr);
+    EXPECT_LT(cv::norm(t.entry(id)->position - before), p.scene.revisit_reach_cells * step_px + 1e-9)
+        << "a revisit moved its entry from " << before << " to " << t.entry(id)->position;
+  }
+  EXPECT_GT(revisits, 0);
+  ASSERT_EQ(t.entries().size(), 1u) << "one object, one entry";
+  EXPECT_EQ(t.entries()[0].id, id) << "the entry followed it";
+  EXPECT_LT(cv::norm(t.entries()[0].position - b), step_px) << t.entries()[0].position;
+}
+
 // A moved object's entry follows it: the same entry at the new place.
 TEST(Scene, MovedObjectKeepsItsEntry) {
   const Params p;
