@@ -234,8 +234,8 @@ void SceneTracker::startAttempt(const Memory& memory) {
     // Few objects known: the search looks for one of them at a time, in turn (top-down: the backward
     // pathway predicts it, and every turn is tried at every place, so that a round object decides
     // too); many: for any of them at once.
-    const std::vector<std::string> labels = memory.labels();
-    if (static_cast<int>(labels.size()) <= scene_.search_by_label_max) {
+    if (searchesByLabel(memory)) {
+      const std::vector<std::string> labels = memory.labels();
       search_label_index_ = (search_label_index_ + 1) % static_cast<int>(labels.size());
       recognizer_.setTarget(labels[search_label_index_], memory);
       search_by_label_ = true;

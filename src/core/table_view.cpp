@@ -703,9 +703,9 @@ DepthPose depthPose(const cv::Mat& depth, const cv::Matx33d& K, const Eigen::Iso
   DepthPose out;
   out.yaw_rad = yaw_rad;
   const bool known = learned && learned->valid && std::isfinite(learned->yaw_rad) && std::isfinite(yaw_rad);
-  DepthPointParams& dpp = out.used;
+  DepthPointParams dpp;
   dpp.near = near;
-  dpp.within_m = within_m;
+  dpp.within_m = learned ? learned->reach(within_m) : within_m;
   // The extent along the object's own axis (its yaw on the table), or a disc's for any turn alike.
   const double axis_off = known ? learned->axis_offset_rad : 0.0;
   auto alongYaw = [&](double yaw) {

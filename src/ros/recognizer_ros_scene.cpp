@@ -46,7 +46,7 @@ Estimate RecognizerRos::stepScene(const FeatureMaps& maps, const ros::Time& stam
   double interval = 0;
   if (!scene_last_stamp_.isZero() && stamp > scene_last_stamp_) interval = (stamp - scene_last_stamp_).toSec();
   scene_last_stamp_ = stamp;
-  const int iterations = scene_iterations_per_frame_ > 0 ? scene_iterations_per_frame_ : iterations_per_frame_;
+  const int iterations = frameIterations();
   if (!(interval > 0) || interval > 1.0) interval = params_.dynamics.dt * iterations;
   const double clock_dt = interval / iterations;
   Estimate e;

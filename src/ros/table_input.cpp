@@ -18,7 +18,6 @@ namespace ros_edge {
 namespace {
 constexpr double kThrottle = 2.0;     // [s] between repeats of one message
 constexpr std::size_t kDepthQueue = 10;
-constexpr double kRadiusFactor = 1.5, kRadiusMargin = 0.01;  // the learned footprint's reach [1], [m]
 }  // namespace
 
 TableInput::TableInput(ros::NodeHandle nh, ros::NodeHandle pnh, tf2_ros::Buffer& tf,
@@ -330,9 +329,7 @@ TableInput::Pose TableInput::pose(const Estimate& e, double height_m, double tem
                                    : (view_->tableTCamera().inverse() * Eigen::Vector3d(near.x(), near.y(), 0)).z() / K_(0, 0);
     const auto l = learned_.find(e.label);
     const LearnedFootprint* learned = l != learned_.end() ? &l->second : nullptr;
-    double within = std::numeric_limits<double>::infinity();
-    if (learned && std::isfinite(learned->radius_m)) within = kRadiusFactor * learned->radius_m + kRadiusMargin;
-    else if (template_px > 0 && mpp > 0) within = 0.5 * template_px * mpp;
+    const double within = template_px > 0 && mpp > 0 ? 0.5 * template_px * mpp : std::numeric_limits<double>::infinity();
     const DepthPose dp = depthPose(depth_, K_, view_->tableTCamera(), toCamera(e.position), near, within, out.yaw,
                                    symmetry, learned);
     if (dp.turn_from_depth) {

@@ -200,7 +200,7 @@ int runScene(const Options& o, const neurodyn::Params& params, const neurodyn::M
     const neurodyn::FeatureMaps maps = neurodyn::computeFeatures(img, params.features);
     tracker.reset();
     const long labels = static_cast<long>(memory.labels().size());
-    const bool by_label = labels <= params.scene.search_by_label_max;
+    const bool by_label = tracker.searchesByLabel(memory);
     const long budget = static_cast<long>(params.scene.search_iterations) * (2 * static_cast<long>(t.answers.size()) + 4 + (by_label ? labels : 0));
     const long patience = by_label ? labels + 1 : 2;
     while (tracker.iterations() < budget && tracker.fruitlessSearches() < patience) tracker.step(maps, memory, dt);

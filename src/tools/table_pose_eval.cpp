@@ -57,7 +57,6 @@ struct Options {
   bool turn_footprint = true;  // --turn footprint|recognised: depth's footprint corrects the recognised turn  // --foot object|view: the depth foot's extent along the object's axis or the viewing ray
 };
 
-constexpr double kRadiusFactor = 1.5, kRadiusMargin = 0.01;  // the learned footprint's reach [1], [m]
 
 struct Truth {
   double x, y, yaw;
@@ -217,8 +216,7 @@ int run(const Options& o) {
                                   : (table_T_camera.inverse() * Eigen::Vector3d(est[1].x(), est[1].y(), 0)).z() / K(0, 0);
     const auto l = learned.find(label);
     const neurodyn::LearnedFootprint* lf = l != learned.end() && l->second.valid ? &l->second : nullptr;
-    const double within = lf && std::isfinite(lf->radius_m) ? kRadiusFactor * lf->radius_m + kRadiusMargin
-                                                           : 0.5 * template_px * mpp;
+    const double within = 0.5 * template_px * mpp;  // where no footprint was learned
     const double yaw = tableYaw(p, std::stod(r[c_angle]));
     const int sym = symmetry.count(label) ? symmetry[label] : 1;
     neurodyn::DepthPoseOptions dpo;

@@ -397,6 +397,20 @@ bool inBox(const Eigen::Vector3d& p, const Eigen::Vector2d& c, double yaw, doubl
   return p.z() >= 0 && p.z() <= height && std::abs(a) <= length / 2 && std::abs(b) <= width / 2;
 }
 
+// The two scenes of the footprint tests: a flat box (L x W x H, m) alone at c0, learned; and turned by
+// yaw at c1 with a taller box touching its long side.
+const double kBoxL = 0.16, kBoxW = 0.08, kBoxH = 0.05;
+cv::Mat1f boxAlone(const Eigen::Isometry3d& cam, const Eigen::Vector2d& c0) {
+  return renderSolid(cam, {c0.x() - 0.1, c0.y() - 0.1, 0}, {c0.x() + 0.1, c0.y() + 0.1, kBoxH},
+                     [&](const Eigen::Vector3d& p) { return inBox(p, c0, 0.0, kBoxL, kBoxW, kBoxH); });
+}
+cv::Mat1f boxBesideNeighbour(const Eigen::Isometry3d& cam, const Eigen::Vector2d& c1, double yaw) {
+  const Eigen::Vector2d n1 = c1 + 0.5 * (kBoxW + 0.10) * Eigen::Vector2d(-std::sin(yaw), std::cos(yaw));
+  return renderSolid(cam, {0.0, -0.1, 0}, {0.3, 0.25, 0.12}, [&](const Eigen::Vector3d& p) {
+    return inBox(p, c1, yaw, kBoxL, kBoxW, kBoxH) || inBox(p, n1, yaw, 0.10, 0.10, 0.12);
+  });
+}
+
 }  // namespace
 
 TEST(FootprintPlace, LearnedHeightsKeepATouchingNeighbourOutAndCorrectAQuarterTurn) {
@@ -404,10 +418,9 @@ TEST(FootprintPlace, LearnedHeightsKeepATouchingNeighbourOutAndCorrectAQuarterTu
   // points near the estimate reach into the neighbour; the learned heights fitted to what is seen
   // say which are the box's, and that a turn recognised a quarter off fits worse than the right one.
   const Eigen::Isometry3d cam = oblique();
-  const double L = 0.16, W = 0.08, H = 0.05;
+  const double L = kBoxL, W = kBoxW, H = kBoxH;
   const Eigen::Vector2d c0(0.10, 0.0);
-  const cv::Mat1f learned_depth = renderSolid(cam, {c0.x() - 0.1, c0.y() - 0.1, 0}, {c0.x() + 0.1, c0.y() + 0.1, H},
-                                              [&](const Eigen::Vector3d& p) { return inBox(p, c0, 0.0, L, W, H); });
+  const cv::Mat1f learned_depth = boxAlone(cam, c0);
   DepthPointParams keep;
   keep.keep_points = true;
   keep.axis = {1, 0};
@@ -419,11 +432,9 @@ TEST(FootprintPlace, LearnedHeightsKeepATouchingNeighbourOutAndCorrectAQuarterTu
   cv::minMaxLoc(heights, nullptr, &top);
   EXPECT_NEAR(top, H, 0.004);
   EXPECT_LT((learned.foot - c0).norm(), 0.003) << learned.foot.transpose();
-  const Eigen::Vector2d c1(0.14, 0.05), n1 = c1 + 0.5 * (W + 0.10) * Eigen::Vector2d(-std::sin(0.5), std::cos(0.5));
+  const Eigen::Vector2d c1(0.14, 0.05);
   const double yaw = 0.5;  // [rad]
-  const cv::Mat1f depth = renderSolid(cam, {0.0, -0.1, 0}, {0.3, 0.25, 0.12}, [&](const Eigen::Vector3d& p) {
-    return inBox(p, c1, yaw, L, W, H) || inBox(p, n1, yaw, 0.10, 0.10, 0.12);
-  });
+  const cv::Mat1f depth = boxBesideNeighbour(cam, c1, yaw);
   const cv::Point2d seed = project(cam, {c1.x(), c1.y(), H / 2});
   {  // Alone, the fit alone puts it within a few millimetres.
     const cv::Mat1f alone = renderSolid(cam, {0.0, -0.1, 0}, {0.3, 0.25, 0.12},
@@ -482,10 +493,9 @@ TEST(DepthPose, LearnedWithDepthThenFoundBesideATallerNeighbourTurnedAQuarterOff
   // found with a taller box touching its long side and recognised a quarter turn off (depthPose): the
   // foot and the turn come right; without the learned heights the neighbour pulls the foot off.
   const Eigen::Isometry3d cam = oblique();
-  const double L = 0.16, W = 0.08, H = 0.05;
+  const double H = kBoxH;
   const Eigen::Vector2d c0(0.10, 0.0);
-  const cv::Mat1f learned_depth = renderSolid(cam, {c0.x() - 0.1, c0.y() - 0.1, 0}, {c0.x() + 0.1, c0.y() + 0.1, H},
-                                              [&](const Eigen::Vector3d& p) { return inBox(p, c0, 0.0, L, W, H); });
+  const cv::Mat1f learned_depth = boxAlone(cam, c0);
   const LearnedFootprint learned = learnFootprint(learned_depth, kK, cam, project(cam, {c0.x(), c0.y(), H / 2}), 0.0, 2);
   ASSERT_TRUE(learned.valid);
   EXPECT_LT((learned.foot - c0).norm(), 0.003) << learned.foot.transpose();
@@ -498,11 +508,9 @@ TEST(DepthPose, LearnedWithDepthThenFoundBesideATallerNeighbourTurnedAQuarterOff
   EXPECT_TRUE(no_yaw.valid);
   EXPECT_TRUE(no_yaw.heights.empty());
 
-  const Eigen::Vector2d c1(0.14, 0.05), n1 = c1 + 0.5 * (W + 0.10) * Eigen::Vector2d(-std::sin(0.5), std::cos(0.5));
-  const double yaw = 0.5;
-  const cv::Mat1f depth = renderSolid(cam, {0.0, -0.1, 0}, {0.3, 0.25, 0.12}, [&](const Eigen::Vector3d& p) {
-    return inBox(p, c1, yaw, L, W, H) || inBox(p, n1, yaw, 0.10, 0.10, 0.12);
-  });
+  const Eigen::Vector2d c1(0.14, 0.05);
+  const double yaw = 0.5;  // [rad]
+  const cv::Mat1f depth = boxBesideNeighbour(cam, c1, yaw);
   const cv::Point2d seed = project(cam, {c1.x(), c1.y(), H / 2});
   const Eigen::Vector2d near = c1 + Eigen::Vector2d(0.010, -0.012);
   const double within = 1.5 * learned.radius_m + 0.01;

@@ -116,6 +116,11 @@ public:
   const SceneEntry* pick(const std::string& label, cv::Point2d centre) const;
   /// Search attempts in a row that ended without a new entry (a still image is exhausted).
   int fruitlessSearches() const { return fruitless_searches_; }
+  /// Whether each search looks for one label of `memory` at a time, in turn (few labels), rather than
+  /// for any of them (scene.search_by_label_max).
+  bool searchesByLabel(const Memory& memory) const {
+    return static_cast<int>(memory.labels().size()) <= scene_.search_by_label_max;
+  }
   /// Iterations since reset().
   long iterations() const { return iterations_; }
   double clock() const { return clock_; }

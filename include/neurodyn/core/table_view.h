@@ -265,6 +265,11 @@ struct LearnedFootprint {
   double axis_offset_rad = 0;  ///< its long axis (the principal axis of its points) less yaw_rad
   cv::Mat1f picture;           ///< footprintPicture of its points about the foot
   cv::Mat1f heights;           ///< heightPicture of its points about the foot
+  /// How far from the foot without depth its depth pixels may lie: 1.5 times its radius and 1 cm;
+  /// `otherwise_m` where no radius was learned [m].
+  double reach(double otherwise_m) const {
+    return valid && std::isfinite(radius_m) ? 1.5 * radius_m + 0.01 : otherwise_m;
+  }
 };
 
 /// The object at camera pixel `camera_px` of a depth image, learned: its foot along and across its
@@ -285,13 +290,12 @@ struct DepthPose {
   Eigen::Vector2d foot = Eigen::Vector2d::Zero();  ///< [m, table frame]
   double yaw_rad = 0;            ///< the recognised yaw, or the one depth gave
   bool turn_from_depth = false;  ///< yaw_rad is not the recognised one
-  DepthPointParams used;         ///< the foot's parameters (reach, axis)
 };
 
 /// An object's pose on the table from depth, as the recogniser's edge takes it: the object recognised
 /// at camera pixel `camera_px` with yaw `yaw_rad` on the table, its foot without depth at `near`
 /// (the ray at its learned height). Its depth pixels are those connected to the pixel within
-/// `within_m` of `near`, and of them, where the view was learned with depth (`learned`, may be null),
+/// LearnedFootprint::reach of `near` (`within_m` where nothing was learned), and of them, where the view was learned with depth (`learned`, may be null),
 /// those the learned heights' fit places on the object (a touching neighbour's are not), which may
 /// also turn the yaw by a quarter turn that fits clearly better; the turn of the footprint seen from
 /// above where it fits the learned one clearly better (a mug's handle). The foot is the middle of

@@ -182,6 +182,10 @@ private:
   StateTracker tracker_;
   int iterations_per_frame_ = 3;
   int scene_iterations_per_frame_ = 6;  // with the scene on (0: iterations_per_frame_)
+  /// The loop iterations a frame gets now (the scene's count while the scene is on).
+  int frameIterations() const {
+    return scene_enabled_ && scene_iterations_per_frame_ > 0 ? scene_iterations_per_frame_ : iterations_per_frame_;
+  }
   int lost_after_frames_ = 10;
   double image_timeout_ = 1.0;
   std::string workspace_frame_;
