@@ -44,6 +44,11 @@ dynamics:                    # the recurrent loop, paper II-D to II-F; times in 
   view_search: false         # several objects, none looked for: each view's own evidence at its best turn (off: the blend)
   view_search_temperature: 2.0   # soft maximum over the views [units of the fused squared distance]
   view_search_stride: 4      # the view search tries every 4th rotation cell (every 45 deg)
+  layout_search_gain: 0.0    # colour layout in each view's own search [per intensity^2] (0: off; config/cluttered.yaml)
+  layout_pattern_gain: 0.0   # colour layout at the attended place in the pattern match (0: off)
+  layout_tolerance: 0.02     # a layout cell fits below this squared colour difference [intensity^2]
+  layout_miss_cap: 0.5       # a cell that does not fit costs at most this times the tolerance
+  layout_y_weight: 1.0       # weight of Y against Cr and Cb in the cell difference (0: colour only)
   pattern_on_extent: false   # true: the pattern match reads the input on each view's own extent only
   forward_power: 8.0         # forward pathway weighted by (shift read-out)^power, L1-normalised
   evidence_fraction: 0.25    # inputs weaken below this fraction of a memory's feature mass (0: off)

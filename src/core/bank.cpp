@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "neurodyn/core/shape.h"
 
@@ -55,6 +56,21 @@ void shapePatches(const cv::Mat1f& grid_shape, int cells, float reference, RowMa
   });
 }
 
+// The cells of a view's layout that hold its object's colours alone: the extent eroded by its margin
+// and one cell more (a cell on the rim blends the object with what lay around it), or by its margin
+// alone when that would leave fewer than four cells; all cells without an extent.
+cv::Mat1f layoutCells(const cv::Mat1f& extent, int cells, int margin) {
+  if (extent.empty()) return cv::Mat1f(cells, cells, 1.0f);
+  cv::Mat1f on;
+  for (int k = margin + 1; k >= 0; --k) {
+    if (k == 0) return extent.clone();
+    cv::erode(extent, on, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)), cv::Point(-1, -1), k,
+              cv::BORDER_CONSTANT, cv::Scalar(0));
+    if (cv::countNonZero(on > 0.5f) >= 4) return on;
+  }
+  return on;
+}
+
 }  // namespace
 
 double parabolicOffset(double left, double centre, double right) {
@@ -76,6 +92,9 @@ void MemoryBank::update(const Memory& memory, const Params& params) {
   for (auto& o : orient) o.resize(ob, n * rot);
   templates.resize(cells * cells, n * rot);
   extents.resize(cells * cells, n * rot);
+  for (auto& y : layout) y.setZero(cells * cells, n * rot);
+  layout_on.setZero(cells * cells, n * rot);
+  has_layout.assign(n, 0);
   // Gaussian resampling weights per rotation, computed once for all views.
   std::vector<TemplateRotation> turns;
   if (params.match.rotation_blur > 0)
@@ -100,7 +119,26 @@ void MemoryBank::update(const Memory& memory, const Params& params) {
         const cv::Mat1f e = turns.empty() ? rotateTemplate(v.extent, angle) : turns[r].apply(v.extent);
         for (int i = 0; i < cells * cells; ++i) extents(i, col) = std::clamp(e(i / cells, i % cells), 0.0f, 1.0f);
       }
+      if (v.hasLayout()) {
+        // Normalised: the layout weighted by the extent, turned, divided by the turned extent, so that
+        // the cells at the object's rim keep the object's colour rather than a blend with what lay
+        // outside the template.
+        // Near-black cells carry no colour (the hue map's "no hue" rule) and match any dark background.
+        cv::Mat1f on = layoutCells(v.extent, cells, params.histograms.extent_margin_cells);
+        on.setTo(0.0f, v.layout[0] < params.features.hue_min_value);
+        auto turn = [&](const cv::Mat1f& a) { return turns.empty() ? rotateTemplate(a, angle) : turns[r].apply(a); };
+        const cv::Mat1f weight = turn(on);
+        for (int i = 0; i < cells * cells; ++i) layout_on(i, col) = std::clamp(weight(i / cells, i % cells), 0.0f, 1.0f);
+        for (int c = 0; c < 3; ++c) {
+          const cv::Mat1f t = turn(v.layout[c].mul(on));
+          for (int i = 0; i < cells * cells; ++i) {
+            const float w = weight(i / cells, i % cells);
+            layout[c](i, col) = w > 1e-3f ? std::clamp(t(i / cells, i % cells) / w, 0.0f, 1.0f) : 0.0f;
+          }
+        }
+      }
     }
+    has_layout[l] = v.hasLayout() ? 1 : 0;
   }
   hue_norm2 = hue.colwise().squaredNorm();
   for (int c = 0; c < 3; ++c) orient_norm2[c] = orient[c].colwise().squaredNorm();

@@ -293,6 +293,7 @@ FeatureMaps computeFeatures(const cv::Mat& image, const FeatureParams& params) {
     pooled({&ycrcb, &planes[0], &planes[1], &planes[2]});
     cv::cvtColor(smallf, ycrcb, cv::COLOR_BGR2YCrCb);
     cv::split(ycrcb, planes.data());
+    for (int c = 0; c < 3; ++c) maps.intensity[c] = cv::Mat1f(planes[c]);
     // Hue and the three channels' edges are independent: one task each (cv::setNumThreads decides
     // how many run at once).
     cv::parallel_for_(cv::Range(0, 4), [&](const cv::Range& r) {
@@ -318,6 +319,7 @@ FeatureMaps computeFeatures(const cv::Mat& image, const FeatureParams& params) {
     maps.hue.create(size);
     maps.hue.setTo(kNoFeature);
     edgeMaps(cv::Mat1f(smallf), g, d, minus_d, params.edge_threshold_y, maps.magnitude[0], maps.orientation[0]);
+    maps.intensity[0] = cv::Mat1f(smallf);
     for (int c = 1; c < 3; ++c) {
       maps.orientation[c].create(size);
       maps.orientation[c].setTo(kNoFeature);

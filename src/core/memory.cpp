@@ -31,6 +31,8 @@ namespace {
 //          f64 rf_sigma per extent)
 //          u32 views, then per view: u32 label bytes, label, f64 cx, cy, angle,
 //          f32 histograms ((hue_bins + 3 * orientation_bins) * extents), f32 shape (shape_cells^2)
+// version 2 adds per view: i32 symmetry, f64 height, u32 has_extent, [f32 extent (shape_cells^2)]
+// version 3 adds per view: u32 has_layout, [f32 Y, Cr, Cb layout (3 * shape_cells^2)]
 constexpr char kMagic[8] = {'N', 'D', 'Y', 'N', 'M', 'E', 'M', '\0'};
 constexpr std::size_t kHeaderBytes = 8 + 4 + 8;
 constexpr std::uint32_t kMaxLabelBytes = 4096;
@@ -175,6 +177,7 @@ View extractView(const FeatureMaps& maps, const std::string& label, cv::Point2d 
     v.hist[ch] = receptiveFieldHistograms(maps.channel(ch), ch, c, p);
   v.shape = shapeTemplate(maps.shape, c, p.grid_step, p.shape_cells);
   if (p.extent_threshold > 0) v.extent = objectExtent(v.shape, p.extent_threshold, p.extent_margin_cells);
+  if (!maps.intensity[0].empty()) v.layout = colourLayout(maps.intensity, c, p.grid_step, p.shape_cells);
   return v;
 }
 
@@ -223,6 +226,13 @@ const View& Memory::add(View v) {
   if (std::isinf(v.height_m)) throw Error("memory: view '" + v.label + "' has an infinite height");
   if (!v.extent.empty() && (v.extent.rows != k || v.extent.cols != k))
     throw Error("memory: view '" + v.label + "' has an extent of another size than its shape template");
+  if (v.hasLayout())
+    for (const cv::Mat1f& m : v.layout) {
+      if (m.rows != k || m.cols != k)
+        throw Error("memory: view '" + v.label + "' has a colour layout of another size than its shape template");
+      for (float x : m)
+        if (!(x >= 0.0f && x <= 1.0f)) throw Error("memory: view '" + v.label + "' has a colour layout value outside [0, 1]");
+    }
   views_.push_back(std::move(v));
   ++revision_;
   return views_.back();
@@ -274,6 +284,12 @@ void Memory::save(const std::string& path) const {
       cv::Mat1f e = v.extent.isContinuous() ? v.extent : v.extent.clone();
       payload.bytes(e.ptr<float>(), e.total() * sizeof(float));
     }
+    payload.put<std::uint32_t>(v.hasLayout() ? 1u : 0u);
+    if (v.hasLayout())
+      for (const cv::Mat1f& m : v.layout) {
+        cv::Mat1f e = m.isContinuous() ? m : m.clone();
+        payload.bytes(e.ptr<float>(), e.total() * sizeof(float));
+      }
   }
   Writer file;
   file.bytes(kMagic, sizeof kMagic);
@@ -340,7 +356,7 @@ void Memory::loadBytes(const std::vector<char>& buf, const std::string& path) {
   std::memcpy(&stored, buf.data() + buf.size() - 4, 4);
   if (stored != crc(buf.data(), buf.size() - 4))
     throw Error(path + ": memory file checksum mismatch (the file is corrupt)");
-  if (version != kFileVersion && version != 1)
+  if (version < 1 || version > kFileVersion)
     throw Error(path + ": memory file version " + std::to_string(version) +
                 " is not supported (this build reads version " + std::to_string(kFileVersion) + ")");
 
@@ -392,6 +408,17 @@ void Memory::loadBytes(const std::vector<char>& buf, const std::string& path) {
         for (float x : v.extent)
           if (!(x >= 0.0f && x <= 1.0f)) throw Error(path + ": memory file has an extent weight outside [0, 1]");
       }
+    }
+    if (version >= 3) {
+      const std::uint32_t has_layout = r.get<std::uint32_t>("a view's colour layout");
+      if (has_layout > 1) throw Error(path + ": memory file has a bad colour layout flag");
+      if (has_layout)
+        for (cv::Mat1f& m : v.layout) {
+          m.create(l.shape_cells, l.shape_cells);
+          r.bytes(m.ptr<float>(), m.total() * sizeof(float), "a colour layout");
+          for (float x : m)
+            if (!(x >= 0.0f && x <= 1.0f)) throw Error(path + ": memory file has a colour layout value outside [0, 1]");
+        }
     }
     views.push_back(std::move(v));
   }

@@ -120,6 +120,11 @@ void describe(Params& p, Visitor& v) {
   v.key("view_search", d.view_search);
   v.key("view_search_temperature", d.view_search_temperature);
   v.key("view_search_stride", d.view_search_stride);
+  v.key("layout_search_gain", d.layout_search_gain);
+  v.key("layout_pattern_gain", d.layout_pattern_gain);
+  v.key("layout_tolerance", d.layout_tolerance);
+  v.key("layout_miss_cap", d.layout_miss_cap);
+  v.key("layout_y_weight", d.layout_y_weight);
   v.key("pattern_on_extent", d.pattern_on_extent);
   v.key("forward_power", d.forward_power);
   v.key("rotation_after_shift", d.rotation_after_shift);
@@ -337,6 +342,11 @@ void validate(const Params& p) {
           "match.scale_steps must be odd, 1..101");
   require(p.match.scale_range >= 1 && p.match.scale_range <= 4, "match.scale_range in 1..4");
   require(d.view_search_stride >= 1 && d.view_search_stride <= 360, "dynamics.view_search_stride in 1..360");
+  require(d.layout_search_gain >= 0 && std::isfinite(d.layout_search_gain), "dynamics.layout_search_gain >= 0");
+  require(d.layout_pattern_gain >= 0 && std::isfinite(d.layout_pattern_gain), "dynamics.layout_pattern_gain >= 0");
+  require(d.layout_tolerance > 0 && d.layout_tolerance <= 3, "dynamics.layout_tolerance in (0, 3] intensity^2");
+  require(d.layout_miss_cap >= 0 && std::isfinite(d.layout_miss_cap), "dynamics.layout_miss_cap >= 0");
+  require(d.layout_y_weight >= 0 && d.layout_y_weight <= 10, "dynamics.layout_y_weight in [0, 10]");
   require(d.backprojection_turn_deg >= 0 && d.backprojection_turn_deg <= 45, "dynamics.backprojection_turn_deg in [0, 45]");
   for (const auto* t : {&d.shift, &d.rotation, &d.scale})
     for (const auto* f : {&t->layer1, &t->layer2})

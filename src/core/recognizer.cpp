@@ -29,6 +29,35 @@ Eigen::Map<const Eigen::VectorXf> asVector(const cv::Mat1f& m) {
   return Eigen::Map<const Eigen::VectorXf>(m.ptr<float>(), static_cast<Eigen::Index>(m.total()));
 }
 
+// The colour layout's evidence for one view at one turn at every grid place x:
+//   L(x) = sum_j E_j [tau - min(d_j(x), cap)],  d_j(x) = sum_c (g_c(x + j) - t_cj)^2,
+// over the template cells j that lie on the grid, with E the view's layout cells
+// (MemoryBank::layout_on), t its layout turned and g the grid's (Y of both times layout_y_weight).
+// A cell that fits adds up to tau; one that does not takes away at most cap - tau, so that the
+// cells an object turned in depth has changed cost it a bounded amount.
+Eigen::VectorXf layoutEvidence(const std::array<cv::Mat1f, 3>& grid, const MemoryBank& m, int col, int cells,
+                               float tau, float cap, float y_weight) {
+  const int rows = grid[0].rows, cols = grid[0].cols, half = cells / 2;
+  Eigen::VectorXf out = Eigen::VectorXf::Zero(static_cast<Eigen::Index>(rows) * cols);
+  for (int i = 0; i < cells * cells; ++i) {
+    const float e = m.layout_on(i, col);
+    if (!(e > 1e-3f)) continue;
+    const int dy = i / cells - half, dx = i % cells - half;
+    const float t0 = y_weight * m.layout[0](i, col), t1 = m.layout[1](i, col), t2 = m.layout[2](i, col);
+    for (int y = std::max(0, -dy); y < std::min(rows, rows - dy); ++y) {
+      const float* g0 = grid[0][y + dy];
+      const float* g1 = grid[1][y + dy];
+      const float* g2 = grid[2][y + dy];
+      float* o = out.data() + static_cast<std::ptrdiff_t>(y) * cols;
+      for (int x = std::max(0, -dx); x < std::min(cols, cols - dx); ++x) {
+        const float a = g0[x + dx] - t0, b = g1[x + dx] - t1, c = g2[x + dx] - t2;
+        o[x] += e * (tau - std::min(a * a + b * b + c * c, cap));
+      }
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 Recognizer::Recognizer(const Params& params)
@@ -158,6 +187,13 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
                                          featureBins(c, params_.histograms), grid_->grid);
       cell_hist_[c] = Eigen::Map<const RowMatrix>(h.ptr<float>(), h.rows, h.cols);
     }
+    const bool layout_on = dyn_.layout_search_gain > 0 || dyn_.layout_pattern_gain > 0;
+    if (layout_on && !source.intensity[0].empty()) {
+      layout_grid_ = sampleLayoutGrid(source.intensity, grid_->grid);
+      layout_grid_[0] *= static_cast<float>(dyn_.layout_y_weight);
+    } else {
+      for (auto& g : layout_grid_) g.release();
+    }
     grid_source_ = maps.id;
     grid_mask_ = mask_.empty() ? cv::Mat1b() : mask_.clone();
     ++grid_serial_;
@@ -242,7 +278,10 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     if (target_cache_serial_ != grid_serial_ || target_cache_revision_ != memory_revision_ ||
         target_cache_label_ != target_ || target_cache_stride_ != stride) {
       target_corr_.assign(n, Eigen::MatrixXf());
+      layout_corr_.assign(n, Eigen::MatrixXf());
       target_input_energy_ = Eigen::VectorXf::Zero(cells);
+      const bool layout = !layout_grid_[0].empty() && (dyn_.layout_search_gain > 0 || dyn_.layout_pattern_gain > 0);
+      const float layout_cap = static_cast<float>(dyn_.layout_tolerance * (1.0 + dyn_.layout_miss_cap));
       for (int l = 0; l < n; ++l) {
         if (!allowed[l]) continue;
         Eigen::MatrixXf corr = Eigen::MatrixXf::Zero(cells, turns);
@@ -255,6 +294,15 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
           corr.noalias() += static_cast<float>(gs[kShape] / cells2) *
                             (in.patches * RowMatrix(turned(m.templates, l)) -
                              e * (in.patches_sq * RowMatrix(turned(m.extents, l))));
+        }
+        if (layout && m.has_layout[l]) {
+          Eigen::MatrixXf lc(cells, turns);
+          for (int k = 0; k < turns; ++k)
+            lc.col(k) = layoutEvidence(layout_grid_, m, l * rot + k * stride, params_.histograms.shape_cells,
+                                       static_cast<float>(dyn_.layout_tolerance), layout_cap,
+                                       static_cast<float>(dyn_.layout_y_weight));
+          if (dyn_.layout_search_gain > 0) corr += static_cast<float>(dyn_.layout_search_gain) * lc;
+          layout_corr_[l] = std::move(lc);
         }
         target_corr_[l] = std::move(corr);
       }
@@ -480,6 +528,71 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
         sim_ext(l, kShape) = -relative(er.cwiseProduct(fshape), er.cwiseProduct(tr));
       }
     }
+    // The colour layout at the attended place: while the turn is searched, each view's search evidence
+    // at its best turn there; once the rotation field holds its peak, the attended window's cell
+    // colours against the view turned by the rotation read-out (the same sum as layoutEvidence).
+    Eigen::VectorXf lay;
+    const bool layout_pat = dyn_.layout_pattern_gain > 0 && !layout_grid_[0].empty();
+    if (layout_pat) {
+      lay = Eigen::VectorXf::Zero(n);
+      const bool searched = target_cache_serial_ == grid_serial_ && static_cast<int>(layout_corr_.size()) == n;
+      const float tk = searched ? turn_known : 1.0f;
+      const float top = ws.maxCoeff();
+      const int tcells = params_.histograms.shape_cells, half = tcells / 2;
+      const int cols = grid.grid.cols, rows = grid.grid.rows;
+      Eigen::MatrixXf window = Eigen::MatrixXf::Zero(m.cells2, 3);
+      Eigen::VectorXf inside = Eigen::VectorXf::Zero(m.cells2);
+      float total = 0;
+      for (int p = 0; p < in.positions; ++p) {
+        const float wp_ = ws(p);
+        if (!(wp_ > 1e-3f * top)) continue;
+        total += wp_;
+        const int px = p % cols, py = p / cols;
+        for (int a = 0; a < tcells; ++a) {
+          const int qy = py + a - half;
+          if (qy < 0 || qy >= rows) continue;
+          for (int b = 0; b < tcells; ++b) {
+            const int qx = px + b - half;
+            if (qx < 0 || qx >= cols) continue;
+            const int j = b + a * tcells;
+            inside(j) += wp_;
+            for (int c = 0; c < 3; ++c) window(j, c) += wp_ * layout_grid_[c](qy, qx);
+          }
+        }
+      }
+      const float tau = static_cast<float>(dyn_.layout_tolerance), wy = static_cast<float>(dyn_.layout_y_weight);
+      for (int j = 0; j < m.cells2; ++j)
+        if (inside(j) > 0) window.row(j) /= inside(j);
+      if (total > 0) inside /= total;
+      for (int l = 0; l < n; ++l) {
+        if (!m.has_layout[l]) continue;
+        float direct = 0;
+        if (tk > 0.001f) {
+          const Eigen::VectorXf er = m.layout_on.middleCols(l * rot, rot) * wr;
+          Eigen::VectorXf miss = Eigen::VectorXf::Zero(m.cells2);
+          for (int c = 0; c < 3; ++c) {
+            const Eigen::VectorXf t = (c == 0 ? wy : 1.0f) * (m.layout[c].middleCols(l * rot, rot) * wr);
+            miss += (window.col(c) - t).cwiseAbs2();
+          }
+          miss = miss.cwiseMin(static_cast<float>(dyn_.layout_tolerance * (1.0 + dyn_.layout_miss_cap)));
+          direct = er.cwiseProduct(inside).dot((Eigen::VectorXf::Constant(m.cells2, tau) - miss));
+        }
+        float search = 0;
+        if (tk < 0.999f && layout_corr_[l].size() > 0 && total > 0)
+          search = ws.dot(layout_corr_[l].rowwise().maxCoeff()) / ws.sum();
+        // As a fraction of what the view's cells could add at most: among the views at one place, a
+        // small view is not preferred for missing on fewer cells (the search sums, so that there the
+        // larger object that fits wholly wins its place).
+        lay(l) = ((1 - tk) * search + tk * direct) / (tau * std::max(1.0f, m.layout_on.col(l * rot).sum()));
+      }
+      // A view without a layout neither gains nor loses: it takes the others' mean.
+      float sum = 0;
+      int with = 0;
+      for (int l = 0; l < n; ++l)
+        if (allowed[l] && m.has_layout[l]) sum += lay(l), ++with;
+      for (int l = 0; l < n; ++l)
+        if (!m.has_layout[l]) lay(l) = with > 0 ? sum / with : 0.0f;
+    }
     // Mean-free over the views that take part.
     std::vector<int> take;
     for (int l = 0; l < n; ++l)
@@ -490,6 +603,12 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
         Eigen::VectorXf col(n_allowed);
         for (int k = 0; k < n_allowed; ++k) col(k) = by_channel(take[k], c);
         out += static_cast<float>(gp[c]) * (col.array() - col.mean()).matrix();
+      }
+      if (layout_pat) {
+        Eigen::VectorXf col(n_allowed);
+        for (int k = 0; k < n_allowed; ++k) col(k) = lay(take[k]);
+        // Only once the shift field holds its peak is the attended place one place.
+        out += static_cast<float>(dyn_.layout_pattern_gain * shift_->peakOutput()) * (col.array() - col.mean()).matrix();
       }
       meanFreeNormalised(out);
       return out;

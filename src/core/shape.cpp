@@ -1,5 +1,6 @@
 #include "neurodyn/core/shape.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
@@ -39,6 +40,41 @@ cv::Mat1f shapeTemplate(const cv::Mat1f& shape_map, cv::Point2d centre, double s
     for (int c = 0; c < cells; ++c)
       t(r, c) = sampleBilinear(shape_map, centre.x + (c - half) * step, centre.y + (r - half) * step);
   return t;
+}
+
+namespace {
+
+// The mean over a step x step box around every map pixel (the grid cell a centre stands for).
+std::array<cv::Mat1f, 3> cellMeans(const std::array<cv::Mat1f, 3>& intensity, double step) {
+  if (intensity[0].empty()) throw Error("colour layout: the maps carry no intensities");
+  const int k = std::max(1, static_cast<int>(std::lround(2.0 * step)));
+  std::array<cv::Mat1f, 3> out;
+  for (int c = 0; c < 3; ++c) {
+    if (intensity[c].empty()) {
+      out[c] = cv::Mat1f(intensity[0].size(), 0.5f);
+      continue;
+    }
+    cv::blur(intensity[c], out[c], cv::Size(k, k), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+    out[c] = cv::min(cv::max(out[c], 0.0f), 1.0f);  // rounding may leave [0, 1] by an ulp
+  }
+  return out;
+}
+
+}  // namespace
+
+std::array<cv::Mat1f, 3> colourLayout(const std::array<cv::Mat1f, 3>& intensity, cv::Point2d centre, double step,
+                                      int cells) {
+  const std::array<cv::Mat1f, 3> means = cellMeans(intensity, step);
+  std::array<cv::Mat1f, 3> out;
+  for (int c = 0; c < 3; ++c) out[c] = shapeTemplate(means[c], centre, step, cells);
+  return out;
+}
+
+std::array<cv::Mat1f, 3> sampleLayoutGrid(const std::array<cv::Mat1f, 3>& intensity, const Grid& grid) {
+  const std::array<cv::Mat1f, 3> means = cellMeans(intensity, grid.step);
+  std::array<cv::Mat1f, 3> out;
+  for (int c = 0; c < 3; ++c) out[c] = sampleShapeGrid(means[c], grid);
+  return out;
 }
 
 cv::Mat1f scaleMatrix(int cells, double factor) {

@@ -235,3 +235,28 @@ TEST_F(MemoryFile, SeveralExtentsRoundTripAndAreCheckedOnLoad) {
     EXPECT_NE(std::string(e.what()).find("rf_sigmas"), std::string::npos) << e.what();
   }
 }
+
+TEST_F(MemoryFile, TheColourLayoutRoundTripsAndIsCheckedOnAdd) {
+  const Memory a = learned();
+  for (const View& v : a.views()) {
+    ASSERT_TRUE(v.hasLayout());
+    for (const cv::Mat1f& m : v.layout) EXPECT_EQ(m.size(), v.shape.size());
+  }
+  a.save(path("layout.ndm"));
+  Memory b;
+  b.load(path("layout.ndm"));
+  ASSERT_EQ(b.size(), a.size());
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      EXPECT_EQ(cv::norm(a.views()[i].layout[c], b.views()[i].layout[c], cv::NORM_INF), 0.0);
+  // A view without a layout (a memory of before it was kept) is accepted; a wrong one is not.
+  View none = a.views()[0];
+  for (auto& m : none.layout) m.release();
+  EXPECT_NO_THROW(b.add(none));
+  View wrong = a.views()[0];
+  wrong.layout[1](0, 0) = 1.5f;
+  EXPECT_THROW(b.add(wrong), Error);
+  wrong = a.views()[0];
+  wrong.layout[2] = cv::Mat1f(3, 3, 0.5f);
+  EXPECT_THROW(b.add(wrong), Error);
+}

@@ -59,3 +59,15 @@ TEST(Params, MistakesAreNamed) {
   EXPECT_NE(errorOf("dynamics:\n  dt: 0\n").find("dynamics.dt"), std::string::npos);
   EXPECT_THROW(loadParams("/nonexistent/params.yaml"), Error);
 }
+
+// config/cluttered.yaml is an overlay of the defaults: the view search with the colour layout.
+TEST(Params, TheClutteredConfigTurnsOnTheViewSearchWithTheLayout) {
+  const Params p = loadParams(std::string(NEURODYN_SOURCE_DIR) + "/config/cluttered.yaml");
+  EXPECT_TRUE(p.dynamics.view_search);
+  EXPECT_GT(p.dynamics.layout_search_gain, 0.0);
+  EXPECT_GT(p.dynamics.layout_pattern_gain, 0.0);
+  Params q = p;
+  q.dynamics.view_search = false;
+  q.dynamics.layout_search_gain = q.dynamics.layout_pattern_gain = 0.0;
+  EXPECT_EQ(toYaml(q), toYaml(Params())) << "nothing else differs from the defaults";
+}

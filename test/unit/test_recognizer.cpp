@@ -209,3 +209,50 @@ TEST(Recognizer, SizeFieldReadsTheObjectsSize) {
     }
   }
 }
+
+namespace {
+
+// A square of three colour fields: `left` and `right` halves under a green band. The mirror image
+// (left and right swapped) has the same colours in the same amounts, the same edges and the same
+// outline, and is no turn of the original (the band stays on top): only where the colours lie tells
+// the two apart.
+cv::Mat colourFields(cv::Size canvas, cv::Point centre, cv::Scalar left, cv::Scalar right) {
+  cv::Mat img(canvas, CV_8UC3, cv::Scalar::all(0));
+  const int h = 36;
+  cv::rectangle(img, cv::Rect(centre.x - h, centre.y - h, 2 * h, 2 * h / 3), cv::Scalar(40, 200, 40), cv::FILLED);
+  cv::rectangle(img, cv::Rect(centre.x - h, centre.y - h / 3, h, 4 * h / 3), left, cv::FILLED);
+  cv::rectangle(img, cv::Rect(centre.x, centre.y - h / 3, h, 4 * h / 3), right, cv::FILLED);
+  return img;
+}
+
+}  // namespace
+
+// The colour layout (View::layout) tells apart two objects that differ only in where their colours
+// lie, with several objects known and none looked for.
+TEST(Recognizer, TheColourLayoutTellsAMirrorImageApart) {
+  Params p;
+  p.dynamics.view_search = true;
+  p.dynamics.layout_search_gain = 30;
+  p.dynamics.layout_pattern_gain = 30;
+  const cv::Scalar red(40, 40, 210), blue(210, 60, 40);
+  Memory memory(p);
+  memory.learn(colourFields({256, 256}, {128, 128}, red, blue), "red-left", {128, 128});
+  memory.learn(colourFields({256, 256}, {128, 128}, blue, red), "blue-left", {128, 128});
+  for (const View& v : memory.views()) ASSERT_TRUE(v.hasLayout());
+  // The halves' colours at the learned centre's left and right cells.
+  const View& v = memory.views()[0];
+  const int mid = p.histograms.shape_cells / 2;
+  EXPECT_GT(v.layout[1](mid + 1, mid - 3), 0.6f) << "red has a high Cr";
+  EXPECT_GT(v.layout[2](mid + 1, mid + 3), 0.6f) << "blue has a high Cb";
+  const double step_px = p.histograms.grid_step * p.features.downsample;
+  Recognizer rec(p);
+  struct Case { const char* label; cv::Scalar left, right; cv::Point at; };
+  for (const Case& c : {Case{"blue-left", blue, red, {150, 110}}, Case{"red-left", red, blue, {100, 140}}}) {
+    const FeatureMaps maps = computeFeatures(colourFields({256, 256}, c.at, c.left, c.right), p.features);
+    rec.reset();
+    const Estimate e = runToDecision(rec, maps, memory);
+    ASSERT_TRUE(e.decided) << c.label;
+    EXPECT_EQ(e.label, c.label);
+    EXPECT_LT(cv::norm(e.position - cv::Point2d(c.at)), step_px) << c.label << " found at " << e.position;
+  }
+}

@@ -26,6 +26,16 @@ struct MemoryBank {
   std::array<RowMatrix, 3> orient;       ///< bins x (views * rotations): Y, Cr, Cb, turned
   RowMatrix templates;                   ///< cells^2 x (views * rotations), turned, / shape_reference
   RowMatrix extents;                     ///< cells^2 x (views * rotations): View::extent turned, in [0, 1]
+  /// The colour layout (View::layout) turned: Y, Cr, Cb, each cells^2 x (views * rotations), weighted
+  /// by the extent as it turns (the cells turned in from outside the object carry no colour); 0 for a
+  /// view without a layout (has_layout 0).
+  std::array<RowMatrix, 3> layout;
+  /// The cells the layout is compared on, turned like `extents`: the extent's interior (eroded by
+  /// its margin and one cell more), whose cells hold the object's colours alone (a cell on the rim
+  /// blends them with what lay around the object when it was learned), less the near-black cells
+  /// (Y below features.hue_min_value), which carry no colour and fit any dark background.
+  RowMatrix layout_on;
+  std::vector<char> has_layout;
   Eigen::RowVectorXf hue_norm2, template_norm2;  ///< squared column norms
   float mean_mass = 0;  ///< histogram mass of a view (hue and orientation), averaged over the views
   std::array<Eigen::RowVectorXf, 3> orient_norm2;

@@ -39,6 +39,9 @@ struct FeatureMaps {
   std::array<cv::Mat1f, 3> orientation;       ///< Y, Cr, Cb: [0, 180) degrees or kNoFeature
   std::array<cv::Mat1f, 3> magnitude;         ///< Y, Cr, Cb edge magnitude [intensity per map px]
   cv::Mat1f shape;                            ///< Y edge magnitude, max-pooled
+  /// Y, Cr and Cb themselves [0, 1] (Cr and Cb 0.5 for grey): what the colour layout samples. A mono
+  /// input has Y only (Cr and Cb empty).
+  std::array<cv::Mat1f, 3> intensity;
   cv::Size input_size;                        ///< the image these maps came from [px]
   double scale_x = 1, scale_y = 1;            ///< input px per map px
   bool colour = true;                         ///< false for a mono8 input: Cr, Cb and hue are empty
@@ -65,7 +68,8 @@ FeatureMaps computeFeatures(const cv::Mat& image, const FeatureParams& params);
 /// The maps with no feature outside `keep` (CV_8U of the maps' size, non-zero = kept): hue and
 /// orientation kNoFeature there, shape 0; one pass per map, into mapAllocator()'s blocks. Empty maps
 /// (a mono input's hue, Cr and Cb) stay empty; the magnitudes are shared, not cut (nothing after the
-/// feature maps reads them). Throws neurodyn::Error for a mask of another size.
+/// feature maps reads them), and so are the intensities (the colour layout is read while searching,
+/// before any mask). Throws neurodyn::Error for a mask of another size.
 FeatureMaps maskedMaps(const FeatureMaps& maps, const cv::Mat1b& keep);
 
 /// The allocator of the maps computeFeatures and sampleGrid make (set a cv::Mat's `allocator` before

@@ -28,6 +28,10 @@ struct View {
   double height_m = std::numeric_limits<double>::quiet_NaN();
   /// Which template cells lie on the object: shape_cells x shape_cells weights in [0, 1]. Empty: all.
   cv::Mat1f extent;
+  /// The colour layout (shape.h colourLayout): Y, Cr and Cb per template cell, shape_cells x
+  /// shape_cells each, in [0, 1]. Empty: unknown (a memory saved before it was kept).
+  std::array<cv::Mat1f, 3> layout;
+  bool hasLayout() const { return !layout[0].empty(); }
 };
 
 /// The parameters whose change makes stored views incomparable; saved with the file and checked on load.
@@ -46,8 +50,9 @@ View extractView(const FeatureMaps& maps, const std::string& label, cv::Point2d 
 
 class Memory {
 public:
-  /// Version 2 adds symmetry, height and extent per view; version 1 files are still read (defaults).
-  static constexpr std::uint32_t kFileVersion = 2;
+  /// Version 2 adds symmetry, height and extent per view, version 3 the colour layout; older files
+  /// are still read (defaults; no layout).
+  static constexpr std::uint32_t kFileVersion = 3;
 
   explicit Memory(const Params& params = Params());
 

@@ -183,6 +183,24 @@ struct DynamicsParams {
   /// The view search tries every view_search_stride-th cell of the rotation field (4 of 32: every
   /// 45 degrees; the turned templates are smooth), its cost divided by as much.
   int view_search_stride = 4;
+  /// The colour layout (View::layout) in every view's own search (the view search and the turn
+  /// search of one object): at each place and turn, the view's template cells that lie on it (its
+  /// extent) each add layout_tolerance minus the squared difference of the input's cell colour from
+  /// the view's, (y_weight dY)^2 + dCr^2 + dCb^2, times layout_search_gain [shift input units per
+  /// intensity^2]. A cell that fits is evidence for the view and one that does not is evidence
+  /// against, so that a larger object that fits wholly outscores a small one that fits on a part of
+  /// it, and feature-rich clutter fits no view's colours where they lie. 0: off.
+  double layout_search_gain = 0.0;
+  /// The pattern match's weight of the same layout evidence at the attended place and turn (with
+  /// match.gamma_pattern's channels). 0: off.
+  double layout_pattern_gain = 0.0;
+  /// The squared cell difference below which a cell counts for the view [intensity^2].
+  double layout_tolerance = 0.02;
+  /// A cell that does not fit takes away at most layout_miss_cap * layout_tolerance (a truncated
+  /// square: the cells an object turned in depth has changed cost it a bounded amount).
+  double layout_miss_cap = 0.5;
+  /// Weight of Y against Cr and Cb in the layout's cell difference (0: colour only, brightness free).
+  double layout_y_weight = 1.0;
   /// Once the shift field holds its peak, the pattern match compares each view with the input on that
   /// view's own extent (View::extent, turned by the rotation read-out): the forward pathway's
   /// histograms summed over the receptive field's cells that lie on the view, so that what lies

@@ -120,6 +120,9 @@ private:
   // The grid's per-cell histogram pieces (cellHistograms; positions x feature bins per channel), for
   // the pattern match on each view's extent; empty when that is off.
   std::array<RowMatrix, kHistogramChannels> cell_hist_;
+  // The grid's colour layout (sampleLayoutGrid: Y, Cr, Cb per grid cell, Y times layout_y_weight);
+  // empty when the layout is off or the maps carry no intensities.
+  std::array<cv::Mat1f, 3> layout_grid_;
   RowMatrix window_gauss_;  // template cells^2 x extents: the fields' Gaussian at each cell's centre
   // The last precise read-out (refine.h) and what it was made from: maps, view, angle.
   struct {
@@ -134,6 +137,8 @@ private:
   // Looking for a target: per view of it, the input's correlation with the view at every turn
   // (positions x rotations, channel weights applied), for grid grid_serial_; and the input's energy.
   std::vector<Eigen::MatrixXf> target_corr_;
+  // The colour layout's part of it, per view (positions x searched turns, unweighted; empty: none).
+  std::vector<Eigen::MatrixXf> layout_corr_;
   Eigen::VectorXf target_input_energy_;
   std::uint64_t target_cache_serial_ = 0, target_cache_revision_ = 0;
   int target_cache_stride_ = 0;

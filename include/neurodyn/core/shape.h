@@ -5,6 +5,7 @@
 // circle: the shape template is 360-periodic (a mug turned by 180 degrees looks different), while the
 // orientation histograms are 180-periodic (see rotateHistogram).
 #pragma once
+#include <array>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -21,6 +22,15 @@ cv::Mat1f sampleShapeGrid(const cv::Mat1f& shape_map, const Grid& grid);
 
 /// A cells x cells template of the shape map, centred at `centre` [map px], cells `step` map px apart.
 cv::Mat1f shapeTemplate(const cv::Mat1f& shape_map, cv::Point2d centre, double step, int cells);
+
+/// The colour layout: the mean Y, Cr and Cb [0, 1] of each grid cell (a step x step box of map pixels)
+/// that a shape template's cells lie on, cells x cells each, centred at `centre` [map px]. Where the
+/// shape template says how the edges lie, the layout says which colours lie where: a small receptive
+/// field per cell. A mono input's Cr and Cb are 0.5 (grey).
+std::array<cv::Mat1f, 3> colourLayout(const std::array<cv::Mat1f, 3>& intensity, cv::Point2d centre, double step,
+                                      int cells);
+/// The same cell means at every grid centre: three grid.rows x grid.cols maps.
+std::array<cv::Mat1f, 3> sampleLayoutGrid(const std::array<cv::Mat1f, 3>& intensity, const Grid& grid);
 
 /// The template of the same object turned by angle_deg (counter-clockwise as displayed). With
 /// blur_cells > 0 each cell is resampled with a Gaussian of that sigma instead of bilinearly: bilinear
