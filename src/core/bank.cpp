@@ -92,8 +92,10 @@ void MemoryBank::update(const Memory& memory, const Params& params) {
   for (auto& o : orient) o.resize(ob, n * rot);
   templates.resize(cells * cells, n * rot);
   extents.resize(cells * cells, n * rot);
-  for (auto& y : layout) y.setZero(cells * cells, n * rot);
-  layout_on.setZero(cells * cells, n * rot);
+  // The layout only when a comparison reads it: at 1000 views its four matrices are 115 MB.
+  const bool with_layout = params.dynamics.layout_search_gain > 0 || params.dynamics.layout_pattern_gain > 0;
+  for (auto& y : layout) y.setZero(with_layout ? cells * cells : 0, with_layout ? n * rot : 0);
+  layout_on.setZero(with_layout ? cells * cells : 0, with_layout ? n * rot : 0);
   has_layout.assign(n, 0);
   // Gaussian resampling weights per rotation, computed once for all views.
   std::vector<TemplateRotation> turns;
@@ -119,7 +121,7 @@ void MemoryBank::update(const Memory& memory, const Params& params) {
         const cv::Mat1f e = turns.empty() ? rotateTemplate(v.extent, angle) : turns[r].apply(v.extent);
         for (int i = 0; i < cells * cells; ++i) extents(i, col) = std::clamp(e(i / cells, i % cells), 0.0f, 1.0f);
       }
-      if (v.hasLayout()) {
+      if (with_layout && v.hasLayout()) {
         // Normalised: the layout weighted by the extent, turned, divided by the turned extent, so that
         // the cells at the object's rim keep the object's colour rather than a blend with what lay
         // outside the template.
@@ -138,7 +140,7 @@ void MemoryBank::update(const Memory& memory, const Params& params) {
         }
       }
     }
-    has_layout[l] = v.hasLayout() ? 1 : 0;
+    has_layout[l] = with_layout && v.hasLayout() ? 1 : 0;
   }
   hue_norm2 = hue.colwise().squaredNorm();
   for (int c = 0; c < 3; ++c) orient_norm2[c] = orient[c].colwise().squaredNorm();

@@ -28,7 +28,8 @@ struct MemoryBank {
   RowMatrix extents;                     ///< cells^2 x (views * rotations): View::extent turned, in [0, 1]
   /// The colour layout (View::layout) turned: Y, Cr, Cb, each cells^2 x (views * rotations), weighted
   /// by the extent as it turns (the cells turned in from outside the object carry no colour); 0 for a
-  /// view without a layout (has_layout 0).
+  /// view without a layout (has_layout 0). Empty (and has_layout all 0) while the dynamics' layout
+  /// gains are 0: nothing reads them then.
   std::array<RowMatrix, 3> layout;
   /// The cells the layout is compared on, turned like `extents`: the extent's interior (eroded by
   /// its margin and one cell more), whose cells hold the object's colours alone (a cell on the rim
