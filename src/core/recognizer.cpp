@@ -58,6 +58,33 @@ Eigen::VectorXf layoutEvidence(const std::array<cv::Mat1f, 3>& grid, const Memor
   return out;
 }
 
+// Visits the attended window: for every grid place whose weight in `ws` (the shift read-out) is above
+// 1e-3 of the largest, every cell of the cells x cells window centred on it that lies on the
+// cols x rows grid, as f(weight, window cell (row-major), grid index under it). Returns the summed
+// weight of the places visited.
+template <class Weights, class F>
+float forAttendedWindow(const Weights& ws, int cols, int rows, int cells, F&& f) {
+  const float top = ws.maxCoeff();
+  const int half = cells / 2;
+  float total = 0;
+  for (Eigen::Index p = 0; p < ws.size(); ++p) {
+    const float w = ws(p);
+    if (!(w > 1e-3f * top)) continue;
+    total += w;
+    const int px = static_cast<int>(p % cols), py = static_cast<int>(p / cols);
+    for (int a = 0; a < cells; ++a) {
+      const int qy = py + a - half;
+      if (qy < 0 || qy >= rows) continue;
+      for (int b = 0; b < cells; ++b) {
+        const int qx = px + b - half;
+        if (qx < 0 || qx >= cols) continue;
+        f(w, b + a * cells, qx + qy * cols);
+      }
+    }
+  }
+  return total;
+}
+
 }  // namespace
 
 Recognizer::Recognizer(const Params& params)
@@ -471,28 +498,14 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     // the grid's per-cell histogram pieces, one row per template cell), weighted by the receptive
     // field's Gaussian and by the view's extent turned by the rotation read-out, then summed.
     const bool on_extent = dyn_.pattern_on_extent && cell_hist_[kHue].rows() == in.positions;
-    const int tcells = params_.histograms.shape_cells, half = tcells / 2;
+    const int tcells = params_.histograms.shape_cells;
     std::array<RowMatrix, kHistogramChannels> window;  // cells^2 x feature bins
     const RowMatrix& gauss = window_gauss_;
     if (on_extent) {
       for (int c = 0; c < kHistogramChannels; ++c) window[c] = RowMatrix::Zero(m.cells2, cell_hist_[c].cols());
-      const float top = ws.maxCoeff();
-      const int cols = grid.grid.cols, rows = grid.grid.rows;
-      for (int p = 0; p < in.positions; ++p) {
-        const float wp_ = ws(p);
-        if (!(wp_ > 1e-3f * top)) continue;
-        const int px = p % cols, py = p / cols;
-        for (int a = 0; a < tcells; ++a) {
-          const int qy = py + a - half;
-          if (qy < 0 || qy >= rows) continue;
-          for (int b = 0; b < tcells; ++b) {
-            const int qx = px + b - half;
-            if (qx < 0 || qx >= cols) continue;
-            for (int c = 0; c < kHistogramChannels; ++c)
-              window[c].row(b + a * tcells) += wp_ * cell_hist_[c].row(qx + qy * cols);
-          }
-        }
-      }
+      forAttendedWindow(ws, grid.grid.cols, grid.grid.rows, tcells, [&](float wp_, int j, int q) {
+        for (int c = 0; c < kHistogramChannels; ++c) window[c].row(j) += wp_ * cell_hist_[c].row(q);
+      });
     }
     const float power = static_cast<float>(params_.match.histogram_power);
     // Channel c's forward vector on the cells weighted by `on` (cells^2): per extent, then ^power.
@@ -537,29 +550,13 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
       lay = Eigen::VectorXf::Zero(n);
       const bool searched = target_cache_serial_ == grid_serial_ && static_cast<int>(layout_corr_.size()) == n;
       const float tk = searched ? turn_known : 1.0f;
-      const float top = ws.maxCoeff();
-      const int tcells = params_.histograms.shape_cells, half = tcells / 2;
-      const int cols = grid.grid.cols, rows = grid.grid.rows;
       Eigen::MatrixXf window = Eigen::MatrixXf::Zero(m.cells2, 3);
       Eigen::VectorXf inside = Eigen::VectorXf::Zero(m.cells2);
-      float total = 0;
-      for (int p = 0; p < in.positions; ++p) {
-        const float wp_ = ws(p);
-        if (!(wp_ > 1e-3f * top)) continue;
-        total += wp_;
-        const int px = p % cols, py = p / cols;
-        for (int a = 0; a < tcells; ++a) {
-          const int qy = py + a - half;
-          if (qy < 0 || qy >= rows) continue;
-          for (int b = 0; b < tcells; ++b) {
-            const int qx = px + b - half;
-            if (qx < 0 || qx >= cols) continue;
-            const int j = b + a * tcells;
-            inside(j) += wp_;
-            for (int c = 0; c < 3; ++c) window(j, c) += wp_ * layout_grid_[c](qy, qx);
-          }
-        }
-      }
+      const float total = forAttendedWindow(ws, grid.grid.cols, grid.grid.rows, params_.histograms.shape_cells,
+                                            [&](float wp_, int j, int q) {
+                                              inside(j) += wp_;
+                                              for (int c = 0; c < 3; ++c) window(j, c) += wp_ * layout_grid_[c](q);
+                                            });
       const float tau = static_cast<float>(dyn_.layout_tolerance), wy = static_cast<float>(dyn_.layout_y_weight);
       for (int j = 0; j < m.cells2; ++j)
         if (inside(j) > 0) window.row(j) /= inside(j);
