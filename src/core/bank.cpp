@@ -57,8 +57,8 @@ void shapePatches(const cv::Mat1f& grid_shape, int cells, float reference, RowMa
 }
 
 // The cells of a view's layout that hold its object's colours alone: the extent eroded by its margin
-// and one cell more (a cell on the rim blends the object with what lay around it), or by its margin
-// alone when that would leave fewer than four cells; all cells without an extent.
+// and one cell more (a cell on the rim blends the object with what lay around it), or by as many
+// cells fewer as leave at least four (the extent itself if none does); all cells without an extent.
 cv::Mat1f layoutCells(const cv::Mat1f& extent, int cells, int margin) {
   if (extent.empty()) return cv::Mat1f(cells, cells, 1.0f);
   cv::Mat1f on;
@@ -93,7 +93,8 @@ void MemoryBank::update(const Memory& memory, const Params& params) {
   templates.resize(cells * cells, n * rot);
   extents.resize(cells * cells, n * rot);
   // The layout only when a comparison reads it: at 1000 views its four matrices are 115 MB.
-  const bool with_layout = params.dynamics.layout_search_gain > 0 || params.dynamics.layout_pattern_gain > 0;
+  const bool with_layout = params.dynamics.layoutOn();
+  const float y_weight = static_cast<float>(params.dynamics.layout_y_weight);
   for (auto& y : layout) y.setZero(with_layout ? cells * cells : 0, with_layout ? n * rot : 0);
   layout_on.setZero(with_layout ? cells * cells : 0, with_layout ? n * rot : 0);
   has_layout.assign(n, 0);
@@ -136,6 +137,7 @@ void MemoryBank::update(const Memory& memory, const Params& params) {
           for (int i = 0; i < cells * cells; ++i) {
             const float w = weight(i / cells, i % cells);
             layout[c](i, col) = w > 1e-3f ? std::clamp(t(i / cells, i % cells) / w, 0.0f, 1.0f) : 0.0f;
+            if (c == 0) layout[c](i, col) *= y_weight;
           }
         }
       }

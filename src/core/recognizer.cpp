@@ -32,18 +32,19 @@ Eigen::Map<const Eigen::VectorXf> asVector(const cv::Mat1f& m) {
 // The colour layout's evidence for one view at one turn at every grid place x:
 //   L(x) = sum_j E_j [tau - min(d_j(x), cap)],  d_j(x) = sum_c (g_c(x + j) - t_cj)^2,
 // over the template cells j that lie on the grid, with E the view's layout cells
-// (MemoryBank::layout_on), t its layout turned and g the grid's (Y of both times layout_y_weight).
-// A cell that fits adds up to tau; one that does not takes away at most cap - tau, so that the
-// cells an object turned in depth has changed cost it a bounded amount.
+// (MemoryBank::layout_on), t its layout turned and g the grid's (Y of both times layout_y_weight,
+// applied by MemoryBank and at the grid's making). A cell that fits adds up to tau; one that does
+// not takes away at most cap - tau, so that the cells an object turned in depth has changed cost it
+// a bounded amount.
 Eigen::VectorXf layoutEvidence(const std::array<cv::Mat1f, 3>& grid, const MemoryBank& m, int col, int cells,
-                               float tau, float cap, float y_weight) {
+                               float tau, float cap) {
   const int rows = grid[0].rows, cols = grid[0].cols, half = cells / 2;
   Eigen::VectorXf out = Eigen::VectorXf::Zero(static_cast<Eigen::Index>(rows) * cols);
   for (int i = 0; i < cells * cells; ++i) {
     const float e = m.layout_on(i, col);
     if (!(e > 1e-3f)) continue;
     const int dy = i / cells - half, dx = i % cells - half;
-    const float t0 = y_weight * m.layout[0](i, col), t1 = m.layout[1](i, col), t2 = m.layout[2](i, col);
+    const float t0 = m.layout[0](i, col), t1 = m.layout[1](i, col), t2 = m.layout[2](i, col);
     for (int y = std::max(0, -dy); y < std::min(rows, rows - dy); ++y) {
       const float* g0 = grid[0][y + dy];
       const float* g1 = grid[1][y + dy];
@@ -214,8 +215,7 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
                                          featureBins(c, params_.histograms), grid_->grid);
       cell_hist_[c] = Eigen::Map<const RowMatrix>(h.ptr<float>(), h.rows, h.cols);
     }
-    const bool layout_on = dyn_.layout_search_gain > 0 || dyn_.layout_pattern_gain > 0;
-    if (layout_on && !source.intensity[0].empty()) {
+    if (dyn_.layoutOn() && !source.intensity[0].empty()) {
       layout_grid_ = sampleLayoutGrid(source.intensity, grid_->grid);
       layout_grid_[0] *= static_cast<float>(dyn_.layout_y_weight);
     } else {
@@ -305,10 +305,10 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     if (target_cache_serial_ != grid_serial_ || target_cache_revision_ != memory_revision_ ||
         target_cache_label_ != target_ || target_cache_stride_ != stride) {
       target_corr_.assign(n, Eigen::MatrixXf());
-      layout_corr_.assign(n, Eigen::MatrixXf());
+      layout_best_.assign(n, Eigen::VectorXf());
       target_input_energy_ = Eigen::VectorXf::Zero(cells);
-      const bool layout = !layout_grid_[0].empty() && (dyn_.layout_search_gain > 0 || dyn_.layout_pattern_gain > 0);
-      const float layout_cap = static_cast<float>(dyn_.layout_tolerance * (1.0 + dyn_.layout_miss_cap));
+      const bool layout = !layout_grid_[0].empty();  // made only while the layout is on
+      const float layout_cap = static_cast<float>(dyn_.layoutMissLimit());
       for (int l = 0; l < n; ++l) {
         if (!allowed[l]) continue;
         Eigen::MatrixXf corr = Eigen::MatrixXf::Zero(cells, turns);
@@ -326,10 +326,9 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
           Eigen::MatrixXf lc(cells, turns);
           for (int k = 0; k < turns; ++k)
             lc.col(k) = layoutEvidence(layout_grid_, m, l * rot + k * stride, params_.histograms.shape_cells,
-                                       static_cast<float>(dyn_.layout_tolerance), layout_cap,
-                                       static_cast<float>(dyn_.layout_y_weight));
+                                       static_cast<float>(dyn_.layout_tolerance), layout_cap);
           if (dyn_.layout_search_gain > 0) corr += static_cast<float>(dyn_.layout_search_gain) * lc;
-          layout_corr_[l] = std::move(lc);
+          layout_best_[l] = lc.rowwise().maxCoeff();
         }
         target_corr_[l] = std::move(corr);
       }
@@ -548,7 +547,7 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     const bool layout_pat = dyn_.layout_pattern_gain > 0 && !layout_grid_[0].empty();
     if (layout_pat) {
       lay = Eigen::VectorXf::Zero(n);
-      const bool searched = target_cache_serial_ == grid_serial_ && static_cast<int>(layout_corr_.size()) == n;
+      const bool searched = target_cache_serial_ == grid_serial_ && static_cast<int>(layout_best_.size()) == n;
       const float tk = searched ? turn_known : 1.0f;
       Eigen::MatrixXf window = Eigen::MatrixXf::Zero(m.cells2, 3);
       Eigen::VectorXf inside = Eigen::VectorXf::Zero(m.cells2);
@@ -557,7 +556,7 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
                                               inside(j) += wp_;
                                               for (int c = 0; c < 3; ++c) window(j, c) += wp_ * layout_grid_[c](q);
                                             });
-      const float tau = static_cast<float>(dyn_.layout_tolerance), wy = static_cast<float>(dyn_.layout_y_weight);
+      const float tau = static_cast<float>(dyn_.layout_tolerance);
       for (int j = 0; j < m.cells2; ++j)
         if (inside(j) > 0) window.row(j) /= inside(j);
       if (total > 0) inside /= total;
@@ -568,15 +567,14 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
           const Eigen::VectorXf er = m.layout_on.middleCols(l * rot, rot) * wr;
           Eigen::VectorXf miss = Eigen::VectorXf::Zero(m.cells2);
           for (int c = 0; c < 3; ++c) {
-            const Eigen::VectorXf t = (c == 0 ? wy : 1.0f) * (m.layout[c].middleCols(l * rot, rot) * wr);
+            const Eigen::VectorXf t = m.layout[c].middleCols(l * rot, rot) * wr;
             miss += (window.col(c) - t).cwiseAbs2();
           }
-          miss = miss.cwiseMin(static_cast<float>(dyn_.layout_tolerance * (1.0 + dyn_.layout_miss_cap)));
+          miss = miss.cwiseMin(static_cast<float>(dyn_.layoutMissLimit()));
           direct = er.cwiseProduct(inside).dot((Eigen::VectorXf::Constant(m.cells2, tau) - miss));
         }
         float search = 0;
-        if (tk < 0.999f && layout_corr_[l].size() > 0 && total > 0)
-          search = ws.dot(layout_corr_[l].rowwise().maxCoeff()) / ws.sum();
+        if (tk < 0.999f && layout_best_[l].size() > 0 && total > 0) search = ws.dot(layout_best_[l]) / ws.sum();
         // As a fraction of what the view's cells could add at most: among the views at one place, a
         // small view is not preferred for missing on fewer cells (the search sums, so that there the
         // larger object that fits wholly wins its place).

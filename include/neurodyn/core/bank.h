@@ -26,8 +26,9 @@ struct MemoryBank {
   std::array<RowMatrix, 3> orient;       ///< bins x (views * rotations): Y, Cr, Cb, turned
   RowMatrix templates;                   ///< cells^2 x (views * rotations), turned, / shape_reference
   RowMatrix extents;                     ///< cells^2 x (views * rotations): View::extent turned, in [0, 1]
-  /// The colour layout (View::layout) turned: Y, Cr, Cb, each cells^2 x (views * rotations), weighted
-  /// by the extent as it turns (the cells turned in from outside the object carry no colour); 0 for a
+  /// The colour layout (View::layout) turned: Y (times dynamics.layout_y_weight), Cr, Cb, each
+  /// cells^2 x (views * rotations), weighted by the extent as it turns (the cells turned in from
+  /// outside the object carry no colour); 0 for a
   /// view without a layout (has_layout 0). Empty (and has_layout all 0) while the dynamics' layout
   /// gains are 0: nothing reads them then.
   std::array<RowMatrix, 3> layout;

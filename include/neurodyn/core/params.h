@@ -201,6 +201,10 @@ struct DynamicsParams {
   double layout_miss_cap = 0.5;
   /// Weight of Y against Cr and Cb in the layout's cell difference (0: colour only, brightness free).
   double layout_y_weight = 1.0;
+  /// Whether any comparison reads the colour layout.
+  bool layoutOn() const { return layout_search_gain > 0 || layout_pattern_gain > 0; }
+  /// The largest squared cell difference a miss counts with [intensity^2].
+  double layoutMissLimit() const { return layout_tolerance * (1.0 + layout_miss_cap); }
   /// Once the shift field holds its peak, the pattern match compares each view with the input on that
   /// view's own extent (View::extent, turned by the rotation read-out): the forward pathway's
   /// histograms summed over the receptive field's cells that lie on the view, so that what lies

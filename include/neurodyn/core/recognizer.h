@@ -137,8 +137,9 @@ private:
   // Looking for a target: per view of it, the input's correlation with the view at every turn
   // (positions x rotations, channel weights applied), for grid grid_serial_; and the input's energy.
   std::vector<Eigen::MatrixXf> target_corr_;
-  // The colour layout's part of it, per view (positions x searched turns, unweighted; empty: none).
-  std::vector<Eigen::MatrixXf> layout_corr_;
+  // The colour layout's part of it, per view, at the view's best searched turn (positions,
+  // unweighted; empty: none), for the pattern match while the turn is searched.
+  std::vector<Eigen::VectorXf> layout_best_;
   Eigen::VectorXf target_input_energy_;
   std::uint64_t target_cache_serial_ = 0, target_cache_revision_ = 0;
   int target_cache_stride_ = 0;
