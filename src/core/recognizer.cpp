@@ -36,8 +36,8 @@ Eigen::Map<const Eigen::VectorXf> asVector(const cv::Mat1f& m) {
 // applied by MemoryBank and at the grid's making). A cell that fits adds up to tau; one that does
 // not takes away at most cap - tau, so that the cells an object turned in depth has changed cost it
 // a bounded amount.
-Eigen::VectorXf layoutEvidence(const std::array<cv::Mat1f, 3>& grid, const MemoryBank& m, int col, int cells,
-                               float tau, float cap) {
+Eigen::VectorXf layoutEvidence(const std::array<cv::Mat1f, 3>& grid, const cv::Mat1f& rarity, const MemoryBank& m,
+                               int col, int cells, float tau, float cap) {
   const int rows = grid[0].rows, cols = grid[0].cols, half = cells / 2;
   Eigen::VectorXf out = Eigen::VectorXf::Zero(static_cast<Eigen::Index>(rows) * cols);
   for (int i = 0; i < cells * cells; ++i) {
@@ -49,10 +49,12 @@ Eigen::VectorXf layoutEvidence(const std::array<cv::Mat1f, 3>& grid, const Memor
       const float* g0 = grid[0][y + dy];
       const float* g1 = grid[1][y + dy];
       const float* g2 = grid[2][y + dy];
+      const float* q = rarity.empty() ? nullptr : rarity[y + dy];
       float* o = out.data() + static_cast<std::ptrdiff_t>(y) * cols;
       for (int x = std::max(0, -dx); x < std::min(cols, cols - dx); ++x) {
         const float a = g0[x + dx] - t0, b = g1[x + dx] - t1, c = g2[x + dx] - t2;
-        o[x] += e * (tau - std::min(a * a + b * b + c * c, cap));
+        const float r = tau - std::min(a * a + b * b + c * c, cap);
+        o[x] += e * (q && r > 0 ? q[x + dx] * r : r);
       }
     }
   }
@@ -218,8 +220,14 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     if (dyn_.layoutOn() && !source.intensity[0].empty()) {
       layout_grid_ = sampleLayoutGrid(source.intensity, grid_->grid);
       layout_grid_[0] *= static_cast<float>(dyn_.layout_y_weight);
+      if (dyn_.layout_common_fraction > 0)
+        layout_rarity_ = colourRarity(layout_grid_, std::sqrt(dyn_.layout_tolerance), dyn_.layout_common_fraction,
+                                      std::max(1.0, dyn_.layout_y_weight));
+      else
+        layout_rarity_.release();
     } else {
       for (auto& g : layout_grid_) g.release();
+      layout_rarity_.release();
     }
     grid_source_ = maps.id;
     grid_mask_ = mask_.empty() ? cv::Mat1b() : mask_.clone();
@@ -325,7 +333,7 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
         if (layout && m.has_layout[l]) {
           Eigen::MatrixXf lc(cells, turns);
           for (int k = 0; k < turns; ++k)
-            lc.col(k) = layoutEvidence(layout_grid_, m, l * rot + k * stride, params_.histograms.shape_cells,
+            lc.col(k) = layoutEvidence(layout_grid_, layout_rarity_, m, l * rot + k * stride, params_.histograms.shape_cells,
                                        static_cast<float>(dyn_.layout_tolerance), layout_cap);
           if (dyn_.layout_search_gain > 0) corr += static_cast<float>(dyn_.layout_search_gain) * lc;
           layout_best_[l] = lc.rowwise().maxCoeff();
@@ -551,14 +559,20 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
       const float tk = searched ? turn_known : 1.0f;
       Eigen::MatrixXf window = Eigen::MatrixXf::Zero(m.cells2, 3);
       Eigen::VectorXf inside = Eigen::VectorXf::Zero(m.cells2);
+      Eigen::VectorXf rare = Eigen::VectorXf::Ones(m.cells2);
+      if (!layout_rarity_.empty()) rare.setZero();
       const float total = forAttendedWindow(ws, grid.grid.cols, grid.grid.rows, params_.histograms.shape_cells,
                                             [&](float wp_, int j, int q) {
                                               inside(j) += wp_;
                                               for (int c = 0; c < 3; ++c) window(j, c) += wp_ * layout_grid_[c](q);
+                                              if (!layout_rarity_.empty()) rare(j) += wp_ * layout_rarity_(q);
                                             });
       const float tau = static_cast<float>(dyn_.layout_tolerance);
       for (int j = 0; j < m.cells2; ++j)
-        if (inside(j) > 0) window.row(j) /= inside(j);
+        if (inside(j) > 0) {
+          window.row(j) /= inside(j);
+          if (!layout_rarity_.empty()) rare(j) /= inside(j);
+        }
       if (total > 0) inside /= total;
       for (int l = 0; l < n; ++l) {
         if (!m.has_layout[l]) continue;
@@ -571,7 +585,9 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
             miss += (window.col(c) - t).cwiseAbs2();
           }
           miss = miss.cwiseMin(static_cast<float>(dyn_.layoutMissLimit()));
-          direct = er.cwiseProduct(inside).dot((Eigen::VectorXf::Constant(m.cells2, tau) - miss));
+          Eigen::VectorXf fit = Eigen::VectorXf::Constant(m.cells2, tau) - miss;
+          fit = (fit.array() > 0).select(fit.cwiseProduct(rare), fit);
+          direct = er.cwiseProduct(inside).dot(fit);
         }
         float search = 0;
         if (tk < 0.999f && layout_best_[l].size() > 0 && total > 0) search = ws.dot(layout_best_[l]) / ws.sum();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -74,6 +75,47 @@ std::array<cv::Mat1f, 3> sampleLayoutGrid(const std::array<cv::Mat1f, 3>& intens
   const std::array<cv::Mat1f, 3> means = cellMeans(intensity, grid.step);
   std::array<cv::Mat1f, 3> out;
   for (int c = 0; c < 3; ++c) out[c] = sampleShapeGrid(means[c], grid);
+  return out;
+}
+
+cv::Mat1f colourRarity(const std::array<cv::Mat1f, 3>& g, double radius, double common, double span) {
+  if (g[0].empty() || g[1].size() != g[0].size() || g[2].size() != g[0].size())
+    throw Error("colourRarity: three planes of one size expected");
+  if (!(radius > 0) || !(common > 0 && common < 1) || !(span > 0))
+    throw Error("colourRarity: radius > 0, common in (0, 1) and span > 0 expected");
+  const double width = radius / 2;
+  const int bins = std::max(1, static_cast<int>(std::ceil(std::max(span, 1.0) / width)) + 1);
+  auto bin = [&](float v) { return std::clamp(static_cast<int>(v / width), 0, bins - 1); };
+  const int rows = g[0].rows, cols = g[0].cols;
+  std::vector<int> index(static_cast<std::size_t>(rows) * cols);
+  std::vector<float> count(static_cast<std::size_t>(bins) * bins * bins, 0.0f);
+  for (int y = 0; y < rows; ++y)
+    for (int x = 0; x < cols; ++x) {
+      const int k = (bin(g[0](y, x)) * bins + bin(g[1](y, x))) * bins + bin(g[2](y, x));
+      index[static_cast<std::size_t>(y) * cols + x] = k;
+      count[k] += 1.0f;
+    }
+  // The 3 x 3 x 3 box sum, one axis at a time.
+  std::vector<float> tmp(count.size());
+  const int strides[3] = {bins * bins, bins, 1};
+  for (int axis = 0; axis < 3; ++axis) {
+    const int st = strides[axis];
+    for (std::size_t k = 0; k < count.size(); ++k) {
+      const int pos = static_cast<int>(k / st) % bins;
+      float v = count[k];
+      if (pos > 0) v += count[k - st];
+      if (pos < bins - 1) v += count[k + st];
+      tmp[k] = v;
+    }
+    count.swap(tmp);
+  }
+  const double total = static_cast<double>(rows) * cols, log_common = std::log(common);
+  cv::Mat1f out(rows, cols);
+  for (int y = 0; y < rows; ++y)
+    for (int x = 0; x < cols; ++x) {
+      const double b = std::max(1.0, static_cast<double>(count[index[static_cast<std::size_t>(y) * cols + x]])) / total;
+      out(y, x) = static_cast<float>(std::clamp(std::log(b) / log_common, 0.0, 1.0));
+    }
   return out;
 }
 

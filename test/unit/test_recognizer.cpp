@@ -256,3 +256,34 @@ TEST(Recognizer, TheColourLayoutTellsAMirrorImageApart) {
     EXPECT_LT(cv::norm(e.position - cv::Point2d(c.at)), step_px) << c.label << " found at " << e.position;
   }
 }
+
+// With the colour layout, a view whose colour the scene is full of (a pale box, a pale table) does not
+// win wherever that colour lies: a fit counts by how rare its colour is in the input
+// (layout_common_fraction), so the object whose colours are there and nowhere else is named.
+TEST(Recognizer, TheColourLayoutDoesNotNameAViewForTheSceneCommonestColour) {
+  Params p;
+  p.dynamics.view_search = true;
+  p.dynamics.layout_search_gain = 30;
+  p.dynamics.layout_pattern_gain = 30;
+  ASSERT_EQ(p.dynamics.layout_common_fraction, 0.05);  // the default; at 0 the pale box is named (checked)
+  const cv::Scalar red(40, 40, 210), blue(210, 60, 40), pale(205, 200, 195);
+  Memory memory(p);
+  cv::Mat box(256, 256, CV_8UC3, cv::Scalar::all(0));
+  cv::rectangle(box, cv::Rect(68, 78, 120, 100), pale, cv::FILLED);
+  memory.learn(box, "pale box", {128, 128});
+  memory.learn(colourFields({256, 256}, {128, 128}, red, blue), "fields", {128, 128});
+  // The scene: the fields on a pale table that covers most of the image, a dark floor along its edges.
+  cv::Mat scene(256, 256, CV_8UC3, cv::Scalar(30, 30, 30));
+  cv::rectangle(scene, cv::Rect(0, 0, 256, 200), pale, cv::FILLED);
+  const cv::Point at(160, 110);
+  const cv::Mat fields = colourFields({256, 256}, at, red, blue);
+  cv::Mat mask;
+  cv::cvtColor(fields, mask, cv::COLOR_BGR2GRAY);
+  fields.copyTo(scene, mask > 0);
+  Recognizer rec(p);
+  const Estimate e = runToDecision(rec, computeFeatures(scene, p.features), memory);
+  ASSERT_TRUE(e.decided);
+  EXPECT_EQ(e.label, "fields");
+  const double step_px = p.histograms.grid_step * p.features.downsample;
+  EXPECT_LT(cv::norm(e.position - cv::Point2d(at)), step_px) << "found at " << e.position;
+}

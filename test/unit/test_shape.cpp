@@ -135,3 +135,21 @@ TEST(ScaleTemplate, IdentityAtOneAndSizesScaleAboutTheCentre) {
   EXPECT_NEAR(mo.m01 / mo.m00, 7.0, 0.05);
   EXPECT_THROW(scaleMatrix(15, 0.0), Error);
 }
+
+// A colour most of the grid holds is common (near 0), one only a cell holds is rare (1), and the
+// fraction in between follows log(b) / log(common).
+TEST(ColourRarity, TheCommonColourCountsLittleAndAUniqueOneFully) {
+  std::array<cv::Mat1f, 3> g;
+  for (auto& c : g) c = cv::Mat1f(20, 20, 0.8f);  // a pale table, 400 cells
+  g[1](3, 4) = 0.2f;                              // one cell of another colour
+  for (int x = 0; x < 20; ++x) g[2](10, x) = 0.2f;  // a row of a third: 20 of 400 cells, 5 %
+  const cv::Mat1f q = colourRarity(g, std::sqrt(0.02), 0.05);
+  EXPECT_EQ(q(3, 4), 1.0f) << "a colour of one cell in 400";
+  EXPECT_NEAR(q(10, 7), 1.0f, 1e-5) << "a colour of 5 %: at the common fraction";
+  EXPECT_NEAR(q(0, 0), std::log(379.0 / 400) / std::log(0.05), 1e-4) << "the pale table";
+  // Colours within the radius count as one; far ones do not.
+  g[0](15, 15) = 0.8f + 0.05f;
+  EXPECT_LT(colourRarity(g, std::sqrt(0.02), 0.05)(15, 15), 0.05f);
+  EXPECT_THROW(colourRarity(g, 0.1, 1.0), Error);
+  EXPECT_THROW(colourRarity({cv::Mat1f(), cv::Mat1f(), cv::Mat1f()}, 0.1, 0.05), Error);
+}

@@ -201,6 +201,11 @@ struct DynamicsParams {
   double layout_miss_cap = 0.5;
   /// Weight of Y against Cr and Cb in the layout's cell difference (0: colour only, brightness free).
   double layout_y_weight = 1.0;
+  /// A cell that fits counts by how rare its colour is in the input: fully if at most this fraction
+  /// of the grid's cells share it (within sqrt(layout_tolerance)), less the more do, nothing if all do
+  /// (colourRarity), so that a view of a colour the scene is full of (a pale object, a pale table) does
+  /// not win wherever that colour lies. A miss counts fully. 0: every fit counts fully. In [0, 1).
+  double layout_common_fraction = 0.05;
   /// Whether any comparison reads the colour layout.
   bool layoutOn() const { return layout_search_gain > 0 || layout_pattern_gain > 0; }
   /// The largest squared cell difference a miss counts with [intensity^2].

@@ -123,6 +123,7 @@ private:
   // The grid's colour layout (sampleLayoutGrid: Y, Cr, Cb per grid cell, Y times layout_y_weight);
   // empty when the layout is off or the maps carry no intensities.
   std::array<cv::Mat1f, 3> layout_grid_;
+  cv::Mat1f layout_rarity_;  // colourRarity of layout_grid_ (empty: every fit counts fully)
   RowMatrix window_gauss_;  // template cells^2 x extents: the fields' Gaussian at each cell's centre
   // The last precise read-out (refine.h) and what it was made from: maps, view, angle.
   struct {

@@ -31,6 +31,13 @@ std::array<cv::Mat1f, 3> colourLayout(const std::array<cv::Mat1f, 3>& intensity,
                                       int cells);
 /// The same cell means at every grid centre: three grid.rows x grid.cols maps.
 std::array<cv::Mat1f, 3> sampleLayoutGrid(const std::array<cv::Mat1f, 3>& intensity, const Grid& grid);
+/// How rare each grid cell's colour is in the grid itself, in [0, 1]: with b the fraction of the grid's
+/// cells whose colour (three layout planes, as sampleLayoutGrid gives them) lies within `radius` of
+/// this cell's, log(b) / log(common) clamped to [0, 1]; a colour held by at most `common` of the cells
+/// is 1, one held by all of them 0. `common` in (0, 1); `span` the planes' largest value (Y may be
+/// weighted above 1). The neighbour count is read from a 3-D histogram of radius / 2 wide bins summed
+/// over 3 x 3 x 3 of them: linear in the cells.
+cv::Mat1f colourRarity(const std::array<cv::Mat1f, 3>& layout_grid, double radius, double common, double span = 1.0);
 
 /// The template of the same object turned by angle_deg (counter-clockwise as displayed). With
 /// blur_cells > 0 each cell is resampled with a Gaussian of that sigma instead of bilinearly: bilinear
