@@ -9,3 +9,4 @@ dynamics:
   view_search: true
   layout_search_gain: 30.0
   layout_pattern_gain: 30.0
+  layout_rotation_gain: 4.0

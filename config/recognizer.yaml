@@ -46,6 +46,8 @@ dynamics:                    # the recurrent loop, paper II-D to II-F; times in 
   view_search_stride: 4      # the view search tries every 4th rotation cell (every 45 deg)
   layout_search_gain: 0.0    # colour layout in each view's own search [per intensity^2] (0: off; config/cluttered.yaml)
   layout_pattern_gain: 0.0   # colour layout at the attended place in the pattern match (0: off)
+  layout_rotation_gain: 0.0  # colour layout at the attended place in the rotation input (0: off)
+  layout_rotation_blur_deg: 45.0  # that input blurred over the turn [deg]: which half, not where in it
   layout_tolerance: 0.02     # a layout cell fits below this squared colour difference [intensity^2]
   layout_miss_cap: 0.5       # a cell that does not fit costs at most this times the tolerance
   layout_y_weight: 1.0       # weight of Y against Cr and Cb in the cell difference (0: colour only)

@@ -122,6 +122,8 @@ void describe(Params& p, Visitor& v) {
   v.key("view_search_stride", d.view_search_stride);
   v.key("layout_search_gain", d.layout_search_gain);
   v.key("layout_pattern_gain", d.layout_pattern_gain);
+  v.key("layout_rotation_gain", d.layout_rotation_gain);
+  v.key("layout_rotation_blur_deg", d.layout_rotation_blur_deg);
   v.key("layout_tolerance", d.layout_tolerance);
   v.key("layout_miss_cap", d.layout_miss_cap);
   v.key("layout_y_weight", d.layout_y_weight);
@@ -345,6 +347,8 @@ void validate(const Params& p) {
   require(d.view_search_stride >= 1 && d.view_search_stride <= 360, "dynamics.view_search_stride in 1..360");
   require(d.layout_search_gain >= 0 && std::isfinite(d.layout_search_gain), "dynamics.layout_search_gain >= 0");
   require(d.layout_pattern_gain >= 0 && std::isfinite(d.layout_pattern_gain), "dynamics.layout_pattern_gain >= 0");
+  require(d.layout_rotation_gain >= 0 && std::isfinite(d.layout_rotation_gain), "dynamics.layout_rotation_gain >= 0");
+  require(d.layout_rotation_blur_deg >= 0 && d.layout_rotation_blur_deg <= 180, "dynamics.layout_rotation_blur_deg in [0, 180]");
   require(d.layout_tolerance > 0 && d.layout_tolerance <= 3, "dynamics.layout_tolerance in (0, 3] intensity^2");
   require(d.layout_miss_cap >= 0 && std::isfinite(d.layout_miss_cap), "dynamics.layout_miss_cap >= 0");
   require(d.layout_y_weight >= 0 && d.layout_y_weight <= 10, "dynamics.layout_y_weight in [0, 10]");

@@ -40,21 +40,26 @@ Eigen::VectorXf layoutEvidence(const std::array<cv::Mat1f, 3>& grid, const cv::M
                                int col, int cells, float tau, float cap) {
   const int rows = grid[0].rows, cols = grid[0].cols, half = cells / 2;
   Eigen::VectorXf out = Eigen::VectorXf::Zero(static_cast<Eigen::Index>(rows) * cols);
+  Eigen::ArrayXf r(cols);
+  using Row = Eigen::Map<const Eigen::ArrayXf>;
   for (int i = 0; i < cells * cells; ++i) {
     const float e = m.layout_on(i, col);
     if (!(e > 1e-3f)) continue;
     const int dy = i / cells - half, dx = i % cells - half;
     const float t0 = m.layout[0](i, col), t1 = m.layout[1](i, col), t2 = m.layout[2](i, col);
+    const int x0 = std::max(0, -dx), len = std::min(cols, cols - dx) - x0;
+    if (len <= 0) continue;
     for (int y = std::max(0, -dy); y < std::min(rows, rows - dy); ++y) {
-      const float* g0 = grid[0][y + dy];
-      const float* g1 = grid[1][y + dy];
-      const float* g2 = grid[2][y + dy];
-      const float* q = rarity.empty() ? nullptr : rarity[y + dy];
-      float* o = out.data() + static_cast<std::ptrdiff_t>(y) * cols;
-      for (int x = std::max(0, -dx); x < std::min(cols, cols - dx); ++x) {
-        const float a = g0[x + dx] - t0, b = g1[x + dx] - t1, c = g2[x + dx] - t2;
-        const float r = tau - std::min(a * a + b * b + c * c, cap);
-        o[x] += e * (q && r > 0 ? q[x + dx] * r : r);
+      const Row g0(grid[0][y + dy] + x0 + dx, len), g1(grid[1][y + dy] + x0 + dx, len), g2(grid[2][y + dy] + x0 + dx, len);
+      auto o = out.segment(static_cast<Eigen::Index>(y) * cols + x0, len).array();
+      auto rr = r.head(len);
+      rr = tau - ((g0 - t0).square() + (g1 - t1).square() + (g2 - t2).square()).min(cap);
+      if (rarity.empty()) {
+        o += e * rr;
+      } else {
+        // r q for a fit, r for a miss: r - (1 - q) max(r, 0), without a branch.
+        const Row q(rarity[y + dy] + x0 + dx, len);
+        o += e * (rr - (1.0f - q) * rr.max(0.0f));
       }
     }
   }
@@ -443,6 +448,45 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     }
   }
   const Eigen::VectorXf fshape = bySize(m.to_learned, fshape_input);  // at the learned size
+  // The colour layout of the attended window (the grid's cell colours and rarities about the
+  // shift read-out's places, weighted by it), for the rotation input and the pattern match.
+  const bool layout_seen = !layout_grid_[0].empty();
+  const float tau = static_cast<float>(dyn_.layout_tolerance);
+  Eigen::MatrixXf lay_window;
+  Eigen::VectorXf lay_inside, lay_rare;
+  float lay_total = 0;
+  if (layout_seen) {
+    lay_window = Eigen::MatrixXf::Zero(m.cells2, 3);
+    lay_inside = Eigen::VectorXf::Zero(m.cells2);
+    lay_rare = Eigen::VectorXf::Zero(m.cells2);
+    lay_total = forAttendedWindow(ws, grid.grid.cols, grid.grid.rows, params_.histograms.shape_cells,
+                                  [&](float wp_, int j, int q) {
+                                    lay_inside(j) += wp_;
+                                    for (int c = 0; c < 3; ++c) lay_window(j, c) += wp_ * layout_grid_[c](q);
+                                    lay_rare(j) += wp_ * (layout_rarity_.empty() ? 1.0f : layout_rarity_(q));
+                                  });
+    for (int j = 0; j < m.cells2; ++j)
+      if (lay_inside(j) > 0) {
+        lay_window.row(j) /= lay_inside(j);
+        lay_rare(j) /= lay_inside(j);
+      }
+    if (lay_total > 0) lay_inside /= lay_total;
+  }
+  // sum_j on_j inside_j fit_j of the attended window against layout t (cells2 x 3) on cells `on`:
+  // fit_j = tau - min(d_j^2, miss limit), a fit weighted by its rarity (as layoutEvidence).
+  auto windowFit = [&](const Eigen::VectorXf& on, const Eigen::VectorXf& t0, const Eigen::VectorXf& t1,
+                       const Eigen::VectorXf& t2) {
+    const float limit = static_cast<float>(dyn_.layoutMissLimit());
+    float sum = 0;
+    for (int j = 0; j < m.cells2; ++j) {
+      const float wj = on(j) * lay_inside(j);
+      if (!(wj > 0)) continue;
+      const float a = lay_window(j, 0) - t0(j), b = lay_window(j, 1) - t1(j), c = lay_window(j, 2) - t2(j);
+      const float r = tau - std::min(a * a + b * b + c * c, limit);
+      sum += wj * (r > 0 ? lay_rare(j) * r : r);
+    }
+    return sum;
+  };
   float forward_mass = 0;
   for (int c = 0; c < kHistogramChannels; ++c) forward_mass += f[c].squaredNorm();
   const float evidence = gate(forward_mass);
@@ -466,6 +510,53 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     for (int l = 0; l < n; ++l) s_rot += w(l) * g.segment(l * rot, rot).transpose();
   }
   meanFreeNormalised(s_rot);
+  if (layout_seen && dyn_.layout_rotation_gain > 0 && lay_total > 0) {
+    // The colour layout as a further channel of the rotation input: the attended window against each
+    // view turned by every rotation, as a fraction of what the view's cells could add, weighted by
+    // the neurons. Brightness edges and the outline look alike turned by half a circle on many
+    // objects (a can, a box), and the forward pathway's histograms take in what lies around the
+    // object; the layout compares the view's own cells and where its colours lie.
+    // Each view's turns at once (cells^2 x rot): the fits as windowFit sums them.
+    Eigen::VectorXf s_lay = Eigen::VectorXf::Zero(rot);
+    const float limit = static_cast<float>(dyn_.layoutMissLimit());
+    const Eigen::ArrayXf common = 1.0f - lay_rare.array();
+    Eigen::ArrayXXf d2(m.cells2, rot), fit(m.cells2, rot);
+    for (int l = 0; l < n; ++l) {
+      if (!(w(l) > 0) || !m.has_layout[l]) continue;
+      d2.setZero();
+      for (int c = 0; c < 3; ++c)
+        d2 += (m.layout[c].middleCols(l * rot, rot).array().colwise() - lay_window.col(c).array()).square();
+      fit = tau - d2.min(limit);
+      fit -= fit.max(0.0f).colwise() * common;
+      const auto on = m.layout_on.middleCols(l * rot, rot).array();
+      const Eigen::VectorXf sums = (on * fit).matrix().transpose() * lay_inside;
+      const Eigen::ArrayXf most = tau * on.colwise().sum().transpose().max(1.0f);
+      s_lay += w(l) * (sums.array() / most).matrix();
+    }
+    // Blurred over the turn (a periodic Gaussian, layout_rotation_blur_deg): the layout tells which
+    // half of the circle; the edges say where in it. Colours shift as an object turns in depth, and
+    // a sharp layout input would pull the angle with them.
+    const double sigma = dyn_.layout_rotation_blur_deg / (360.0 / rot);
+    if (sigma > 0) {
+      Eigen::VectorXf blurred = Eigen::VectorXf::Zero(rot);
+      for (int r = 0; r < rot; ++r) {
+        double total = 0;
+        for (int k = -rot / 2; k < rot - rot / 2; ++k) {
+          const double g = std::exp(-0.5 * k * k / (sigma * sigma));
+          blurred(r) += static_cast<float>(g) * s_lay(((r + k) % rot + rot) % rot);
+          total += g;
+        }
+        blurred(r) /= static_cast<float>(total);
+      }
+      s_lay = blurred;
+    }
+    // Mean-free but not scaled to 1: a fraction of the cells that fit is a fraction whatever the
+    // view, so a layout that tells the turns apart by little (an object turned in depth, a plain
+    // one) adds little.
+    s_lay.array() -= s_lay.mean();
+    s_rot += static_cast<float>(dyn_.layout_rotation_gain) * s_lay;
+    meanFreeNormalised(s_rot);
+  }
   // The cascade: the rotation is estimated on what the shift estimate selects, so its input grows
   // as the shift field forms its peak.
   if (dyn_.rotation_after_shift) s_rot *= static_cast<float>(shift_->peakOutput());
@@ -552,45 +643,19 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     // at its best turn there; once the rotation field holds its peak, the attended window's cell
     // colours against the view turned by the rotation read-out (the same sum as layoutEvidence).
     Eigen::VectorXf lay;
-    const bool layout_pat = dyn_.layout_pattern_gain > 0 && !layout_grid_[0].empty();
+    const bool layout_pat = dyn_.layout_pattern_gain > 0 && layout_seen;
     if (layout_pat) {
       lay = Eigen::VectorXf::Zero(n);
       const bool searched = target_cache_serial_ == grid_serial_ && static_cast<int>(layout_best_.size()) == n;
       const float tk = searched ? turn_known : 1.0f;
-      Eigen::MatrixXf window = Eigen::MatrixXf::Zero(m.cells2, 3);
-      Eigen::VectorXf inside = Eigen::VectorXf::Zero(m.cells2);
-      Eigen::VectorXf rare = Eigen::VectorXf::Ones(m.cells2);
-      if (!layout_rarity_.empty()) rare.setZero();
-      const float total = forAttendedWindow(ws, grid.grid.cols, grid.grid.rows, params_.histograms.shape_cells,
-                                            [&](float wp_, int j, int q) {
-                                              inside(j) += wp_;
-                                              for (int c = 0; c < 3; ++c) window(j, c) += wp_ * layout_grid_[c](q);
-                                              if (!layout_rarity_.empty()) rare(j) += wp_ * layout_rarity_(q);
-                                            });
-      const float tau = static_cast<float>(dyn_.layout_tolerance);
-      for (int j = 0; j < m.cells2; ++j)
-        if (inside(j) > 0) {
-          window.row(j) /= inside(j);
-          if (!layout_rarity_.empty()) rare(j) /= inside(j);
-        }
-      if (total > 0) inside /= total;
       for (int l = 0; l < n; ++l) {
         if (!m.has_layout[l]) continue;
         float direct = 0;
-        if (tk > 0.001f) {
-          const Eigen::VectorXf er = m.layout_on.middleCols(l * rot, rot) * wr;
-          Eigen::VectorXf miss = Eigen::VectorXf::Zero(m.cells2);
-          for (int c = 0; c < 3; ++c) {
-            const Eigen::VectorXf t = m.layout[c].middleCols(l * rot, rot) * wr;
-            miss += (window.col(c) - t).cwiseAbs2();
-          }
-          miss = miss.cwiseMin(static_cast<float>(dyn_.layoutMissLimit()));
-          Eigen::VectorXf fit = Eigen::VectorXf::Constant(m.cells2, tau) - miss;
-          fit = (fit.array() > 0).select(fit.cwiseProduct(rare), fit);
-          direct = er.cwiseProduct(inside).dot(fit);
-        }
+        if (tk > 0.001f && lay_total > 0)
+          direct = windowFit(m.layout_on.middleCols(l * rot, rot) * wr, m.layout[0].middleCols(l * rot, rot) * wr,
+                             m.layout[1].middleCols(l * rot, rot) * wr, m.layout[2].middleCols(l * rot, rot) * wr);
         float search = 0;
-        if (tk < 0.999f && layout_best_[l].size() > 0 && total > 0) search = ws.dot(layout_best_[l]) / ws.sum();
+        if (tk < 0.999f && layout_best_[l].size() > 0 && lay_total > 0) search = ws.dot(layout_best_[l]) / ws.sum();
         // As a fraction of what the view's cells could add at most: among the views at one place, a
         // small view is not preferred for missing on fewer cells (the search sums, so that there the
         // larger object that fits wholly wins its place).

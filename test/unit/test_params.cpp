@@ -66,8 +66,9 @@ TEST(Params, TheClutteredConfigTurnsOnTheViewSearchWithTheLayout) {
   EXPECT_TRUE(p.dynamics.view_search);
   EXPECT_GT(p.dynamics.layout_search_gain, 0.0);
   EXPECT_GT(p.dynamics.layout_pattern_gain, 0.0);
+  EXPECT_GT(p.dynamics.layout_rotation_gain, 0.0);
   Params q = p;
   q.dynamics.view_search = false;
-  q.dynamics.layout_search_gain = q.dynamics.layout_pattern_gain = 0.0;
+  q.dynamics.layout_search_gain = q.dynamics.layout_pattern_gain = q.dynamics.layout_rotation_gain = 0.0;
   EXPECT_EQ(toYaml(q), toYaml(Params())) << "nothing else differs from the defaults";
 }

@@ -287,3 +287,32 @@ TEST(Recognizer, TheColourLayoutDoesNotNameAViewForTheSceneCommonestColour) {
   const double step_px = p.histograms.grid_step * p.features.downsample;
   EXPECT_LT(cv::norm(e.position - cv::Point2d(at)), step_px) << "found at " << e.position;
 }
+
+// A square of two colour halves of one brightness has the same brightness edges and outline turned
+// by half a circle (the rotation input reads Y and the shape, dynamics.gamma_rotation); only where its
+// colours lie tells 0 from 180 degrees. With the colour layout in the rotation input the turn is read
+// right.
+TEST(Recognizer, TheColourLayoutTellsAHalfTurnApart) {
+  Params p;
+  p.dynamics.view_search = true;
+  p.dynamics.layout_search_gain = 30;
+  p.dynamics.layout_pattern_gain = 30;
+  p.dynamics.layout_rotation_gain = 4;  // at 0 the turn is read as about 0 (checked)
+  const cv::Scalar red(40, 30, 190), blue(230, 70, 40), green(40, 200, 40);  // red and blue: Y 79
+  auto halves = [](cv::Point c, cv::Scalar left, cv::Scalar right) {
+    cv::Mat img(256, 256, CV_8UC3, cv::Scalar::all(0));
+    cv::rectangle(img, cv::Rect(c.x - 32, c.y - 32, 32, 64), left, cv::FILLED);
+    cv::rectangle(img, cv::Rect(c.x, c.y - 32, 32, 64), right, cv::FILLED);
+    return img;
+  };
+  Memory memory(p);
+  memory.learn(halves({128, 128}, red, blue), "halves", {128, 128});
+  memory.learn(colourFields({256, 256}, {128, 128}, green, blue), "fields", {128, 128});
+  const cv::Point at(140, 120);
+  const cv::Mat turned = halves(at, blue, red);  // the square turned by half a circle about its centre
+  Recognizer rec(p);
+  const Estimate e = runToDecision(rec, computeFeatures(turned, p.features), memory);
+  ASSERT_TRUE(e.decided);
+  EXPECT_EQ(e.label, "halves");
+  EXPECT_LT(std::abs(wrapDegrees(e.angle_deg - 180.0)), 15.0) << "read as " << e.angle_deg;
+}

@@ -194,6 +194,17 @@ struct DynamicsParams {
   /// The pattern match's weight of the same layout evidence at the attended place and turn (with
   /// match.gamma_pattern's channels). 0: off.
   double layout_pattern_gain = 0.0;
+  /// The rotation input's weight of the same layout evidence at the attended place: each turn of
+  /// each view against the attended window, as the fraction of what the view's cells could add,
+  /// weighted by the neurons, made mean-free (not scaled: a layout that tells the turns apart by
+  /// little adds little) and added to the edge channels' input, which the fusion scales to 1. The
+  /// rotation reads brightness edges and the shape (gamma_rotation), which look alike turned by half
+  /// a circle on many objects and take in what lies around the object; the layout compares the
+  /// view's own cells and where its colours lie. 0: off.
+  double layout_rotation_gain = 0.0;
+  /// The layout's rotation input blurred over the turn by a periodic Gaussian of this width [deg]
+  /// (0: not blurred): it tells which half of the circle, the edges where in it.
+  double layout_rotation_blur_deg = 45.0;
   /// The squared cell difference below which a cell counts for the view [intensity^2].
   double layout_tolerance = 0.02;
   /// A cell that does not fit takes away at most layout_miss_cap * layout_tolerance (a truncated
@@ -207,7 +218,7 @@ struct DynamicsParams {
   /// not win wherever that colour lies. A miss counts fully. 0: every fit counts fully. In [0, 1).
   double layout_common_fraction = 0.05;
   /// Whether any comparison reads the colour layout.
-  bool layoutOn() const { return layout_search_gain > 0 || layout_pattern_gain > 0; }
+  bool layoutOn() const { return layout_search_gain > 0 || layout_pattern_gain > 0 || layout_rotation_gain > 0; }
   /// The largest squared cell difference a miss counts with [intensity^2].
   double layoutMissLimit() const { return layout_tolerance * (1.0 + layout_miss_cap); }
   /// Once the shift field holds its peak, the pattern match compares each view with the input on that
