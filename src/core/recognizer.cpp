@@ -516,39 +516,46 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     // the neurons. Brightness edges and the outline look alike turned by half a circle on many
     // objects (a can, a box), and the forward pathway's histograms take in what lies around the
     // object; the layout compares the view's own cells and where its colours lie.
-    // Each view's turns at once (cells^2 x rot): the fits as windowFit sums them.
-    Eigen::VectorXf s_lay = Eigen::VectorXf::Zero(rot);
-    const float limit = static_cast<float>(dyn_.layoutMissLimit());
-    const Eigen::ArrayXf common = 1.0f - lay_rare.array();
-    Eigen::ArrayXXf d2(m.cells2, rot), fit(m.cells2, rot);
-    for (int l = 0; l < n; ++l) {
-      if (!(w(l) > 0) || !m.has_layout[l]) continue;
-      d2.setZero();
-      for (int c = 0; c < 3; ++c)
-        d2 += (m.layout[c].middleCols(l * rot, rot).array().colwise() - lay_window.col(c).array()).square();
-      fit = tau - d2.min(limit);
-      fit -= fit.max(0.0f).colwise() * common;
-      const auto on = m.layout_on.middleCols(l * rot, rot).array();
-      const Eigen::VectorXf sums = (on * fit).matrix().transpose() * lay_inside;
-      const Eigen::ArrayXf most = tau * on.colwise().sum().transpose().max(1.0f);
-      s_lay += w(l) * (sums.array() / most).matrix();
-    }
     // Blurred over the turn (a periodic Gaussian, layout_rotation_blur_deg): the layout tells which
     // half of the circle; the edges say where in it. Colours shift as an object turns in depth, and
-    // a sharp layout input would pull the angle with them.
+    // a sharp layout input would pull the angle with them. Blurred that wide, the layout is needed
+    // only every few turns (no further apart than the blur's sigma, at most view_search_stride):
+    // the blur interpolates between them.
     const double sigma = dyn_.layout_rotation_blur_deg / (360.0 / rot);
+    const int st = sigma > 0 ? std::clamp(static_cast<int>(sigma), 1, std::max(1, dyn_.view_search_stride)) : 1;
+    const int turns = (rot + st - 1) / st;
+    // Each view's sampled turns at once (cells^2 x turns): the fits as windowFit sums them.
+    Eigen::VectorXf sampled = Eigen::VectorXf::Zero(turns);
+    const float limit = static_cast<float>(dyn_.layoutMissLimit());
+    const Eigen::ArrayXf common = 1.0f - lay_rare.array();
+    Eigen::ArrayXXf d2(m.cells2, turns), fit(m.cells2, turns);
+    for (int l = 0; l < n; ++l) {
+      if (!(w(l) > 0) || !m.has_layout[l]) continue;
+      const auto cols = Eigen::seqN(l * rot, turns, st);
+      d2.setZero();
+      for (int c = 0; c < 3; ++c) d2 += (m.layout[c](Eigen::all, cols).array().colwise() - lay_window.col(c).array()).square();
+      fit = tau - d2.min(limit);
+      fit -= fit.max(0.0f).colwise() * common;
+      const Eigen::ArrayXXf on = m.layout_on(Eigen::all, cols).array();
+      const Eigen::VectorXf sums = (on * fit).matrix().transpose() * lay_inside;
+      const Eigen::ArrayXf most = tau * on.colwise().sum().transpose().max(1.0f);
+      sampled += w(l) * (sums.array() / most).matrix();
+    }
+    Eigen::VectorXf s_lay(rot);
     if (sigma > 0) {
-      Eigen::VectorXf blurred = Eigen::VectorXf::Zero(rot);
       for (int r = 0; r < rot; ++r) {
-        double total = 0;
-        for (int k = -rot / 2; k < rot - rot / 2; ++k) {
-          const double g = std::exp(-0.5 * k * k / (sigma * sigma));
-          blurred(r) += static_cast<float>(g) * s_lay(((r + k) % rot + rot) % rot);
+        double sum = 0, total = 0;
+        for (int k = 0; k < turns; ++k) {
+          int d = std::abs(r - k * st) % rot;
+          d = std::min(d, rot - d);
+          const double g = std::exp(-0.5 * d * d / (sigma * sigma));
+          sum += g * sampled(k);
           total += g;
         }
-        blurred(r) /= static_cast<float>(total);
+        s_lay(r) = static_cast<float>(sum / total);
       }
-      s_lay = blurred;
+    } else {
+      s_lay = sampled;
     }
     // Mean-free but not scaled to 1: a fraction of the cells that fit is a fraction whatever the
     // view, so a layout that tells the turns apart by little (an object turned in depth, a plain
