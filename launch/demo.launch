@@ -13,6 +13,8 @@
   <arg name="depth" default="true" />
   <arg name="depth_for_pose" default="true" />
   <arg name="table_up_frame" default="base_link" />
+  <!-- the recogniser's parameters, e.g. $(find neurodyn)/config/cluttered.yaml -->
+  <arg name="config" default="$(find neurodyn)/config/recognizer.yaml" />
 
   <param name="synthetic_camera/hold_at" value="0.0" />
   <include file="$(find neurodyn)/launch/sim.launch">
@@ -22,6 +24,7 @@
     <arg name="image" value="/camera/image_raw" />
     <arg name="camera_info" value="/camera/camera_info" />
     <arg name="memory_dir" value="$(arg out)/memory" />
+    <arg name="config" value="$(arg config)" />
     <arg name="workspace_frame" value="workspace" />
     <arg name="view" value="$(arg view)" />
     <arg name="depth" value="$(arg depth)" />
