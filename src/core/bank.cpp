@@ -144,6 +144,7 @@ void MemoryBank::update(const Memory& memory, const Params& params) {
     }
     has_layout[l] = with_layout && v.hasLayout() ? 1 : 0;
   }
+  layout_on_sum = layout_on.colwise().sum();
   hue_norm2 = hue.colwise().squaredNorm();
   for (int c = 0; c < 3; ++c) orient_norm2[c] = orient[c].colwise().squaredNorm();
   template_norm2 = templates.colwise().squaredNorm();

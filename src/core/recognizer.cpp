@@ -450,42 +450,42 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   const Eigen::VectorXf fshape = bySize(m.to_learned, fshape_input);  // at the learned size
   // The colour layout of the attended window (the grid's cell colours and rarities about the
   // shift read-out's places, weighted by it), for the rotation input and the pattern match.
-  const bool layout_seen = !layout_grid_[0].empty();
+  const bool layout_seen = !layout_grid_[0].empty() &&
+                           (dyn_.layout_rotation_gain > 0 || dyn_.layout_pattern_gain > 0);
   const float tau = static_cast<float>(dyn_.layout_tolerance);
+  const float limit = static_cast<float>(dyn_.layoutMissLimit());
   Eigen::MatrixXf lay_window;
-  Eigen::VectorXf lay_inside, lay_rare;
+  Eigen::VectorXf lay_inside;
+  Eigen::ArrayXf lay_common;  // 1 - the window's rarity per cell
   float lay_total = 0;
   if (layout_seen) {
     lay_window = Eigen::MatrixXf::Zero(m.cells2, 3);
     lay_inside = Eigen::VectorXf::Zero(m.cells2);
-    lay_rare = Eigen::VectorXf::Zero(m.cells2);
+    Eigen::VectorXf rare = Eigen::VectorXf::Zero(m.cells2);
     lay_total = forAttendedWindow(ws, grid.grid.cols, grid.grid.rows, params_.histograms.shape_cells,
                                   [&](float wp_, int j, int q) {
                                     lay_inside(j) += wp_;
                                     for (int c = 0; c < 3; ++c) lay_window(j, c) += wp_ * layout_grid_[c](q);
-                                    lay_rare(j) += wp_ * (layout_rarity_.empty() ? 1.0f : layout_rarity_(q));
+                                    rare(j) += wp_ * (layout_rarity_.empty() ? 1.0f : layout_rarity_(q));
                                   });
     for (int j = 0; j < m.cells2; ++j)
       if (lay_inside(j) > 0) {
         lay_window.row(j) /= lay_inside(j);
-        lay_rare(j) /= lay_inside(j);
+        rare(j) /= lay_inside(j);
       }
     if (lay_total > 0) lay_inside /= lay_total;
+    lay_common = 1.0f - rare.array();
   }
-  // sum_j on_j inside_j fit_j of the attended window against layout t (cells2 x 3) on cells `on`:
-  // fit_j = tau - min(d_j^2, miss limit), a fit weighted by its rarity (as layoutEvidence).
-  auto windowFit = [&](const Eigen::VectorXf& on, const Eigen::VectorXf& t0, const Eigen::VectorXf& t1,
-                       const Eigen::VectorXf& t2) {
-    const float limit = static_cast<float>(dyn_.layoutMissLimit());
-    float sum = 0;
-    for (int j = 0; j < m.cells2; ++j) {
-      const float wj = on(j) * lay_inside(j);
-      if (!(wj > 0)) continue;
-      const float a = lay_window(j, 0) - t0(j), b = lay_window(j, 1) - t1(j), c = lay_window(j, 2) - t2(j);
-      const float r = tau - std::min(a * a + b * b + c * c, limit);
-      sum += wj * (r > 0 ? lay_rare(j) * r : r);
-    }
-    return sum;
+  // The attended window against layouts t0, t1, t2 on cells `on` (each cells^2 x k, one column per
+  // layout compared): per column sum_j on_j inside_j fit_j, fit_j = tau - min(d_j^2, miss limit), a
+  // fit weighted by its rarity (as layoutEvidence).
+  auto windowFits = [&](const auto& on, const auto& t0, const auto& t1, const auto& t2) -> Eigen::VectorXf {
+    Eigen::ArrayXXf fit = (t0.array().colwise() - lay_window.col(0).array()).square() +
+                          (t1.array().colwise() - lay_window.col(1).array()).square() +
+                          (t2.array().colwise() - lay_window.col(2).array()).square();
+    fit = tau - fit.min(limit);
+    fit -= fit.max(0.0f).colwise() * lay_common;
+    return (on.array() * fit).matrix().transpose() * lay_inside;
   };
   float forward_mass = 0;
   for (int c = 0; c < kHistogramChannels; ++c) forward_mass += f[c].squaredNorm();
@@ -524,21 +524,14 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     const double sigma = dyn_.layout_rotation_blur_deg / (360.0 / rot);
     const int st = sigma > 0 ? std::clamp(static_cast<int>(sigma), 1, std::max(1, dyn_.view_search_stride)) : 1;
     const int turns = (rot + st - 1) / st;
-    // Each view's sampled turns at once (cells^2 x turns): the fits as windowFit sums them.
+    // Each view's sampled turns at once, as a fraction of what its cells could add.
     Eigen::VectorXf sampled = Eigen::VectorXf::Zero(turns);
-    const float limit = static_cast<float>(dyn_.layoutMissLimit());
-    const Eigen::ArrayXf common = 1.0f - lay_rare.array();
-    Eigen::ArrayXXf d2(m.cells2, turns), fit(m.cells2, turns);
     for (int l = 0; l < n; ++l) {
       if (!(w(l) > 0) || !m.has_layout[l]) continue;
       const auto cols = Eigen::seqN(l * rot, turns, st);
-      d2.setZero();
-      for (int c = 0; c < 3; ++c) d2 += (m.layout[c](Eigen::all, cols).array().colwise() - lay_window.col(c).array()).square();
-      fit = tau - d2.min(limit);
-      fit -= fit.max(0.0f).colwise() * common;
-      const Eigen::ArrayXXf on = m.layout_on(Eigen::all, cols).array();
-      const Eigen::VectorXf sums = (on * fit).matrix().transpose() * lay_inside;
-      const Eigen::ArrayXf most = tau * on.colwise().sum().transpose().max(1.0f);
+      const Eigen::VectorXf sums = windowFits(m.layout_on(Eigen::all, cols), m.layout[0](Eigen::all, cols),
+                                              m.layout[1](Eigen::all, cols), m.layout[2](Eigen::all, cols));
+      const Eigen::ArrayXf most = tau * m.layout_on_sum(cols).transpose().array().max(1.0f);
       sampled += w(l) * (sums.array() / most).matrix();
     }
     Eigen::VectorXf s_lay(rot);
@@ -659,14 +652,16 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
         if (!m.has_layout[l]) continue;
         float direct = 0;
         if (tk > 0.001f && lay_total > 0)
-          direct = windowFit(m.layout_on.middleCols(l * rot, rot) * wr, m.layout[0].middleCols(l * rot, rot) * wr,
-                             m.layout[1].middleCols(l * rot, rot) * wr, m.layout[2].middleCols(l * rot, rot) * wr);
+          direct = windowFits(Eigen::VectorXf(m.layout_on.middleCols(l * rot, rot) * wr),
+                              Eigen::VectorXf(m.layout[0].middleCols(l * rot, rot) * wr),
+                              Eigen::VectorXf(m.layout[1].middleCols(l * rot, rot) * wr),
+                              Eigen::VectorXf(m.layout[2].middleCols(l * rot, rot) * wr))(0);
         float search = 0;
         if (tk < 0.999f && layout_best_[l].size() > 0 && lay_total > 0) search = ws.dot(layout_best_[l]) / ws.sum();
         // As a fraction of what the view's cells could add at most: among the views at one place, a
         // small view is not preferred for missing on fewer cells (the search sums, so that there the
         // larger object that fits wholly wins its place).
-        lay(l) = ((1 - tk) * search + tk * direct) / (tau * std::max(1.0f, m.layout_on.col(l * rot).sum()));
+        lay(l) = ((1 - tk) * search + tk * direct) / (tau * std::max(1.0f, m.layout_on_sum(l * rot)));
       }
       // A view without a layout neither gains nor loses: it takes the others' mean.
       float sum = 0;

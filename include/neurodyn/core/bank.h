@@ -37,6 +37,7 @@ struct MemoryBank {
   /// blends them with what lay around the object when it was learned), less the near-black cells
   /// (Y below features.hue_min_value), which carry no colour and fit any dark background.
   RowMatrix layout_on;
+  Eigen::RowVectorXf layout_on_sum;  ///< layout_on's column sums: the cells each turned view compares
   std::vector<char> has_layout;
   Eigen::RowVectorXf hue_norm2, template_norm2;  ///< squared column norms
   float mean_mass = 0;  ///< histogram mass of a view (hue and orientation), averaged over the views
