@@ -84,7 +84,7 @@ void BM_GridHistogramsExact640x480(benchmark::State& state) {
 BENCHMARK(BM_GridHistogramsExact640x480)->ArgName("threads")->Arg(1)->Unit(benchmark::kMillisecond);
 
 // The input bank a new grid costs the loop: the histograms in their compared form and the shape
-// patches (every grid cell's window of the shape samples), in the storage of the frame before.
+// samples scaled and squared, in the storage of the frame before.
 void BM_InputBank640x480(benchmark::State& state) {
   const Threads threads(state);
   const Params p;
@@ -92,7 +92,7 @@ void BM_InputBank640x480(benchmark::State& state) {
   InputBank in(grid, p);
   for (auto _ : state) {
     in.assign(grid, p);  // as the recogniser does for each new frame
-    benchmark::DoNotOptimize(in.patches.data());
+    benchmark::DoNotOptimize(in.shape.data);
   }
 }
 BENCHMARK(BM_InputBank640x480)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);

@@ -322,6 +322,13 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
       target_input_energy_ = Eigen::VectorXf::Zero(cells);
       const bool layout = !layout_grid_[0].empty();  // made only while the layout is on
       const float layout_cap = static_cast<float>(dyn_.layoutMissLimit());
+      // Every view taking part against every searched turn: many templates at once, where one matrix
+      // product over the windows as rows (made once per grid) costs about what a correlation per
+      // template does at 32 templates, and less at more.
+      if (gs[kShape] != 0) {
+        in.patchMatrix(search_patches_);
+        in.patchMatrix(search_patches_sq_, true);
+      }
       for (int l = 0; l < n; ++l) {
         if (!allowed[l]) continue;
         Eigen::MatrixXf corr = Eigen::MatrixXf::Zero(cells, turns);
@@ -332,8 +339,8 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
           // it): what lies around the object at a place neither helps nor hurts there. The input's
           // energy on those cells, e sum_i E_i h_i^2, is the view's and the turn's own.
           corr.noalias() += static_cast<float>(gs[kShape] / cells2) *
-                            (in.patches * RowMatrix(turned(m.templates, l)) -
-                             e * (in.patches_sq * RowMatrix(turned(m.extents, l))));
+                            (search_patches_ * RowMatrix(turned(m.templates, l)) -
+                             e * (search_patches_sq_ * RowMatrix(turned(m.extents, l))));
         }
         if (layout && m.has_layout[l]) {
           Eigen::MatrixXf lc(cells, turns);
@@ -407,7 +414,7 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     Eigen::VectorXf s_blend = static_cast<float>(gs[kHue]) * (in.hist[kHue] * (m.hue * w));
     for (int c = 0; c < 3; ++c)
       s_blend += static_cast<float>(gs[kY + c]) * (in.hist[kY + c] * (m.orient[c] * omega));
-    s_blend += static_cast<float>(gs[kShape] / cells2) * (in.patches * bySize(m.to_size, m.templates * omega));
+    s_blend += static_cast<float>(gs[kShape] / cells2) * in.correlate(bySize(m.to_size, m.templates * omega));
     // The paper's blend. The energy term grows with the pattern match's selectivity: while every
     // memory still has a vote the blend matches nothing exactly and pure correlation finds where the
     // features are; as one memory wins, the estimate sharpens to where that memory sits exactly.
@@ -416,7 +423,7 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
       Eigen::VectorXf energy = static_cast<float>(gs[kHue]) * in.hist_norm2[kHue];
       for (int c = 0; c < 3; ++c) energy += static_cast<float>(gs[kY + c]) * in.hist_norm2[kY + c];
       if (gs[kShape] != 0)
-        energy += static_cast<float>(gs[kShape] / cells2) * (in.patches_sq * bySize(m.to_size, m.extents * omega));
+        energy += static_cast<float>(gs[kShape] / cells2) * in.correlate(bySize(m.to_size, m.extents * omega), true);
       s_blend -= static_cast<float>(dyn_.shift_energy) * selectivity * energy;
     }
     s_shift += turn_known * s_blend;
@@ -437,16 +444,13 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   // the grid, and there the weights are subnormal numbers, slow to multiply).
   std::array<Eigen::VectorXf, kHistogramChannels> f;
   for (int c = 0; c < kHistogramChannels; ++c) f[c] = Eigen::VectorXf::Zero(in.hist[c].cols());
-  Eigen::VectorXf fshape_input = Eigen::VectorXf::Zero(in.patches.cols());  // at the input's size
-  {
-    const float floor = 1e-9f * ws.maxCoeff();
-    for (Eigen::Index p = 0; p < ws.size(); ++p) {
-      const float wp_ = ws(p);
-      if (!(wp_ > floor)) continue;
-      for (int c = 0; c < kHistogramChannels; ++c) f[c].noalias() += wp_ * in.hist[c].row(p).transpose();
-      fshape_input.noalias() += wp_ * in.patches.row(p).transpose();
-    }
+  const float forward_floor = 1e-9f * ws.maxCoeff();
+  for (Eigen::Index p = 0; p < ws.size(); ++p) {
+    const float wp_ = ws(p);
+    if (!(wp_ > forward_floor)) continue;
+    for (int c = 0; c < kHistogramChannels; ++c) f[c].noalias() += wp_ * in.hist[c].row(p).transpose();
   }
+  const Eigen::VectorXf fshape_input = in.weightedWindows(ws, forward_floor);  // at the input's size
   const Eigen::VectorXf fshape = bySize(m.to_learned, fshape_input);  // at the learned size
   // The colour layout of the attended window (the grid's cell colours and rarities about the
   // shift read-out's places, weighted by it), for the rotation input and the pattern match.
