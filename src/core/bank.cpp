@@ -132,6 +132,15 @@ void MemoryBank::update(const Memory& memory, const Params& params) {
   revision_ = memory.revision();
 }
 
+void weighTurns(const RowMatrix& mat, const Eigen::Ref<const Eigen::VectorXf>& weights, RowMatrix& out) {
+  const Eigen::Index rot = weights.size(), views = rot > 0 ? mat.cols() / rot : 0;
+  CV_Assert(views * rot == mat.cols());
+  out.resize(mat.rows(), views);
+  // A row of `mat` holds the views' turns side by side: as a views x R matrix, times the weights.
+  for (Eigen::Index i = 0; i < mat.rows(); ++i)
+    out.row(i).noalias() = (Eigen::Map<const RowMatrix>(mat.row(i).data(), views, rot) * weights).transpose();
+}
+
 InputBank::InputBank(const GridFeatures& g, const Params& params) { assign(g, params); }
 
 void InputBank::assign(const GridFeatures& g, const Params& params) {

@@ -286,6 +286,32 @@ TEST(InputBank, WeightedWindowsAreTheTransposedProductExactly) {
   }
 }
 
+// Each view's turns weighted by the rotation read-out are that view's block of columns times the
+// read-out (bit for bit: the same dot products), and the neurons' blend of them is the whole matrix
+// times the weights of every column, w(l) times the read-out, within float rounding (1e-5 of the
+// terms' magnitudes).
+TEST(WeighTurns, AreEachViewsColumnsTimesTheReadout) {
+  const int views = 37, rot = 32, rows = 225;
+  cv::RNG rng(4);
+  RowMatrix mat(rows, views * rot);
+  for (Eigen::Index i = 0; i < mat.size(); ++i) mat.data()[i] = rng.uniform(0.0f, 1.0f);
+  Eigen::VectorXf wr(rot), w(views);
+  for (int r = 0; r < rot; ++r) wr(r) = rng.uniform(0.0f, 1.0f);
+  for (int l = 0; l < views; ++l) w(l) = rng.uniform(0.0f, 1.0f);
+  RowMatrix out;
+  weighTurns(mat, wr, out);
+  ASSERT_EQ(out.rows(), rows);
+  ASSERT_EQ(out.cols(), views);
+  for (int l = 0; l < views; ++l) {
+    const Eigen::VectorXf want = mat.middleCols(l * rot, rot) * wr;
+    EXPECT_TRUE(Eigen::VectorXf(out.col(l)) == want) << l;
+  }
+  Eigen::VectorXf omega(views * rot);
+  for (int l = 0; l < views; ++l) omega.segment(l * rot, rot) = w(l) * wr;
+  const Eigen::VectorXf blend = out * w, want = mat * omega, scale = mat.cwiseAbs() * omega.cwiseAbs();
+  EXPECT_LT(((blend - want).cwiseAbs().array() / scale.array()).maxCoeff(), 1e-5f);
+}
+
 // A bank assigned a grid of another size and then this one holds what a bank made for this one does.
 TEST(InputBank, AssignedAfterAnotherGridEqualsAFreshOne) {
   const Params p;

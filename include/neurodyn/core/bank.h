@@ -92,6 +92,11 @@ struct InputBank {
   void patchMatrix(RowMatrix& out, bool squares = false) const;
 };
 
+/// Every view's turns weighted by `weights` (one per rotation, the rotation read-out) and summed:
+/// out(i, l) = sum_r mat(i, l * R + r) weights(r), for a matrix of the memory bank's column layout
+/// (views * R columns, R = weights.size()); one pass over `mat`, written into `out`'s storage.
+void weighTurns(const RowMatrix& mat, const Eigen::Ref<const Eigen::VectorXf>& weights, RowMatrix& out);
+
 /// Distance from squared norms and a dot product: sqrt(|a|^2 + |b|^2 - 2 a.b), never negative.
 inline double distanceFrom(double a2, double b2, double dot) {
   const double d = a2 + b2 - 2.0 * dot;
