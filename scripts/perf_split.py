@@ -15,10 +15,9 @@ import sys
 
 PARTS = [  # (part, substrings of a frame's symbol); the innermost matching frame decides
     ("features (computeFeatures)", ["computeFeatures"]),
-    ("mask applied to the maps (back-projection)", ["(anonymous namespace)::masked", "maskedMaps"]),
+    ("mask applied to the maps (back-projection)", ["(anonymous namespace)::masked"]),
     ("grid histograms (sampleGrid)", ["sampleGrid", "recursiveGridHistograms"]),
-    ("loop: shape correlations (InputBank::correlate, weightedWindows)", ["InputBank::correlate", "InputBank::weightedWindows"]),
-    ("input bank (InputBank: made per grid; the windows as matrix rows)", ["InputBank::"]),
+    ("input bank (InputBank)", ["InputBank::"]),
     ("precise read-out (refinePosition)", ["refinePosition"]),
     ("fields and neurons (dynamics)", ["TwoLayerField::", "Field::step", "NeuronAssembly::", "Field::lateral"]),
     ("memory bank (MemoryBank::update)", ["MemoryBank::update"]),
