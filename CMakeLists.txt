@@ -7,6 +7,10 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# ViSP's configuration adds -fopenmp, with which Eigen runs its larger products on OpenMP threads
+# that spin while they wait: on a loaded machine each product waits for a core. The recogniser's own
+# threads are OpenCV's (the nodelet's `threads`); Eigen stays on the calling thread.
+add_compile_definitions(EIGEN_DONT_PARALLELIZE)
 
 # The ROS side: nodelet, messages, image transport. Only src/ros, src/nodelets and test/ros see it.
 set(NEURODYN_ROS_PACKAGES roscpp roslib nodelet image_transport cv_bridge sensor_msgs geometry_msgs

@@ -1,7 +1,8 @@
 // Benchmarks of the recogniser's core (Google Benchmark): make bench-core (one core), make
 // bench-core-cores (the rows with a threads argument, on two cores).
 //   features for a 640 x 480 frame, the receptive-field histograms on its grid (recursive and
-//   exact) and the input bank made from them, with 1 and 2 OpenCV threads; one loop iteration with
+//   exact) and the input bank made from them, with 1 and 2 OpenCV threads; one shape correlation on
+//   that grid, and the same product through the windows' matrix; one loop iteration with
 //   1, 30, 100 and 1000 learned views on that frame; one feed-forward match at 30 views as the
 //   baseline; learning one view.
 // Rows without a threads argument run with one OpenCV thread.
@@ -84,7 +85,7 @@ void BM_GridHistogramsExact640x480(benchmark::State& state) {
 BENCHMARK(BM_GridHistogramsExact640x480)->ArgName("threads")->Arg(1)->Unit(benchmark::kMillisecond);
 
 // The input bank a new grid costs the loop: the histograms in their compared form and the shape
-// patches (every grid cell's window of the shape samples), in the storage of the frame before.
+// samples scaled and squared, in the storage of the frame before.
 void BM_InputBank640x480(benchmark::State& state) {
   const Threads threads(state);
   const Params p;
@@ -92,10 +93,25 @@ void BM_InputBank640x480(benchmark::State& state) {
   InputBank in(grid, p);
   for (auto _ : state) {
     in.assign(grid, p);  // as the recogniser does for each new frame
-    benchmark::DoNotOptimize(in.patches.data());
+    benchmark::DoNotOptimize(in.shape.data);
   }
 }
 BENCHMARK(BM_InputBank640x480)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// One shape product at every place of that grid: a dense 15 x 15 template correlated with the
+// framed samples (arg 0), or the windows' matrix (made once, outside the timing) times it (arg 1).
+void BM_ShapeCorrelation640x480(benchmark::State& state) {
+  const Params p;
+  const InputBank in(sampleGrid(computeFeatures(frame({640, 480}, 10), p.features), p.histograms), p);
+  const Eigen::VectorXf t = Eigen::VectorXf::LinSpaced(in.cells * in.cells, 0.1f, 1.0f);
+  RowMatrix patches;
+  in.patchMatrix(patches);
+  for (auto _ : state) {
+    if (state.range(0) == 0) benchmark::DoNotOptimize(in.correlate(t));
+    else benchmark::DoNotOptimize(Eigen::VectorXf(patches * t));
+  }
+}
+BENCHMARK(BM_ShapeCorrelation640x480)->ArgName("matrix")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // One iteration on a new frame each time (the grid histograms are part of the cost) ...
 void BM_IterationNewFrame(benchmark::State& state) {

@@ -15,9 +15,10 @@ import sys
 
 PARTS = [  # (part, substrings of a frame's symbol); the innermost matching frame decides
     ("features (computeFeatures)", ["computeFeatures"]),
-    ("mask applied to the maps (back-projection)", ["(anonymous namespace)::masked"]),
+    ("mask applied to the maps (back-projection)", ["(anonymous namespace)::masked", "maskedMaps"]),
     ("grid histograms (sampleGrid)", ["sampleGrid", "recursiveGridHistograms"]),
-    ("input bank (InputBank)", ["InputBank::"]),
+    ("loop: shape correlations (InputBank::correlate, weightedWindows)", ["InputBank::correlate", "InputBank::weightedWindows"]),
+    ("input bank (InputBank: made per grid; the windows as matrix rows)", ["InputBank::"]),
     ("precise read-out (refinePosition)", ["refinePosition"]),
     ("fields and neurons (dynamics)", ["TwoLayerField::", "Field::step", "NeuronAssembly::", "Field::lateral"]),
     ("memory bank (MemoryBank::update)", ["MemoryBank::update"]),

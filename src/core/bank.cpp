@@ -12,50 +12,6 @@ namespace neurodyn {
 
 namespace {
 
-// Rows: grid cells; columns: the cells x cells window around each, zero outside the grid, every value
-// divided by `reference`; `squares` the same values squared. One pass that writes each element once
-// (the matrices are positions x cells^2, several MB for a 640 x 480 frame): the grid is scaled and
-// squared first, then every window row is a copy of one grid row's segment.
-void shapePatches(const cv::Mat1f& grid_shape, int cells, float reference, RowMatrix& patches, RowMatrix& squares) {
-  const int half = cells / 2, rows = grid_shape.rows, cols = grid_shape.cols, width = cells * cells;
-  cv::Mat1f scaled(rows, cols), squared(rows, cols);
-  for (int r = 0; r < rows; ++r) {
-    const float* in = grid_shape[r];
-    float* v = scaled[r];
-    float* v2 = squared[r];
-    for (int c = 0; c < cols; ++c) {
-      v[c] = in[c] / reference;
-      v2[c] = v[c] * v[c];
-    }
-  }
-  patches.resize(static_cast<Eigen::Index>(rows) * cols, width);
-  squares.resize(patches.rows(), width);
-  // Grid rows in parallel when OpenCV has several threads (cv::setNumThreads); each writes its own rows.
-  cv::parallel_for_(cv::Range(0, rows), [&](const cv::Range& range) {
-    for (int r = range.start; r < range.end; ++r)
-      for (int c = 0; c < cols; ++c) {
-        float* p = patches.row(c + r * cols).data();
-        float* q = squares.row(c + r * cols).data();
-        // Window columns j0..j1-1 lie on the grid (grid column c + j - half).
-        const int j0 = std::max(0, half - c), j1 = std::min(cells, cols - c + half);
-        for (int i = 0; i < cells; ++i, p += cells, q += cells) {
-          const int rr = r + i - half;
-          if (rr < 0 || rr >= rows || j1 <= j0) {
-            std::fill(p, p + cells, 0.0f);
-            std::fill(q, q + cells, 0.0f);
-            continue;
-          }
-          std::fill(p, p + j0, 0.0f);
-          std::fill(q, q + j0, 0.0f);
-          std::copy(scaled[rr] + c + j0 - half, scaled[rr] + c + j1 - half, p + j0);
-          std::copy(squared[rr] + c + j0 - half, squared[rr] + c + j1 - half, q + j0);
-          std::fill(p + j1, p + cells, 0.0f);
-          std::fill(q + j1, q + cells, 0.0f);
-        }
-      }
-  });
-}
-
 // The cells of a view's layout that hold its object's colours alone: the extent eroded by its margin
 // and one cell more (a cell on the rim blends the object with what lay around it), or by as many
 // cells fewer as leave at least four (the extent itself if none does); all cells without an extent.
@@ -176,6 +132,15 @@ void MemoryBank::update(const Memory& memory, const Params& params) {
   revision_ = memory.revision();
 }
 
+void weighTurns(const RowMatrix& mat, const Eigen::Ref<const Eigen::VectorXf>& weights, RowMatrix& out) {
+  const Eigen::Index rot = weights.size(), views = rot > 0 ? mat.cols() / rot : 0;
+  CV_Assert(views * rot == mat.cols());
+  out.resize(mat.rows(), views);
+  // A row of `mat` holds the views' turns side by side: as a views x R matrix, times the weights.
+  for (Eigen::Index i = 0; i < mat.rows(); ++i)
+    out.row(i).noalias() = (Eigen::Map<const RowMatrix>(mat.row(i).data(), views, rot) * weights).transpose();
+}
+
 InputBank::InputBank(const GridFeatures& g, const Params& params) { assign(g, params); }
 
 void InputBank::assign(const GridFeatures& g, const Params& params) {
@@ -194,10 +159,98 @@ void InputBank::assign(const GridFeatures& g, const Params& params) {
   Eigen::VectorXf mass = Eigen::VectorXf::Zero(g.grid.size());
   for (int c = 0; c < kHistogramChannels; ++c) mass += hist_norm2[c];
   max_mass = mass.size() > 0 ? mass.maxCoeff() : 0.0f;
-  const int cells = params.histograms.shape_cells;
-  shapePatches(g.shape, cells, static_cast<float>(params.match.shape_reference), patches, patches_sq);
-  patch_norm2 = patches.rowwise().squaredNorm() / static_cast<float>(cells * cells);
+  cells = params.histograms.shape_cells;
+  rows = g.shape.rows;
+  cols = g.shape.cols;
   positions = g.grid.size();
+  CV_Assert(positions == rows * cols && cells % 2 == 1);
+  // The samples scaled and squared once, inside a frame of zeros as wide as half a window.
+  const int half = cells / 2;
+  const float reference = static_cast<float>(params.match.shape_reference);
+  shape.create(rows + 2 * half, cols + 2 * half);
+  shape_sq.create(shape.size());
+  shape.setTo(0.0f);
+  shape_sq.setTo(0.0f);
+  for (int r = 0; r < rows; ++r) {
+    const float* in = g.shape[r];
+    float* v = shape[r + half] + half;
+    float* v2 = shape_sq[r + half] + half;
+    for (int c = 0; c < cols; ++c) {
+      v[c] = in[c] / reference;
+      v2[c] = v[c] * v[c];
+    }
+  }
+}
+
+Eigen::VectorXf InputBank::correlate(const Eigen::Ref<const Eigen::VectorXf>& t, bool squares) const {
+  CV_Assert(t.size() == cells * cells);
+  Eigen::VectorXf out = Eigen::VectorXf::Zero(positions);
+  if (positions == 0) return out;
+  const cv::Mat1f& s = squares ? shape_sq : shape;
+  // Output row by output row (it stays in the first-level cache): each window row a adds its cells'
+  // weights times the framed grid row r + a shifted by b. Four window cells per pass over the output
+  // row (one load and store of it for four products); a group of cells whose weights are all 0 (a
+  // template's or an extent's outside) is left out.
+  using Row = Eigen::Map<const Eigen::VectorXf>;
+  std::vector<int> groups;  // window cell index of each group's first cell, groups of 4 within a row
+  for (int a = 0; a < cells; ++a)
+    for (int b = 0; b < cells; b += 4) {
+      const int i = a * cells + b, len = std::min(4, cells - b);
+      bool any = false;
+      for (int k = 0; k < len; ++k) any = any || t(i + k) != 0.0f;
+      if (any) groups.push_back(i);
+    }
+  const float* tw = t.data();
+  for (int r = 0; r < rows; ++r) {
+    Eigen::Map<Eigen::VectorXf> o(out.data() + static_cast<Eigen::Index>(r) * cols, cols);
+    for (const int i : groups) {
+      const int a = i / cells, b = i % cells, len = std::min(4, cells - b);
+      const float* g = s[r + a] + b;
+      const float* w = tw + i;
+      switch (len) {
+        case 4:
+          o += w[0] * Row(g, cols) + w[1] * Row(g + 1, cols) + w[2] * Row(g + 2, cols) + w[3] * Row(g + 3, cols);
+          break;
+        case 3:
+          o += w[0] * Row(g, cols) + w[1] * Row(g + 1, cols) + w[2] * Row(g + 2, cols);
+          break;
+        case 2:
+          o += w[0] * Row(g, cols) + w[1] * Row(g + 1, cols);
+          break;
+        default:
+          o += w[0] * Row(g, cols);
+          break;
+      }
+    }
+  }
+  return out;
+}
+
+Eigen::VectorXf InputBank::weightedWindows(const Eigen::Ref<const Eigen::VectorXf>& w, float floor) const {
+  CV_Assert(w.size() == positions);
+  Eigen::VectorXf out = Eigen::VectorXf::Zero(static_cast<Eigen::Index>(cells) * cells);
+  for (Eigen::Index p = 0; p < w.size(); ++p) {
+    const float wp = w(p);
+    if (!(wp > floor)) continue;
+    const int r = static_cast<int>(p / cols), c = static_cast<int>(p % cols);
+    for (int a = 0; a < cells; ++a)
+      out.segment(static_cast<Eigen::Index>(a) * cells, cells) += wp * Eigen::Map<const Eigen::VectorXf>(shape[r + a] + c, cells);
+  }
+  return out;
+}
+
+void InputBank::patchMatrix(RowMatrix& out, bool squares) const {
+  const cv::Mat1f& s = squares ? shape_sq : shape;
+  out.resize(positions, static_cast<Eigen::Index>(cells) * cells);
+  // Every window row a copy of one framed grid row's segment, each element written once; grid rows in
+  // parallel when OpenCV has several threads (cv::setNumThreads).
+  cv::parallel_for_(cv::Range(0, rows), [&](const cv::Range& range) {
+    for (int r = range.start; r < range.end; ++r)
+      for (int c = 0; c < cols; ++c) {
+        float* p = out.row(c + r * cols).data();
+        for (int a = 0; a < cells; ++a, p += cells) std::copy(s[r + a] + c, s[r + a] + c + cells, p);
+      }
+  });
 }
 
 }  // namespace neurodyn

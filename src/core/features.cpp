@@ -1,5 +1,6 @@
 #include "neurodyn/core/features.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <mutex>
@@ -159,17 +160,37 @@ void edgeMaps(const cv::Mat1f& channel, const cv::Mat1f& g, const cv::Mat1f& d, 
 FeatureMaps maskedMaps(const FeatureMaps& maps, const cv::Mat1b& keep) {
   if (keep.size() != maps.size()) throw Error("maskedMaps: the mask is not of the maps' size");
   FeatureMaps out = maps;
-  // The map where the mask lets it through, `none` elsewhere.
-  auto apply = [&keep](const cv::Mat1f& in, float none) {
+  // The mask's runs, once for all maps: per row, the ends of its alternately cut and kept runs, the
+  // first one cut (and empty where the row begins kept). A back-projection mask is one kept run a row.
+  std::vector<int> ends, row_start(keep.rows + 1, 0);
+  for (int y = 0; y < keep.rows; ++y) {
+    const uchar* m = keep[y];
+    bool kept = false;
+    for (int x = 0; x < keep.cols; ++x)
+      if ((m[x] != 0) != kept) {
+        ends.push_back(x);
+        kept = !kept;
+      }
+    ends.push_back(keep.cols);
+    row_start[y + 1] = static_cast<int>(ends.size());
+  }
+  // The map where the mask lets it through, `none` elsewhere: run by run, a copy or a fill.
+  auto apply = [&](const cv::Mat1f& in, float none) {
     if (in.empty()) return in;
     cv::Mat1f o;
     o.allocator = mapAllocator();
     o.create(in.size());
     for (int y = 0; y < in.rows; ++y) {
-      const uchar* m = keep[y];
       const float* a = in[y];
       float* b = o[y];
-      for (int x = 0; x < in.cols; ++x) b[x] = m[x] ? a[x] : none;
+      int x = 0;
+      bool kept = false;
+      for (int k = row_start[y]; k < row_start[y + 1]; ++k, kept = !kept) {
+        const int e = ends[k];
+        if (kept) std::copy(a + x, a + e, b + x);
+        else std::fill(b + x, b + e, none);
+        x = e;
+      }
     }
     return o;
   };

@@ -34,7 +34,11 @@ MatchResult FeedForwardMatcher::match(const GridFeatures& g, const FeatureMaps& 
   const RowMatrix hue_dot = in.hist[kHue] * m.hue;
   std::array<RowMatrix, 3> orient_dot;
   for (int c = 0; c < 3; ++c) orient_dot[c] = in.hist[kY + c] * m.orient[c];
-  const RowMatrix shape_dot = (in.patches * m.templates) / cells2;
+  // Every view at every turn against every window: one matrix product over the windows as rows.
+  RowMatrix patches;
+  in.patchMatrix(patches);
+  const RowMatrix shape_dot = (patches * m.templates) / cells2;
+  const Eigen::VectorXf patch_n = patches.rowwise().squaredNorm() / cells2;  // per cell
 
   // Shift and rotation: fused correlations, equation (6). (Subtracting each channel's mean over the
   // shifts, as equation (6) does for the dynamics, moves every score of a memory alike and leaves
@@ -48,7 +52,6 @@ MatchResult FeedForwardMatcher::match(const GridFeatures& g, const FeatureMaps& 
   std::vector<Eigen::Index> best_p(n), best_col(n);
   Eigen::MatrixXd sim(n, kChannels);
   const auto& hue_n = in.hist_norm2[kHue];
-  const auto& patch_n = in.patch_norm2;
   // Negative distance of view l (column col = l * rot + r) at grid cell pp, per channel (eq. 4).
   auto similarities = [&](int l, Eigen::Index pp, Eigen::Index col, double* out) {
     out[kHue] = -distanceFrom(hue_n(pp), m.hue_norm2(l), hue_dot(pp, l));

@@ -267,7 +267,7 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
       if (wsc(k) > 1e-4f) out.noalias() += wsc(k) * (to[k] * patch);
     return out;
   };
-  Eigen::VectorXf w(n), omega(n * rot);
+  Eigen::VectorXf w(n);
   for (int l = 0; l < n; ++l) {
     w(l) = allowed[l] ? static_cast<float>(wp[l]) : 0.0f;
   }
@@ -282,7 +282,21 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     for (int l = 1; l < n && predict; ++l) predict = memory.views()[l].label == memory.views()[0].label;
   }
   if (predict && w.sum() > 0) w /= w.sum();
-  for (int l = 0; l < n; ++l) omega.segment(l * rot, rot) = w(l) * wr;
+  // Every view turned by the rotation read-out, one column per view (cells^2 or bins x views): its
+  // template, extent and orientation histograms, each made in one pass over the memory's matrix
+  // (weighTurns). The backward pathway's prediction is these
+  // weighted by the neurons (the memory weighted by w(l) times the rotation read-out), and the
+  // pattern match compares each view with the input. Made on first use.
+  RowMatrix turned_template, turned_extent;
+  std::array<RowMatrix, 3> turned_orient;
+  bool turned_made = false;
+  auto turnedViews = [&] {
+    if (turned_made) return;
+    weighTurns(m.templates, wr, turned_template);
+    weighTurns(m.extents, wr, turned_extent);
+    for (int c = 0; c < 3; ++c) weighTurns(m.orient[c], wr, turned_orient[c]);
+    turned_made = true;
+  };
   const float cells2 = static_cast<float>(m.cells2);
   const auto& gs = dyn_.gamma_shift;
   const auto& gr = dyn_.gamma_rotation;
@@ -322,6 +336,13 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
       target_input_energy_ = Eigen::VectorXf::Zero(cells);
       const bool layout = !layout_grid_[0].empty();  // made only while the layout is on
       const float layout_cap = static_cast<float>(dyn_.layoutMissLimit());
+      // Every view taking part against every searched turn: many templates at once, where one matrix
+      // product over the windows as rows (made once per grid) costs about what a correlation per
+      // template does at 32 templates, and less at more.
+      if (gs[kShape] != 0) {
+        in.patchMatrix(search_patches_);
+        in.patchMatrix(search_patches_sq_, true);
+      }
       for (int l = 0; l < n; ++l) {
         if (!allowed[l]) continue;
         Eigen::MatrixXf corr = Eigen::MatrixXf::Zero(cells, turns);
@@ -332,8 +353,8 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
           // it): what lies around the object at a place neither helps nor hurts there. The input's
           // energy on those cells, e sum_i E_i h_i^2, is the view's and the turn's own.
           corr.noalias() += static_cast<float>(gs[kShape] / cells2) *
-                            (in.patches * RowMatrix(turned(m.templates, l)) -
-                             e * (in.patches_sq * RowMatrix(turned(m.extents, l))));
+                            (search_patches_ * RowMatrix(turned(m.templates, l)) -
+                             e * (search_patches_sq_ * RowMatrix(turned(m.extents, l))));
         }
         if (layout && m.has_layout[l]) {
           Eigen::MatrixXf lc(cells, turns);
@@ -404,10 +425,11 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     s_shift = (1 - turn_known) * s_turn;
   }
   if (turn_known > 0.001f) {
+    turnedViews();
     Eigen::VectorXf s_blend = static_cast<float>(gs[kHue]) * (in.hist[kHue] * (m.hue * w));
     for (int c = 0; c < 3; ++c)
-      s_blend += static_cast<float>(gs[kY + c]) * (in.hist[kY + c] * (m.orient[c] * omega));
-    s_blend += static_cast<float>(gs[kShape] / cells2) * (in.patches * bySize(m.to_size, m.templates * omega));
+      s_blend += static_cast<float>(gs[kY + c]) * (in.hist[kY + c] * (turned_orient[c] * w));
+    s_blend += static_cast<float>(gs[kShape] / cells2) * in.correlate(bySize(m.to_size, turned_template * w));
     // The paper's blend. The energy term grows with the pattern match's selectivity: while every
     // memory still has a vote the blend matches nothing exactly and pure correlation finds where the
     // features are; as one memory wins, the estimate sharpens to where that memory sits exactly.
@@ -416,7 +438,7 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
       Eigen::VectorXf energy = static_cast<float>(gs[kHue]) * in.hist_norm2[kHue];
       for (int c = 0; c < 3; ++c) energy += static_cast<float>(gs[kY + c]) * in.hist_norm2[kY + c];
       if (gs[kShape] != 0)
-        energy += static_cast<float>(gs[kShape] / cells2) * (in.patches_sq * bySize(m.to_size, m.extents * omega));
+        energy += static_cast<float>(gs[kShape] / cells2) * in.correlate(bySize(m.to_size, turned_extent * w), true);
       s_blend -= static_cast<float>(dyn_.shift_energy) * selectivity * energy;
     }
     s_shift += turn_known * s_blend;
@@ -437,16 +459,13 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
   // the grid, and there the weights are subnormal numbers, slow to multiply).
   std::array<Eigen::VectorXf, kHistogramChannels> f;
   for (int c = 0; c < kHistogramChannels; ++c) f[c] = Eigen::VectorXf::Zero(in.hist[c].cols());
-  Eigen::VectorXf fshape_input = Eigen::VectorXf::Zero(in.patches.cols());  // at the input's size
-  {
-    const float floor = 1e-9f * ws.maxCoeff();
-    for (Eigen::Index p = 0; p < ws.size(); ++p) {
-      const float wp_ = ws(p);
-      if (!(wp_ > floor)) continue;
-      for (int c = 0; c < kHistogramChannels; ++c) f[c].noalias() += wp_ * in.hist[c].row(p).transpose();
-      fshape_input.noalias() += wp_ * in.patches.row(p).transpose();
-    }
+  const float forward_floor = 1e-9f * ws.maxCoeff();
+  for (Eigen::Index p = 0; p < ws.size(); ++p) {
+    const float wp_ = ws(p);
+    if (!(wp_ > forward_floor)) continue;
+    for (int c = 0; c < kHistogramChannels; ++c) f[c].noalias() += wp_ * in.hist[c].row(p).transpose();
   }
+  const Eigen::VectorXf fshape_input = in.weightedWindows(ws, forward_floor);  // at the input's size
   const Eigen::VectorXf fshape = bySize(m.to_learned, fshape_input);  // at the learned size
   // The colour layout of the attended window (the grid's cell colours and rarities about the
   // shift read-out's places, weighted by it), for the rotation input and the pattern match.
@@ -573,7 +592,8 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     // large spreads the prediction where the object is not; by Cauchy-Schwarz the true size scores
     // highest. (Comparing each size on its own extent instead favours small sizes: a smaller region
     // holds only the object's self-similar middle.)
-    const Eigen::VectorXf b = m.templates * omega;
+    turnedViews();
+    const Eigen::VectorXf b = turned_template * w;
     for (int k = 0; k < sizes; ++k) {
       const Eigen::VectorXf bk = m.to_size[k] * b;
       const float bn = bk.norm();
@@ -624,18 +644,19 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     };
     // sim: the whole field, absolute distances (equation 4); sim_ext: each view's own extent.
     Eigen::MatrixXf sim(n, kChannels), sim_ext(n, kChannels);
+    turnedViews();
     for (int l = 0; l < n; ++l) {
-      const Eigen::VectorXf er = m.extents.middleCols(l * rot, rot) * wr;  // on the object, turned
-      const Eigen::VectorXf tr = m.templates.middleCols(l * rot, rot) * wr;
+      const Eigen::VectorXf er = turned_extent.col(l);  // on the object, turned
+      const Eigen::VectorXf tr = turned_template.col(l);
       sim(l, kHue) = -static_cast<float>((f[kHue] - m.hue.col(l)).norm());
       for (int c = 0; c < 3; ++c) {
-        const Eigen::VectorXf mr = m.orient[c].middleCols(l * rot, rot) * wr;
+        const Eigen::VectorXf mr = turned_orient[c].col(l);
         sim(l, kY + c) = -(f[kY + c] - mr).norm();
       }
       sim(l, kShape) = -(er.cwiseProduct(fshape - tr)).norm() / std::sqrt(cells2);  // per cell, as in the matcher
       if (on_extent) {
         sim_ext(l, kHue) = -relative(onCells(kHue, er), m.hue.col(l));
-        for (int c = 0; c < 3; ++c) sim_ext(l, kY + c) = -relative(onCells(kY + c, er), m.orient[c].middleCols(l * rot, rot) * wr);
+        for (int c = 0; c < 3; ++c) sim_ext(l, kY + c) = -relative(onCells(kY + c, er), turned_orient[c].col(l));
         sim_ext(l, kShape) = -relative(er.cwiseProduct(fshape), er.cwiseProduct(tr));
       }
     }

@@ -185,5 +185,17 @@ TEST(MaskedMaps, KeepInsideAndNothingOutside) {
         ASSERT_EQ(cut.shape(y, x), keep(y, x) ? maps.shape(y, x) : 0.0f);
       }
   EXPECT_EQ(cut.id, maps.id);
+  // A speckled mask (many runs a row, kept and cut at either end, any non-zero value keeps).
+  cv::Mat1b speckle(maps.size());
+  cv::randu(speckle, 0, 3);
+  speckle.col(0).setTo(1);
+  speckle.col(speckle.cols - 1).setTo(0);
+  const FeatureMaps cut2 = maskedMaps(maps, speckle);
+  for (int c = 0; c < kHistogramChannels; ++c)
+    for (int y = 0; y < speckle.rows; ++y)
+      for (int x = 0; x < speckle.cols; ++x) {
+        ASSERT_EQ(cut2.channel(c)(y, x), speckle(y, x) ? maps.channel(c)(y, x) : kNoFeature) << c << " " << x << ", " << y;
+        ASSERT_EQ(cut2.shape(y, x), speckle(y, x) ? maps.shape(y, x) : 0.0f);
+      }
   EXPECT_THROW(maskedMaps(maps, cv::Mat1b(3, 3, uchar(255))), Error);
 }

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -183,27 +184,43 @@ TEST(RecursiveGridHistograms, SampleGridModesAgree) {
   EXPECT_EQ(cv::norm(fast.shape, exact.shape, cv::NORM_INF), 0.0);
 }
 
-// The input bank's shape patches (every grid cell's cells x cells window of the sampled shape map,
-// zero outside the grid, / shape_reference) and their squares hold exactly the values of that
-// definition, on grids narrower and wider than a window, at every border.
+namespace {
+
+// A grid of `size` with shape samples in [0, 3), for the input bank's tests.
+GridFeatures shapeGrid(cv::Size size, const Params& p, unsigned seed) {
+  GridFeatures g;
+  g.grid.cols = size.width;
+  g.grid.rows = size.height;
+  g.grid.x0 = g.grid.y0 = 2.0;
+  g.grid.step = 4.0;
+  for (int c = 0; c < kHistogramChannels; ++c) g.hist[c] = cv::Mat1f(size.area(), channelBins(c, p.histograms), 0.25f);
+  g.shape = cv::Mat1f(size);
+  cv::RNG rng(seed);
+  rng.fill(g.shape, cv::RNG::UNIFORM, 0.0f, 3.0f);
+  g.map_size = cv::Size(size.width * 4, size.height * 4);
+  return g;
+}
+
+const cv::Size kBankSizes[] = {cv::Size(80, 60), cv::Size(7, 5), cv::Size(16, 16), cv::Size(1, 20)};
+
+}  // namespace
+
+// The input bank's shape windows (every grid cell's cells x cells window of the sampled shape map,
+// zero outside the grid, / shape_reference) as matrix rows, and their squares, hold exactly the
+// values of that definition, on grids narrower and wider than a window, at every border.
 TEST(InputBank, ShapePatchesAreTheirDefinitionExactly) {
-  for (const cv::Size size : {cv::Size(80, 60), cv::Size(7, 5), cv::Size(16, 16), cv::Size(1, 20)}) {
+  for (const cv::Size size : kBankSizes) {
     Params p;
-    GridFeatures g;
-    g.grid.cols = size.width;
-    g.grid.rows = size.height;
-    g.grid.x0 = g.grid.y0 = 2.0;
-    g.grid.step = 4.0;
-    for (int c = 0; c < kHistogramChannels; ++c) g.hist[c] = cv::Mat1f(size.area(), channelBins(c, p.histograms), 0.25f);
-    g.shape = cv::Mat1f(size);
-    cv::randu(g.shape, 0.0f, 3.0f);
-    g.map_size = cv::Size(size.width * 4, size.height * 4);
+    const GridFeatures g = shapeGrid(size, p, 7);
     const InputBank in(g, p);
     const int cells = p.histograms.shape_cells, half = cells / 2;
     const float ref = static_cast<float>(p.match.shape_reference);
-    ASSERT_EQ(in.patches.rows(), size.area());
-    ASSERT_EQ(in.patches.cols(), cells * cells);
-    ASSERT_EQ(in.patches_sq.rows(), size.area());
+    RowMatrix patches, squares;
+    in.patchMatrix(patches);
+    in.patchMatrix(squares, true);
+    ASSERT_EQ(patches.rows(), size.area());
+    ASSERT_EQ(patches.cols(), cells * cells);
+    ASSERT_EQ(squares.rows(), size.area());
     int differ = 0;
     for (int r = 0; r < size.height; ++r)
       for (int c = 0; c < size.width; ++c)
@@ -212,13 +229,87 @@ TEST(InputBank, ShapePatchesAreTheirDefinitionExactly) {
             const int rr = r + i - half, cc = c + j - half;
             const float v = rr >= 0 && rr < size.height && cc >= 0 && cc < size.width ? g.shape(rr, cc) / ref : 0.0f;
             const int row = c + r * size.width, col = j + i * cells;
-            differ += in.patches(row, col) != v;
-            differ += in.patches_sq(row, col) != v * v;
+            differ += patches(row, col) != v;
+            differ += squares(row, col) != v * v;
           }
     EXPECT_EQ(differ, 0) << size;
-    for (int k = 0; k < size.area(); ++k)
-      EXPECT_FLOAT_EQ(in.patch_norm2(k), in.patches.row(k).squaredNorm() / float(cells * cells));
   }
+}
+
+// The correlation of a template with the grid is the product of the windows' matrix with it: within
+// float rounding of the 225-term sums, 1e-5 of the sum of the terms' magnitudes at each place. The
+// templates: dense random, and an extent's kind (ones on a disc, zeros around it, which are left out).
+TEST(InputBank, CorrelationIsTheWindowsTimesTheTemplate) {
+  const Params p;
+  const int cells = p.histograms.shape_cells, half = cells / 2;
+  Eigen::VectorXf dense(cells * cells), disc(cells * cells);
+  cv::RNG rng(3);
+  for (int i = 0; i < cells * cells; ++i) {
+    dense(i) = rng.uniform(-1.0f, 2.0f);
+    const int dy = i / cells - half, dx = i % cells - half;
+    disc(i) = dx * dx + dy * dy <= 25 ? 1.0f : 0.0f;
+  }
+  for (const cv::Size size : kBankSizes) {
+    const InputBank in(shapeGrid(size, p, 11), p);
+    for (const bool squares : {false, true}) {
+      RowMatrix patches;
+      in.patchMatrix(patches, squares);
+      for (const Eigen::VectorXf& t : {dense, disc}) {
+        const Eigen::VectorXf want = patches * t, got = in.correlate(t, squares);
+        const Eigen::VectorXf scale = patches.cwiseAbs() * t.cwiseAbs();
+        ASSERT_EQ(got.size(), want.size());
+        float worst = 0;
+        for (Eigen::Index k = 0; k < want.size(); ++k)
+          worst = std::max(worst, std::abs(got(k) - want(k)) / std::max(scale(k), 1e-30f));
+        EXPECT_LT(worst, 1e-5f) << size << (squares ? " squares" : "");
+      }
+    }
+  }
+}
+
+// The weighted sum of the windows is the windows' matrix transposed times the weights, term by term
+// in the order of the places, so bit for bit; the places at or below the floor are left out.
+TEST(InputBank, WeightedWindowsAreTheTransposedProductExactly) {
+  const Params p;
+  for (const cv::Size size : kBankSizes) {
+    const InputBank in(shapeGrid(size, p, 5), p);
+    RowMatrix patches;
+    in.patchMatrix(patches);
+    Eigen::VectorXf w(size.area());
+    cv::RNG rng(9);
+    for (Eigen::Index k = 0; k < w.size(); ++k) w(k) = rng.uniform(0, 4) == 0 ? 0.0f : rng.uniform(0.0f, 1.0f);
+    const float floor = 0.3f;
+    Eigen::VectorXf want = Eigen::VectorXf::Zero(patches.cols());
+    for (Eigen::Index k = 0; k < w.size(); ++k)
+      if (w(k) > floor) want.noalias() += w(k) * patches.row(k).transpose();
+    EXPECT_TRUE(in.weightedWindows(w, floor) == want) << size;
+  }
+}
+
+// Each view's turns weighted by the rotation read-out are that view's block of columns times the
+// read-out (bit for bit: the same dot products), and the neurons' blend of them is the whole matrix
+// times the weights of every column, w(l) times the read-out, within float rounding (1e-5 of the
+// terms' magnitudes).
+TEST(WeighTurns, AreEachViewsColumnsTimesTheReadout) {
+  const int views = 37, rot = 32, rows = 225;
+  cv::RNG rng(4);
+  RowMatrix mat(rows, views * rot);
+  for (Eigen::Index i = 0; i < mat.size(); ++i) mat.data()[i] = rng.uniform(0.0f, 1.0f);
+  Eigen::VectorXf wr(rot), w(views);
+  for (int r = 0; r < rot; ++r) wr(r) = rng.uniform(0.0f, 1.0f);
+  for (int l = 0; l < views; ++l) w(l) = rng.uniform(0.0f, 1.0f);
+  RowMatrix out;
+  weighTurns(mat, wr, out);
+  ASSERT_EQ(out.rows(), rows);
+  ASSERT_EQ(out.cols(), views);
+  for (int l = 0; l < views; ++l) {
+    const Eigen::VectorXf want = mat.middleCols(l * rot, rot) * wr;
+    EXPECT_TRUE(Eigen::VectorXf(out.col(l)) == want) << l;
+  }
+  Eigen::VectorXf omega(views * rot);
+  for (int l = 0; l < views; ++l) omega.segment(l * rot, rot) = w(l) * wr;
+  const Eigen::VectorXf blend = out * w, want = mat * omega, scale = mat.cwiseAbs() * omega.cwiseAbs();
+  EXPECT_LT(((blend - want).cwiseAbs().array() / scale.array()).maxCoeff(), 1e-5f);
 }
 
 // A bank assigned a grid of another size and then this one holds what a bank made for this one does.
@@ -246,9 +337,11 @@ TEST(InputBank, AssignedAfterAnotherGridEqualsAFreshOne) {
     EXPECT_TRUE(reused.hist[c] == fresh.hist[c]) << c;
     EXPECT_TRUE(reused.hist_norm2[c] == fresh.hist_norm2[c]) << c;
   }
-  EXPECT_TRUE(reused.patches == fresh.patches);
-  EXPECT_TRUE(reused.patches_sq == fresh.patches_sq);
-  EXPECT_TRUE(reused.patch_norm2 == fresh.patch_norm2);
+  ASSERT_EQ(reused.shape.size(), fresh.shape.size());
+  EXPECT_EQ(cv::norm(reused.shape, fresh.shape, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(reused.shape_sq, fresh.shape_sq, cv::NORM_INF), 0.0);
+  EXPECT_EQ(reused.rows, fresh.rows);
+  EXPECT_EQ(reused.cols, fresh.cols);
   EXPECT_EQ(reused.max_mass, fresh.max_mass);
   EXPECT_EQ(reused.positions, fresh.positions);
 }

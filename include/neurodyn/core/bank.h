@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
 
 #include "neurodyn/core/memory.h"
 #include "neurodyn/core/params.h"
@@ -57,21 +58,44 @@ private:
 };
 
 /// One input image's grid, prepared.
+///
+/// The shape channel is compared through each grid cell's window: the cells x cells shape samples
+/// centred on it (row-major, zero where it leaves the grid), divided by shape_reference. Products of
+/// those windows with a template are 2-D correlations over the small grid, computed from the grid
+/// itself (`correlate`, `weightedWindows`); the windows as rows of one matrix (positions x cells^2,
+/// several MB at 640 x 480) are made only where many templates meet them at once (`patchMatrix`).
 struct InputBank {
   std::array<RowMatrix, kHistogramChannels> hist;   ///< positions x bins, ^power
   std::array<Eigen::VectorXf, kHistogramChannels> hist_norm2;
-  RowMatrix patches;                                ///< positions x cells^2, / shape_reference
-  RowMatrix patches_sq;                             ///< patches squared cell by cell
+  /// The shape samples / shape_reference, and their squares, framed by cells / 2 zeros on every side:
+  /// (rows + cells - 1) x (cols + cells - 1); grid cell (r, c)'s window starts at (r, c).
+  cv::Mat1f shape, shape_sq;
   float max_mass = 0;  ///< the largest histogram mass (hue and orientation) over the grid cells
-  Eigen::VectorXf patch_norm2;                      ///< per cell: squared norm / cells^2
   int positions = 0;
+  int rows = 0, cols = 0, cells = 0;  ///< the grid's size and the window's side [grid cells]
 
   InputBank() = default;
   InputBank(const GridFeatures& grid, const Params& params);
   /// Everything recomputed for `grid` in the storage already held: a stream of frames of one size
-  /// allocates (and faults in) nothing new; the patches alone are several MB at 640 x 480.
+  /// allocates (and faults in) nothing new.
   void assign(const GridFeatures& grid, const Params& params);
+
+  /// Every window (of the squared samples with `squares`) weighted by template `t` (cells^2,
+  /// row-major) and summed: out(p) = sum_i t_i window_p(i), positions long; the 2-D correlation of
+  /// the template with the grid.
+  Eigen::VectorXf correlate(const Eigen::Ref<const Eigen::VectorXf>& t, bool squares = false) const;
+  /// The windows weighted by the places' weights and summed: sum_p w_p window_p (cells^2), over the
+  /// places whose weight is above `floor` only (in the order of the places).
+  Eigen::VectorXf weightedWindows(const Eigen::Ref<const Eigen::VectorXf>& w, float floor) const;
+  /// The windows as the rows of `out` (positions x cells^2; of the squares with `squares`), written
+  /// into the storage `out` holds when its size fits.
+  void patchMatrix(RowMatrix& out, bool squares = false) const;
 };
+
+/// Every view's turns weighted by `weights` (one per rotation, the rotation read-out) and summed:
+/// out(i, l) = sum_r mat(i, l * R + r) weights(r), for a matrix of the memory bank's column layout
+/// (views * R columns, R = weights.size()); one pass over `mat`, written into `out`'s storage.
+void weighTurns(const RowMatrix& mat, const Eigen::Ref<const Eigen::VectorXf>& weights, RowMatrix& out);
 
 /// Distance from squared norms and a dot product: sqrt(|a|^2 + |b|^2 - 2 a.b), never negative.
 inline double distanceFrom(double a2, double b2, double dot) {

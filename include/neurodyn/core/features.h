@@ -66,7 +66,8 @@ struct FeatureMaps {
 FeatureMaps computeFeatures(const cv::Mat& image, const FeatureParams& params);
 
 /// The maps with no feature outside `keep` (CV_8U of the maps' size, non-zero = kept): hue and
-/// orientation kNoFeature there, shape 0; one pass per map, into mapAllocator()'s blocks. Empty maps
+/// orientation kNoFeature there, shape 0; one pass per map, copying and filling the mask's runs, into
+/// mapAllocator()'s blocks. Empty maps
 /// (a mono input's hue, Cr and Cb) stay empty; the magnitudes are shared, not cut (nothing after the
 /// feature maps reads them), and so are the intensities (the colour layout is read while searching,
 /// before any mask). Throws neurodyn::Error for a mask of another size.

@@ -142,6 +142,9 @@ private:
   // unweighted; empty: none), for the pattern match while the turn is searched.
   std::vector<Eigen::VectorXf> layout_best_;
   Eigen::VectorXf target_input_energy_;
+  // The grid's windows and their squares as matrix rows (InputBank::patchMatrix) for that search,
+  // made with its correlations and kept as storage for the next grid's.
+  RowMatrix search_patches_, search_patches_sq_;
   std::uint64_t target_cache_serial_ = 0, target_cache_revision_ = 0;
   int target_cache_stride_ = 0;
   std::string target_cache_label_;
