@@ -165,10 +165,7 @@ void SceneTracker::track(const FeatureMaps& maps, const Memory& memory) {
     // Where it fits at its place about as well as anywhere in the window, it stays where the last
     // decision put it (a still object keeps the recogniser's read-out; a neighbour touching it does
     // not pull it over); it moves only to a clearly better fit.
-    RefineParams here_rp = rp;
-    here_rp.min_score = -1;
-    here_rp.search_cells = 0.5;
-    const double here = refinePosition(maps.shape, t, step, maps.toMap(e.position), here_rp).score;
+    const double here = fitHere(e, t, maps);
     const bool stays = here >= scene_.track_fit && !(r.valid && r.score > here + kTrackMoveMargin);
     if (!stays && !(r.valid && r.score >= scene_.track_fit)) {
       if (e.state == EntryState::kTracked) e.missed = true;
@@ -190,6 +187,15 @@ void SceneTracker::track(const FeatureMaps& maps, const Memory& memory) {
     if (e.confirmations >= 2) e.last_visit = clock_;
     e.missed = false;
   }
+}
+
+// How well an entry's view, turned as last confirmed (template t), fits the input's shape map at its
+// place, within half a grid cell (normalised correlation, -1..1).
+double SceneTracker::fitHere(const SceneEntry& e, const cv::Mat1f& t, const FeatureMaps& maps) const {
+  RefineParams rp = params_.refine;
+  rp.min_score = -1;
+  rp.search_cells = 0.5;
+  return refinePosition(maps.shape, t, params_.histograms.grid_step, maps.toMap(e.position), rp).score;
 }
 
 int SceneTracker::freeInstance(const std::string& label) const {
@@ -341,6 +347,20 @@ bool SceneTracker::list(const Estimate& est, const FeatureMaps& maps, const Memo
     double best = 0;
     for (SceneEntry& e : entries_) {
       if (e.label != est.label || !(e.missed || e.state == EntryState::kLost)) continue;
+      const double d = cellsApart(e.position, est.position, maps);
+      if (!same || d < best) best = d, same = &e;
+    }
+  }
+  if (!same) {
+    // An entry of its label that tracking still holds but whose view no longer fits where it stands:
+    // that object, moved farther between two tracking fits than their window reaches (a fast push,
+    // or frames far apart); the nearest of them follows it. A second instance leaves the first one
+    // fitting at its place, and gets an entry of its own.
+    double best = 0;
+    for (SceneEntry& e : entries_) {
+      if (e.label != est.label || e.state != EntryState::kTracked) continue;
+      const cv::Mat1f t = templateOf(e.view, e.angle_deg, e.scale, memory);
+      if (t.empty() || fitHere(e, t, maps) >= scene_.track_fit) continue;
       const double d = cellsApart(e.position, est.position, maps);
       if (!same || d < best) best = d, same = &e;
     }

@@ -234,6 +234,35 @@ TEST(Scene, MovedObjectKeepsItsEntry) {
   EXPECT_LT(cv::norm(after->position - at), 10.0) << "at " << after->position << ", the object at " << at;
 }
 
+// An object moved farther between two tracking fits than their window reaches (frames far apart on
+// a slow computer), found by the search before tracking or a revisit has missed it: the entry follows
+// it, no second entry is made; the other object's entry stays where it is.
+TEST(Scene, JumpBeyondTrackingKeepsItsEntry) {
+  Params p;
+  p.scene.track_period = 60;     // no tracking fit after the listing ...
+  p.scene.revisit_period = 1e3; // ... and no revisit: only the search sees the move
+  const Memory memory = learnAll(p);
+  SceneTracker t(p);
+  const double dt = p.dynamics.dt;
+  runStill(t, computeFeatures(scene({{0, {110, 120}, 0}, {2, {280, 280}, 0}}), p.features), memory, 600, dt);
+  ASSERT_EQ(t.entries().size(), 2u);
+  const int id = findLabel(t, "red-L")->id;
+  const int other = findLabel(t, "yellow-triangle")->id;
+  const cv::Point2d at(270, 110);  // 160 px: many cells beyond same_place_cells and track_cells
+  const double step_px = p.histograms.grid_step * p.features.downsample;
+  ASSERT_GT(cv::norm(at - t.entry(id)->position), 2 * p.scene.same_place_cells * step_px);
+  const FeatureMaps maps = computeFeatures(scene({{0, at, 0}, {2, {280, 280}, 0}}), p.features);
+  for (int i = 0; i < 600 && cv::norm(t.entry(id)->position - at) > step_px; ++i) {
+    t.step(maps, memory, dt, kClockDt);
+    ASSERT_NE(t.entry(id), nullptr) << "iteration " << i;
+  }
+  EXPECT_LT(cv::norm(t.entry(id)->position - at), step_px) << "the entry followed it: " << t.entry(id)->position;
+  runStill(t, maps, memory, 600, dt);
+  EXPECT_EQ(t.entries().size(), 2u) << "one entry per object";
+  ASSERT_NE(t.entry(other), nullptr);
+  EXPECT_LT(cv::norm(t.entry(other)->position - cv::Point2d(280, 280)), step_px);
+}
+
 // Two instances of one object are two entries.
 TEST(Scene, TwoInstancesAreTwoEntries) {
   const Params p;

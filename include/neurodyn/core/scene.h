@@ -148,6 +148,7 @@ private:
   /// The view's shape template of `e`, turned and sized as last confirmed; empty without one.
   cv::Mat1f templateOf(int view, double angle_deg, double scale, const Memory& memory) const;
   void track(const FeatureMaps& maps, const Memory& memory);
+  double fitHere(const SceneEntry& e, const cv::Mat1f& t, const FeatureMaps& maps) const;
 
   Params params_;
   SceneParams scene_;
