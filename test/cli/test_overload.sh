@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The recogniser on a starved computer: launch/recognizer.launch with its defaults (an input queue of
-# one, no bond) but ten iterations a frame, the launch and every process it starts pinned to one core
+# one, no bond) but thirty iterations a frame, the launch and every process it starts pinned to one core
 # that three busy processes share (the recogniser gets about a quarter of it), fed a rendered picture from the other core faster
 # than it can answer. test/cli/overload_probe.py checks that it answers the newest frame, that its
 # latency stays bounded, that it keeps recognising and that it is not unloaded; this script checks that
@@ -32,10 +32,11 @@ pids+=($!)
 for _ in $(seq 100); do rosparam list > /dev/null 2>&1 && break; sleep 0.2; done
 for _ in 1 2 3; do taskset -c "$core" bash -c 'while :; do :; done' & pids+=($!); done
 echo "recogniser and 3 busy processes on core $core of $ncpu; the probe on $other"
-# Ten iterations a frame: the recogniser then answers well below the probe's top feeding rate (100 Hz)
-# however fast one iteration gets, so that the feed overloads it.
+# Thirty iterations a frame: the recogniser then answers well below the probe's top feeding rate
+# (100 Hz), so that the feed overloads it. (At ten, one view's frame takes about 13 ms on the starved core,
+# about 79 Hz: a 100 Hz feed does not overload it.)
 taskset -c "$core" roslaunch neurodyn recognizer.launch image:=/overload/image memory_dir:="$tmp/memory" \
-  iterations_per_frame:=10 > "$tmp/launch.log" 2>&1 &
+  iterations_per_frame:=30 > "$tmp/launch.log" 2>&1 &
 launch=$!
 pids+=("$launch")
 for _ in $(seq 120); do rosservice list 2>/dev/null | grep -q '^/recognizer/learn$' && break; sleep 0.5; done
