@@ -52,6 +52,7 @@ dynamics:                    # the recurrent loop, paper II-D to II-F; times in 
   layout_miss_cap: 0.5       # a cell that does not fit costs at most this times the tolerance
   layout_y_weight: 1.0       # weight of Y against Cr and Cb in the cell difference (0: colour only)
   layout_common_fraction: 0.05  # a fit counts fully if at most this fraction of the input shares its colour, less if more do (0: always fully)
+  hue_common_fraction: 0.0   # pattern match: a hue bin counts fully if at most this fraction of the pixels around the attended window has it, less if more do (0: every bin alike)
   pattern_on_extent: false   # true: the pattern match reads the input on each view's own extent only
   forward_power: 8.0         # forward pathway weighted by (shift read-out)^power, L1-normalised
   evidence_fraction: 0.25    # inputs weaken below this fraction of a memory's feature mass (0: off)

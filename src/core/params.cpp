@@ -128,6 +128,7 @@ void describe(Params& p, Visitor& v) {
   v.key("layout_miss_cap", d.layout_miss_cap);
   v.key("layout_y_weight", d.layout_y_weight);
   v.key("layout_common_fraction", d.layout_common_fraction);
+  v.key("hue_common_fraction", d.hue_common_fraction);
   v.key("pattern_on_extent", d.pattern_on_extent);
   v.key("forward_power", d.forward_power);
   v.key("rotation_after_shift", d.rotation_after_shift);
@@ -353,6 +354,7 @@ void validate(const Params& p) {
   require(d.layout_miss_cap >= 0 && std::isfinite(d.layout_miss_cap), "dynamics.layout_miss_cap >= 0");
   require(d.layout_y_weight >= 0 && d.layout_y_weight <= 10, "dynamics.layout_y_weight in [0, 10]");
   require(d.layout_common_fraction >= 0 && d.layout_common_fraction < 1, "dynamics.layout_common_fraction in [0, 1)");
+  require(d.hue_common_fraction >= 0 && d.hue_common_fraction < 1, "dynamics.hue_common_fraction in [0, 1)");
   require(d.backprojection_turn_deg >= 0 && d.backprojection_turn_deg <= 45, "dynamics.backprojection_turn_deg in [0, 45]");
   for (const auto* t : {&d.shift, &d.rotation, &d.scale})
     for (const auto* f : {&t->layer1, &t->layer2})

@@ -234,6 +234,14 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
       for (auto& g : layout_grid_) g.release();
       layout_rarity_.release();
     }
+    if (dyn_.hue_common_fraction > 0 && !source.hue.empty()) {
+      const cv::Mat1f h = cellHistograms(source.hue, FeatureMaps::range(kHue), params_.histograms.hue_bins, grid_->grid);
+      hue_cells_ = Eigen::Map<const RowMatrix>(h.ptr<float>(), h.rows, h.cols);
+      hue_total_ = hue_cells_.colwise().sum();
+      hue_pixels_ = static_cast<float>(source.hue.total());
+    } else {
+      hue_cells_.resize(0, 0);
+    }
     grid_source_ = maps.id;
     grid_mask_ = mask_.empty() ? cv::Mat1b() : mask_.clone();
     ++grid_serial_;
@@ -626,6 +634,33 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
       });
     }
     const float power = static_cast<float>(params_.match.histogram_power);
+    // The hue weights: how rare each hue is around the attended window (the grid's pixels outside it),
+    // so that the hues the surroundings are full of (a textured table) count less in the comparison
+    // and the object's own hues, inside the window, keep their weight (on a plain background all do).
+    Eigen::VectorXf hue_rarity;
+    if (hue_cells_.rows() == in.positions && f[kHue].size() % hue_cells_.cols() == 0) {
+      Eigen::RowVectorXf inside = Eigen::RowVectorXf::Zero(hue_cells_.cols());
+      float cells_in = 0;
+      const float wsum = forAttendedWindow(ws, grid.grid.cols, grid.grid.rows, tcells, [&](float wp_, int, int q) {
+        inside += wp_ * hue_cells_.row(q);
+        cells_in += wp_;
+      });
+      if (wsum > 0) {
+        inside /= wsum;
+        // A fraction of a surround at least as large as the window: where the window covers most of
+        // the picture, the few pixels outside it say little about what the scene is full of.
+        const float pixels_in = (cells_in / wsum) * hue_pixels_ / static_cast<float>(in.positions);
+        const float pixels_out = std::max(hue_pixels_ - pixels_in, pixels_in);
+        const double log_common = std::log(dyn_.hue_common_fraction);
+        const Eigen::Index bins = hue_cells_.cols();
+        hue_rarity.resize(f[kHue].size());
+        for (Eigen::Index b = 0; b < bins; ++b) {
+          const double out = std::max(1.0, static_cast<double>(hue_total_(b) - inside(b)));
+          const double r = std::clamp(std::log(out / std::max(1.0f, pixels_out)) / log_common, 0.0, 1.0);
+          for (Eigen::Index k = 0; k < hue_rarity.size() / bins; ++k) hue_rarity(k * bins + b) = static_cast<float>(r);
+        }
+      }
+    }
     // Channel c's forward vector on the cells weighted by `on` (cells^2): per extent, then ^power.
     auto onCells = [&](int c, const Eigen::VectorXf& on) {
       const int bins = static_cast<int>(window[c].cols());
@@ -648,7 +683,9 @@ Estimate Recognizer::step(const FeatureMaps& maps, const Memory& memory, double 
     for (int l = 0; l < n; ++l) {
       const Eigen::VectorXf er = turned_extent.col(l);  // on the object, turned
       const Eigen::VectorXf tr = turned_template.col(l);
-      sim(l, kHue) = -static_cast<float>((f[kHue] - m.hue.col(l)).norm());
+      sim(l, kHue) = hue_rarity.size() == f[kHue].size()
+                         ? -(hue_rarity.cwiseProduct(f[kHue] - m.hue.col(l))).norm()
+                         : -static_cast<float>((f[kHue] - m.hue.col(l)).norm());
       for (int c = 0; c < 3; ++c) {
         const Eigen::VectorXf mr = turned_orient[c].col(l);
         sim(l, kY + c) = -(f[kY + c] - mr).norm();

@@ -60,15 +60,18 @@ TEST(Params, MistakesAreNamed) {
   EXPECT_THROW(loadParams("/nonexistent/params.yaml"), Error);
 }
 
-// config/cluttered.yaml is an overlay of the defaults: the view search with the colour layout.
+// config/cluttered.yaml is an overlay of the defaults: the view search with the colour layout, and
+// the pattern match's hues weighted by their rarity around the attended place.
 TEST(Params, TheClutteredConfigTurnsOnTheViewSearchWithTheLayout) {
   const Params p = loadParams(std::string(NEURODYN_SOURCE_DIR) + "/config/cluttered.yaml");
   EXPECT_TRUE(p.dynamics.view_search);
   EXPECT_GT(p.dynamics.layout_search_gain, 0.0);
   EXPECT_GT(p.dynamics.layout_pattern_gain, 0.0);
   EXPECT_GT(p.dynamics.layout_rotation_gain, 0.0);
+  EXPECT_GT(p.dynamics.hue_common_fraction, 0.0);
   Params q = p;
   q.dynamics.view_search = false;
   q.dynamics.layout_search_gain = q.dynamics.layout_pattern_gain = q.dynamics.layout_rotation_gain = 0.0;
+  q.dynamics.hue_common_fraction = 0.0;
   EXPECT_EQ(toYaml(q), toYaml(Params())) << "nothing else differs from the defaults";
 }

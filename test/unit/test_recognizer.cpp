@@ -316,3 +316,36 @@ TEST(Recognizer, TheColourLayoutTellsAHalfTurnApart) {
   EXPECT_EQ(e.label, "halves");
   EXPECT_LT(std::abs(wrapDegrees(e.angle_deg - 180.0)), 15.0) << "read as " << e.angle_deg;
 }
+
+// In the pattern match the hues are weighted by how rare they are around the attended window
+// (dynamics.hue_common_fraction): a view does not win for the hue of the table it stands on. Two pale
+// boxes, one with a blue label and one with a red one, learned on black; the blue-labelled box on a
+// red table. Compared bin by bin alike, the red label explains part of the table's red, and the
+// red-labelled box is named.
+TEST(Recognizer, AHueTheSurroundIsFullOfDoesNotNameAView) {
+  const cv::Scalar pale(200, 205, 210), red(40, 40, 190), blue(200, 80, 40);
+  auto labelled = [&](cv::Size canvas, cv::Point c, cv::Scalar label, cv::Scalar table) {
+    cv::Mat img(canvas, CV_8UC3, table);
+    cv::rectangle(img, cv::Rect(c.x - 40, c.y - 30, 80, 60), pale, cv::FILLED);
+    cv::rectangle(img, cv::Rect(c.x - 20, c.y - 12, 40, 24), label, cv::FILLED);
+    return img;
+  };
+  const cv::Point at(150, 140);
+  const cv::Mat scene = labelled({320, 320}, at, blue, red);
+  for (const double fraction : {0.0, 0.02}) {
+    Params p;
+    p.dynamics.hue_common_fraction = fraction;
+    Memory memory(p);
+    memory.learn(labelled({256, 256}, {128, 128}, blue, cv::Scalar::all(0)), "blue label", {128, 128});
+    memory.learn(labelled({256, 256}, {128, 128}, red, cv::Scalar::all(0)), "red label", {128, 128});
+    Recognizer rec(p);
+    const Estimate e = runToDecision(rec, computeFeatures(scene, p.features), memory);
+    ASSERT_TRUE(e.decided) << "hue_common_fraction " << fraction;
+    if (fraction > 0) {
+      EXPECT_EQ(e.label, "blue label");
+      EXPECT_LT(cv::norm(e.position - cv::Point2d(at)), p.histograms.grid_step * p.features.downsample);
+    } else {
+      EXPECT_EQ(e.label, "red label") << "every hue alike: the table's red names the red label";
+    }
+  }
+}

@@ -217,6 +217,15 @@ struct DynamicsParams {
   /// (colourRarity), so that a view of a colour the scene is full of (a pale object, a pale table) does
   /// not win wherever that colour lies. A miss counts fully. 0: every fit counts fully. In [0, 1).
   double layout_common_fraction = 0.05;
+  /// The pattern match's hue histograms compared bin by bin weighted by how rare the bin's hue is
+  /// around the attended window: with p the fraction of the pixels outside the window (the shape
+  /// template's cells about the shift read-out) that have the hue, the weight log(p) / log(fraction)
+  /// clamped to [0, 1] (fully at most this fraction, nothing if all). The hues a textured table or a
+  /// cluttered scene is full of then do not decide which object is there, while the object's own
+  /// hues, inside the window, keep their weight. The surround counts as at least as large as the
+  /// window (a window that covers most of the picture leaves too few pixels outside to tell).
+  /// 0: every bin alike. In [0, 1).
+  double hue_common_fraction = 0.0;
   /// Whether any comparison reads the colour layout.
   bool layoutOn() const { return layout_search_gain > 0 || layout_pattern_gain > 0 || layout_rotation_gain > 0; }
   /// The largest squared cell difference a miss counts with [intensity^2].

@@ -124,6 +124,11 @@ private:
   // empty when the layout is off or the maps carry no intensities.
   std::array<cv::Mat1f, 3> layout_grid_;
   cv::Mat1f layout_rarity_;  // colourRarity of layout_grid_ (empty: every fit counts fully)
+  // The grid's hue pieces (cellHistograms of the hue map: positions x hue bins), their sum and the map's
+  // pixel count, for the pattern match's hue weights (empty: off).
+  RowMatrix hue_cells_;
+  Eigen::RowVectorXf hue_total_;
+  float hue_pixels_ = 0;
   RowMatrix window_gauss_;  // template cells^2 x extents: the fields' Gaussian at each cell's centre
   // The last precise read-out (refine.h) and what it was made from: maps, view, angle.
   struct {
