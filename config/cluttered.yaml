@@ -5,7 +5,8 @@
 #   roslaunch neurodyn recognizer.launch config:=$(rospack find neurodyn)/config/cluttered.yaml
 #   evaluate --config config/cluttered.yaml ...
 # What it gains and costs (clutter and touching objects against depth turns, a change of size and
-# time per new frame): doc/evaluation.md, "The colour layout".
+# time per new frame): doc/evaluation.md, "The colour layout" and "The hues around the attended
+# place".
 dynamics:
   view_search: true
   layout_search_gain: 30.0
