@@ -562,8 +562,15 @@ if(NEURODYN_SANITIZE AND CATKIN_ENABLE_TESTING)
       continue()
     endif()
     if(t MATCHES "rostest")
+      # The scene rostest follows a pushed mug on the simulation's wall clock; at the instrumented
+      # build's speed the recogniser sees too few frames of the push to track the mug, and its entry
+      # is lost. There the simulation runs in slow motion (test/ros/scene.test, ~time_scale).
+      set(neurodyn_sim_scale "")
+      if(t MATCHES "test_ros_scene")
+        set(neurodyn_sim_scale ";NEURODYN_SIM_TIME_SCALE=0.5")
+      endif()
       set_tests_properties(${t} PROPERTIES ENVIRONMENT
-        "LD_PRELOAD=${NEURODYN_LIBASAN};ASAN_OPTIONS=halt_on_error=1:detect_leaks=0;${NEURODYN_UBSAN_OPTIONS}")
+        "LD_PRELOAD=${NEURODYN_LIBASAN};ASAN_OPTIONS=halt_on_error=1:detect_leaks=0;${NEURODYN_UBSAN_OPTIONS}${neurodyn_sim_scale}")
     else()
       set_tests_properties(${t} PROPERTIES ENVIRONMENT
         "ASAN_OPTIONS=halt_on_error=1:detect_leaks=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test/sanitize/lsan.supp:print_suppressions=0;${NEURODYN_UBSAN_OPTIONS}")

@@ -13,6 +13,8 @@
   <arg name="scenario" default="default" />
   <arg name="catalogue" default="$(find neurodyn)/config/objects.yaml" />
   <arg name="rate" default="30" />
+  <!-- simulated seconds per second: below 1, slow motion (frames still 1 / rate simulated s apart) -->
+  <arg name="time_scale" default="1.0" />
   <arg name="width" default="640" />
   <arg name="height" default="480" />
   <arg name="manager" default="sim_manager" />
@@ -35,6 +37,7 @@
     <param name="scenario" value="$(arg scenario)" />
     <param name="catalogue" value="$(arg catalogue)" />
     <param name="rate" value="$(arg rate)" />
+    <param name="time_scale" value="$(arg time_scale)" type="double" />
     <param name="width" value="$(arg width)" />
     <param name="height" value="$(arg height)" />
     <param name="depth_encoding" value="$(arg depth_encoding)" />

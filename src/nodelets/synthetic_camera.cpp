@@ -69,7 +69,7 @@ class SyntheticCamera : public nodelet::Nodelet {
   std::unique_ptr<sim::Robot> robot_;
   sim::Scenario scenario_;
   sim::CameraIntrinsics k_;
-  double rate_ = 30, timeout_ = 0.5, sim_time_ = 0;
+  double rate_ = 30, time_scale_ = 1, timeout_ = 0.5, sim_time_ = 0;
   double scenario_time_ = 0, hold_at_ = std::numeric_limits<double>::infinity();  // [s]
   bool render_arm_ = true;
   std::string frame_id_ = "camera_optical_frame", workspace_frame_ = "workspace";
@@ -103,6 +103,7 @@ void SyntheticCamera::setUp() {
   if (scenario.find('/') == std::string::npos) scenario = share + "/config/scenarios/" + scenario + ".yaml";
   const std::string catalogue = pnh.param<std::string>("catalogue", share + "/config/objects.yaml");
   rate_ = pnh.param("rate", 30.0);
+  time_scale_ = pnh.param("time_scale", 1.0);
   timeout_ = pnh.param("command_timeout", 0.5);
   render_arm_ = pnh.param("render_arm", true);
   hold_at_ = pnh.param("hold_at", hold_at_);
@@ -121,6 +122,8 @@ void SyntheticCamera::setUp() {
       throw Error("SyntheticCamera: no robot_description parameter (the URDF)");
   }
   if (!(rate_ > 0)) throw Error("SyntheticCamera: ~rate must be positive");
+  if (!(time_scale_ > 0) || !std::isfinite(time_scale_))
+    throw Error("SyntheticCamera: ~time_scale must be a positive number (simulated seconds per second)");
   // Errors here are fatal for the nodelet: a camera without a scene or robot cannot run.
   const sim::Catalogue cat = sim::loadCatalogue(catalogue);
   scenario_ = sim::loadScenario(scenario, cat);
@@ -133,8 +136,8 @@ void SyntheticCamera::setUp() {
     robot_->setPosition("head_tilt_joint", scenario_.head_tilt);
   }
   renderer_ = std::make_unique<sim::Renderer>(k_);
-  NODELET_INFO("SyntheticCamera: scenario %s, %zu objects, %dx%d at %.1f Hz", scenario.c_str(),
-               scenario_.objects.size(), k_.width, k_.height, rate_);
+  NODELET_INFO("SyntheticCamera: scenario %s, %zu objects, %dx%d at %.1f Hz, %.2f simulated seconds per second",
+               scenario.c_str(), scenario_.objects.size(), k_.width, k_.height, rate_, time_scale_);
 
   ros::NodeHandle cam_nh(nh, "camera");
   image_transport::ImageTransport it(cam_nh);
@@ -156,7 +159,10 @@ void SyntheticCamera::setUp() {
     std::lock_guard<std::mutex> lock(mutex_);
     hold_at_ = std::isnan(m->data) ? std::numeric_limits<double>::infinity() : m->data;
   });
-  timer_ = nh.createTimer(ros::Duration(1.0 / rate_), &SyntheticCamera::tick, this);
+  // Each frame advances the simulation by 1 / rate; frames come every 1 / (rate x time_scale) s, so
+  // that below 1 the world moves in slow motion (an instrumented build sees as many frames per
+  // simulated second as an optimised one does at 1).
+  timer_ = nh.createTimer(ros::Duration(1.0 / (rate_ * time_scale_)), &SyntheticCamera::tick, this);
 }
 
 void SyntheticCamera::onCommand(const std_msgs::Float64MultiArray::ConstPtr& msg, bool head) {
