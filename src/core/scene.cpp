@@ -341,30 +341,30 @@ bool SceneTracker::list(const Estimate& est, const FeatureMaps& maps, const Memo
     const double d = cellsApart(e.position, est.position, maps);
     if (d <= nearest) nearest = d, same = &e;
   }
-  if (!same) {
-    // An entry of its label that its last revisit missed, or that is LOST: that object, moved (pushed,
-    // or taken away and put down elsewhere); the nearest of them follows it.
+  // The entry of its label nearest the decision among those `moved` takes for that object, moved.
+  auto nearestMoved = [&](auto moved) -> SceneEntry* {
+    SceneEntry* found = nullptr;
     double best = 0;
     for (SceneEntry& e : entries_) {
-      if (e.label != est.label || !(e.missed || e.state == EntryState::kLost)) continue;
+      if (e.label != est.label || !moved(e)) continue;
       const double d = cellsApart(e.position, est.position, maps);
-      if (!same || d < best) best = d, same = &e;
+      if (!found || d < best) best = d, found = &e;
     }
-  }
-  if (!same) {
-    // An entry of its label that tracking still holds but whose view no longer fits where it stands:
-    // that object, moved farther between two tracking fits than their window reaches (a fast push,
-    // or frames far apart); the nearest of them follows it. A second instance leaves the first one
-    // fitting at its place, and gets an entry of its own.
-    double best = 0;
-    for (SceneEntry& e : entries_) {
-      if (e.label != est.label || e.state != EntryState::kTracked) continue;
+    return found;
+  };
+  // An entry of its label that its last revisit missed, or that is LOST: that object, moved (pushed,
+  // or taken away and put down elsewhere).
+  if (!same) same = nearestMoved([](const SceneEntry& e) { return e.missed || e.state == EntryState::kLost; });
+  // An entry of its label that tracking still holds but whose view no longer fits where it stands:
+  // that object, moved farther between two tracking fits than their window reaches (a fast push, or
+  // frames far apart). A second instance leaves the first one fitting at its place, and gets an entry
+  // of its own.
+  if (!same)
+    same = nearestMoved([&](const SceneEntry& e) {
+      if (e.state != EntryState::kTracked) return false;
       const cv::Mat1f t = templateOf(e.view, e.angle_deg, e.scale, memory);
-      if (t.empty() || fitHere(e, t, maps) >= scene_.track_fit) continue;
-      const double d = cellsApart(e.position, est.position, maps);
-      if (!same || d < best) best = d, same = &e;
-    }
-  }
+      return !t.empty() && fitHere(e, t, maps) < scene_.track_fit;
+    });
   if (same) {
     const bool revived = same->state == EntryState::kLost;
     confirm(*same, est, maps, memory);
