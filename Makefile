@@ -193,7 +193,8 @@ bench-node-cores: build
 eval-table: build
 	@set -o pipefail; for v in camera table; do for p in robot9 pairs; do d=$(OUT)/table/$$v/$$p; \
 	  $(DEVEL)/lib/neurodyn/render_dataset --protocol $$p --view $$v --out $$d > /dev/null || exit 1; \
-	  echo "$$v $$p evaluate:"; $(DEVEL)/lib/neurodyn/evaluate --manifest $$d/manifest.csv --mode dynamic \
+	  seen=""; [ $$v = table ] && seen="--seen $$d/seen.png"; \
+	  echo "$$v $$p evaluate:"; $(DEVEL)/lib/neurodyn/evaluate --manifest $$d/manifest.csv --mode dynamic $$seen \
 	    --out $$d/results.csv 2> /dev/null | tail -1 | tee $$d/summary.json || exit 1; \
 	  echo "$$v $$p on the table:"; $(DEVEL)/lib/neurodyn/table_pose_eval --dataset $$d --results $$d/results.csv \
 	    --out $$d/table_rows.csv | tee $$d/table_summary.json || exit 1; done; done

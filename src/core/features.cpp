@@ -157,6 +157,19 @@ void edgeMaps(const cv::Mat1f& channel, const cv::Mat1f& g, const cv::Mat1f& d, 
 
 }  // namespace
 
+cv::Mat1b seenMapMask(const cv::Mat1b& seen, const FeatureMaps& maps, const FeatureParams& params) {
+  if (seen.size() != maps.input_size) throw Error("seenMapMask: the mask is not of the input image's size");
+  cv::Mat1b small;
+  // A map pixel counts as seen only where every input pixel it averages is.
+  cv::resize(seen != 0, small, maps.size(), 0, 0, cv::INTER_AREA);
+  cv::Mat1b out = small == 255;
+  const int r = static_cast<int>(std::ceil(3.0 * params.filter_sigma)) + params.shape_pool / 2 + 1;
+  // The image's own edges are no border of the picture: outside the image counts as seen.
+  cv::erode(out, out, cv::getStructuringElement(cv::MORPH_RECT, {2 * r + 1, 2 * r + 1}), {-1, -1}, 1,
+            cv::BORDER_CONSTANT, cv::Scalar(255));
+  return out;
+}
+
 FeatureMaps maskedMaps(const FeatureMaps& maps, const cv::Mat1b& keep) {
   if (keep.size() != maps.size()) throw Error("maskedMaps: the mask is not of the maps' size");
   FeatureMaps out = maps;

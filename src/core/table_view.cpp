@@ -97,6 +97,8 @@ void TableWarper::warp(const TableView& view, const cv::Mat& camera_image, cv::M
     const cv::Size sz = view.size();
     map1_.create(sz, CV_16SC2);
     map2_.create(sz, CV_16UC1);
+    seen_.create(sz);
+    const int max_x = camera_image.cols - 1, max_y = camera_image.rows - 1;
     const double lim = 30000.0;  // whole pixels a short holds, far outside any camera image
     auto project = [&](double u, double v, double& x, double& y) {
       const double w = G(2, 0) * u + G(2, 1) * v + G(2, 2);
@@ -128,10 +130,13 @@ void TableWarper::warp(const TableView& view, const cv::Mat& camera_image, cv::M
       }
       short* m1 = map1_.ptr<short>(v);
       ushort* m2 = map2_.ptr<ushort>(v);
+      uchar* seen = seen_[v];
       for (int u = 0; u < sz.width; ++u) {
-        m1[2 * u] = short(xr[u] >> kBits);
-        m1[2 * u + 1] = short(yr[u] >> kBits);
+        const int x = xr[u] >> kBits, y = yr[u] >> kBits;
+        m1[2 * u] = short(x);
+        m1[2 * u + 1] = short(y);
         m2[u] = ushort((yr[u] & (kTab - 1)) * kTab + (xr[u] & (kTab - 1)));
+        seen[u] = x >= 0 && y >= 0 && x < max_x && y < max_y ? 255 : 0;
       }
     }
     H_ = G;

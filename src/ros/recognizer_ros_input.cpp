@@ -88,7 +88,7 @@ void RecognizerRos::processImage(const sensor_msgs::ImageConstPtr& msg) {
   using Clock = std::chrono::steady_clock;
   const Clock::time_point t0 = Clock::now();
   if (!memory_.empty()) {
-    const FeatureMaps maps = computeFeatures(last_input_, params_.features);
+    const FeatureMaps maps = table_input_->features(last_input_, params_.features);
     const Clock::time_point t1 = Clock::now();
     if (scene_enabled_) {
       estimate = stepScene(maps, msg->header.stamp);  // counts its own iterations

@@ -51,7 +51,7 @@ std::string RecognizerRos::learnAt(const std::string& label, cv::Point2d centre)
   if (!at) throw Error("the point does not lie on the table inside the table view");
   std::string how;
   const double height = table_input_->learnedHeight(*at, label, &how);
-  memory_.learn(last_input_, label, *at, 0.0, 1, std::isfinite(height) ? height : std::nan(""));
+  memory_.learn(table_input_->features(last_input_, params_.features), label, *at, 0.0, 1, std::isfinite(height) ? height : std::nan(""));
   const std::string fault = persist();
   char where[96];
   if (table_input_->tableView())

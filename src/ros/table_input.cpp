@@ -214,6 +214,16 @@ cv::Mat TableInput::input(const cv::Mat& camera_image) {
   return view_image_;
 }
 
+FeatureMaps TableInput::features(const cv::Mat& input, const FeatureParams& params) {
+  FeatureMaps maps = computeFeatures(input, params);
+  if (!table_view_ || warper_.seen().size() != maps.input_size) return maps;
+  if (seen_maps_made_ != warper_.mapsMade() || seen_maps_.size() != maps.size()) {
+    seen_maps_ = seenMapMask(warper_.seen(), maps, params);
+    seen_maps_made_ = warper_.mapsMade();
+  }
+  return maskedMaps(maps, seen_maps_);
+}
+
 cv::Point2d TableInput::toCamera(cv::Point2d p) const {
   return table_view_ && view_ ? view_->toCamera(p) : p;
 }

@@ -6,6 +6,10 @@
 //   (find: the dynamic loop told which object to look for, the test's first answer: top-down; its
 //   "recognised" only says a decision formed, its pose right is the figure)
 //                            [--out results.csv] [--pos-tol PX] [--angle-tol DEG] [--scale-tol RATIO]
+//                            [--seen MASK.png]
+// (--seen: which pixels of every image hold picture, non-zero, and which lie beyond the camera's,
+// as in a table-rectified view: features there and along the border are dropped, as the node does;
+// render_dataset --view table writes seen.png beside its manifest)
 //
 // Every train row is learned first (with its row's turn symmetry), then every test image is
 // recognised. The last line of stdout is one JSON object with the figures; a progress bar goes to
@@ -46,7 +50,8 @@ using neurodyn::Error;
 using Clock = std::chrono::steady_clock;
 
 struct Options {
-  std::string manifest, mode = "dynamic", config, out, trace;
+  std::string manifest, mode = "dynamic", config, out, trace, seen;
+  cv::Mat1b seen_mask;  // read from `seen`
   int trace_count = 3;
   double pos_tol = 10.0, angle_tol = 15.0, scale_tol = 0.10;
 };
@@ -54,6 +59,7 @@ struct Options {
 const char* kUsage =
     "usage: evaluate --manifest FILE.csv [--mode feedforward|dynamic|find|scene] [--config FILE]\n"
     "                [--out results.csv] [--pos-tol PX] [--angle-tol DEG] [--scale-tol RATIO]\n"
+    "                [--seen MASK.png]   (non-zero where every image holds picture: a table view's footprint)\n"
     "                [--trace DIR [--trace-count N]]   (dynamic mode: a picture per iteration of the\n"
     "                first N test images, default 3, and an animated GIF where ImageMagick is installed)\n";
 
@@ -76,10 +82,15 @@ Options parseArgs(int argc, char** argv) {
     else if (a == "--angle-tol") o.angle_tol = positiveNumber(a, v);
     else if (a == "--scale-tol") o.scale_tol = positiveNumber(a, v);
     else if (a == "--trace") o.trace = v;
+    else if (a == "--seen") o.seen = v;
     else if (a == "--trace-count") o.trace_count = static_cast<int>(positiveNumber(a, v));
     else throw Error("unknown option " + a);
   });
   if (o.manifest.empty()) throw Error("--manifest is required");
+  if (!o.seen.empty()) {
+    o.seen_mask = cv::imread(o.seen, cv::IMREAD_GRAYSCALE);
+    if (o.seen_mask.empty()) throw Error("--seen: cannot read the mask '" + o.seen + "'");
+  }
   if (o.mode != "feedforward" && o.mode != "dynamic" && o.mode != "find" && o.mode != "scene")
     throw Error("--mode must be feedforward, dynamic, find or scene, got '" + o.mode + "'");
   return o;
@@ -90,6 +101,16 @@ cv::Mat readImage(const std::string& path, int line, const std::string& manifest
   if (img.empty())
     throw Error(manifest + ":" + std::to_string(line) + ": cannot read image '" + path + "'");
   return img;
+}
+
+// The feature maps of an image, cut to the picture's footprint where --seen gives one.
+neurodyn::FeatureMaps featuresOf(const cv::Mat& img, const Options& o, const neurodyn::FeatureParams& params,
+                                 const std::string& where) {
+  neurodyn::FeatureMaps maps = neurodyn::computeFeatures(img, params);
+  if (o.seen_mask.empty()) return maps;
+  if (o.seen_mask.size() != img.size())
+    throw Error(where + ": the image is not of the --seen mask's size");
+  return neurodyn::maskedMaps(maps, neurodyn::seenMapMask(o.seen_mask, maps, params));
 }
 
 class Progress {
@@ -197,7 +218,7 @@ int runScene(const Options& o, const neurodyn::Params& params, const neurodyn::M
     const auto& t = tests[i];
     const cv::Mat img = readImage(t.path, t.first_line, o.manifest);
     const auto t0 = Clock::now();
-    const neurodyn::FeatureMaps maps = neurodyn::computeFeatures(img, params.features);
+    const neurodyn::FeatureMaps maps = featuresOf(img, o, params.features, t.path);
     tracker.reset();
     const long labels = static_cast<long>(memory.labels().size());
     const bool by_label = tracker.searchesByLabel(memory);
@@ -299,7 +320,7 @@ int run(const Options& o) {
     const auto& r = train[i];
     const cv::Mat img = readImage(r.path, r.line, o.manifest);
     try {
-      memory.learn(img, r.label, {r.x, r.y}, r.angle, r.symmetry);
+      memory.learn(featuresOf(img, o, params.features, r.path), r.label, {r.x, r.y}, r.angle, r.symmetry);
     } catch (const Error& e) {
       throw Error(o.manifest + ":" + std::to_string(r.line) + ": " + e.what());
     }
@@ -321,7 +342,7 @@ int run(const Options& o) {
     const auto& t = tests[i];
     const cv::Mat img = readImage(t.path, t.first_line, o.manifest);
     const auto t0 = Clock::now();
-    const neurodyn::FeatureMaps maps = neurodyn::computeFeatures(img, params.features);
+    const neurodyn::FeatureMaps maps = featuresOf(img, o, params.features, t.path);
     neurodyn::MatchResult m;
     double scale = 1;
     int iters = 1;  // feed-forward: one pass

@@ -11,7 +11,8 @@
 //   camera's images; positions and angles are then those in that view.
 // Beside the manifest, for the metric figures (table_pose_eval): table.csv (per row of the manifest:
 //   the object's foot on the table [m] and its yaw [deg]), camera.yaml (K, the camera's pose over the
-//   table, the view) and depth/<image>.png (the camera's registered depth, 16-bit mm).
+//   table, the view) and depth/<image>.png (the camera's registered depth, 16-bit mm); with --view
+//   table also seen.png (255 where the camera sees the view, for evaluate --seen).
 //
 // The camera is the robot's head camera (URDF), turned by lookAt onto the table point kCentre.
 // robot9 (paper III-A): every object is learned from one view, alone, at kCentre in its canonical
@@ -124,6 +125,9 @@ public:
     y << "up: [1, 0]\nmetres_per_pixel: " << o.view.metres_per_pixel << "\ntable_width: " << o.view.width_m
       << "\ntable_height: " << o.view.height_m << "\n";
     if (!y) throw Error("cannot write " + (dir / "camera.yaml").string());
+    // seen.png: which view pixels the camera sees (for evaluate --seen).
+    if (table_view_ && !cv::imwrite((dir / "seen.png").string(), view_.coverage({o.k.width, o.k.height})))
+      throw Error("cannot write " + (dir / "seen.png").string());
   }
   // Renders `scene`, writes it; fills a row per object with its ground truth.
   std::vector<Row> shoot(const Scene& scene, const fs::path& dir, const std::string& name, bool train) {

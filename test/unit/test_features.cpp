@@ -199,3 +199,43 @@ TEST(MaskedMaps, KeepInsideAndNothingOutside) {
       }
   EXPECT_THROW(maskedMaps(maps, cv::Mat1b(3, 3, uchar(255))), Error);
 }
+
+// A picture that covers part of the image (a table view's camera footprint, black beyond): its border
+// is a strong edge of no object. seenMapMask keeps the features well inside the picture only.
+TEST(Features, TheBorderOfThePictureCarriesNoFeature) {
+  cv::Mat3b img(240, 320, cv::Vec3b(0, 0, 0));
+  cv::Mat1b seen(img.size(), uchar(0));
+  const std::vector<cv::Point> footprint = {{40, 10}, {280, 10}, {310, 230}, {10, 230}};
+  cv::fillConvexPoly(seen, footprint, cv::Scalar(255));
+  cv::Mat3b texture(img.size());
+  cv::randu(texture, cv::Scalar(90, 140, 170), cv::Scalar(130, 190, 230));  // a wood-like tan
+  cv::GaussianBlur(texture, texture, {0, 0}, 3.0);
+  texture.copyTo(img, seen);
+  const FeatureParams p;
+  const FeatureMaps maps = computeFeatures(img, p);
+  const cv::Mat1b keep = seenMapMask(seen, maps, p);
+  ASSERT_EQ(keep.size(), maps.size());
+  // The border's edges are there before the cut ...
+  cv::Mat1b border_px;
+  cv::resize(seen, border_px, maps.size(), 0, 0, cv::INTER_AREA);
+  cv::Mat1b border = (border_px > 0) & (border_px < 255);
+  int edges_before = 0, edges_after = 0;
+  const FeatureMaps cut = maskedMaps(maps, keep);
+  for (int y = 0; y < border.rows; ++y)
+    for (int x = 0; x < border.cols; ++x)
+      if (border(y, x)) {
+        edges_before += maps.orientation[0](y, x) != kNoFeature;
+        edges_after += cut.orientation[0](y, x) != kNoFeature || cut.shape(y, x) != 0;
+      }
+  EXPECT_GT(edges_before, border.rows);  // most of the border is an edge
+  EXPECT_EQ(edges_after, 0);
+  // ... and the inside of the picture is kept as it was.
+  EXPECT_EQ(keep(maps.size().height / 2, maps.size().width / 2), 255);
+  EXPECT_EQ(keep(0, maps.size().width / 2), 0);  // along the top the picture begins 10 px down
+  const int kept = cv::countNonZero(keep);
+  cv::Mat1b seen_small = border_px == 255;
+  EXPECT_GT(kept, cv::countNonZero(seen_small) * 3 / 4);
+  // Where the image ends the picture does not: a full footprint keeps every map pixel.
+  EXPECT_EQ(cv::countNonZero(seenMapMask(cv::Mat1b(img.size(), uchar(255)), maps, p)), maps.size().area());
+  EXPECT_THROW(seenMapMask(cv::Mat1b(10, 10, uchar(255)), maps, p), Error);
+}

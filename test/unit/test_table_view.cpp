@@ -560,5 +560,17 @@ TEST(TableWarper, AgreesWithWarpPerspectiveAndKeepsItsMapsWhileTheViewStays) {
   const TableView wide = TableView::make(kK, oblique(), {1, 0}, TableViewParams{0.004, 3.0, 2.0});
   w.warp(wide, frame, out);
   EXPECT_EQ(out.at<cv::Vec3b>(0, 0), cv::Vec3b(0, 0, 0));
+  // What the camera saw, made with the maps: coverage's footprint, but for its border's pixels.
+  const cv::Mat1b& seen = w.seen();
+  ASSERT_EQ(seen.size(), wide.size());
+  EXPECT_EQ(seen(0, 0), 0);
+  EXPECT_EQ(seen(wide.size().height / 2, wide.size().width / 2), 255);
+  const cv::Mat1b cover = wide.coverage(frame.size());
+  EXPECT_GT(cv::countNonZero(cover == 0), wide.size().area() / 10);  // the wide view reaches beyond the picture
+  EXPECT_LT(cv::countNonZero(seen != cover), wide.size().width + wide.size().height);
+  // and where it says seen, the view holds the picture (the frame has no black pixel).
+  cv::Mat1b black;
+  cv::inRange(out, cv::Scalar::all(0), cv::Scalar::all(0), black);
+  EXPECT_EQ(cv::countNonZero(black & seen), 0);
   EXPECT_THROW(w.warp(a, cv::Mat(), out), Error);
 }

@@ -73,6 +73,14 @@ FeatureMaps computeFeatures(const cv::Mat& image, const FeatureParams& params);
 /// before any mask). Throws neurodyn::Error for a mask of another size.
 FeatureMaps maskedMaps(const FeatureMaps& maps, const cv::Mat1b& keep);
 
+/// The map pixels whose features come from seen input alone: `seen` (CV_8U of the input image's
+/// size, non-zero where the input holds picture, e.g. a table-rectified view's camera footprint,
+/// TableWarper::seen) at the maps' size, eroded by the filters' reach (3 filter sigmas and half the
+/// shape pool [map px], and one pixel for the resampling), so that the border between the picture
+/// and the black beyond it, a strong edge of no object, gives no feature. For maskedMaps. Throws
+/// neurodyn::Error for a mask of another size than the maps' input.
+cv::Mat1b seenMapMask(const cv::Mat1b& seen, const FeatureMaps& maps, const FeatureParams& params);
+
 /// The allocator of the maps computeFeatures and sampleGrid make (set a cv::Mat's `allocator` before
 /// create()): OpenCV's own allocation, except that a freed block (up to 64 MB of them) is handed to
 /// the next map of the same size, so that a stream of frames does not fault in fresh pages for every

@@ -64,6 +64,11 @@ public:
   const View& learn(const cv::Mat& image, const std::string& label, cv::Point2d centre_px,
                     double angle_deg = 0.0, int symmetry = 1,
                     double height_m = std::numeric_limits<double>::quiet_NaN());
+  /// The same from the image's feature maps (computeFeatures, perhaps cut by maskedMaps); the
+  /// centre in the image's pixels.
+  const View& learn(const FeatureMaps& maps, const std::string& label, cv::Point2d centre_px,
+                    double angle_deg = 0.0, int symmetry = 1,
+                    double height_m = std::numeric_limits<double>::quiet_NaN());
   /// Adds a view computed elsewhere; checks its sizes against this memory's layout.
   const View& add(View view);
   /// Sets the height above the table of view `index` (NaN: unknown); throws neurodyn::Error for an

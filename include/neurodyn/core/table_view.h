@@ -97,11 +97,15 @@ public:
   void warp(const TableView& view, const cv::Mat& camera_image, cv::Mat& out);
   /// How many times the maps were made (for tests and benchmarks).
   long mapsMade() const { return maps_made_; }
+  /// Which pixels of the last view the camera saw (255: all four camera pixels of its bilinear
+  /// sample lie in the picture) and which lie beyond it (0, black in the view); made with the maps.
+  const cv::Mat1b& seen() const { return seen_; }
 
 private:
   cv::Matx33d H_;
   cv::Size size_, source_;
   cv::Mat map1_, map2_;
+  cv::Mat1b seen_;
   long maps_made_ = 0;
 };
 

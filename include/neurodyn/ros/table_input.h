@@ -68,6 +68,9 @@ public:
                       cv::Size image_size);
   /// The recogniser's input from the camera image: the image itself, or its table view.
   cv::Mat input(const cv::Mat& camera_image);
+  /// The feature maps of the last input(): in the table view without features beyond the camera's
+  /// picture and along its border (seenMapMask; the mask made again only when the view moves).
+  FeatureMaps features(const cv::Mat& input, const FeatureParams& params);
 
   /// Between the recogniser's input pixels and camera pixels (identity in the camera view).
   cv::Point2d toCamera(cv::Point2d input_px) const;
@@ -143,7 +146,9 @@ private:
   cv::Matx33d K_;
   std::optional<Eigen::Isometry3d> workspace_T_camera_;
   std::optional<TableView> view_;
-  TableWarper warper_;  // the camera image into the view, its maps kept while the head is still
+  TableWarper warper_;
+  cv::Mat1b seen_maps_;     // seenMapMask of the warper's footprint ...
+  long seen_maps_made_ = -1;  // ... for this count of its maps  // the camera image into the view, its maps kept while the head is still
   double recentre_ = 0.5;
   std::optional<Eigen::Vector2d> centre_;  // the view's centre on the table while it stays put
   std::optional<Eigen::Vector2d> followed_;  // the recognised object's table point (view's plane) [m]
