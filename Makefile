@@ -73,7 +73,7 @@ bench-node: build
 .PHONY: eval-sim bench-sim
 # Renders robot9 and pairs into $(OUT)/sim/ and evaluates both (the closing note's figures).
 eval-sim: build
-	@set -o pipefail; for p in robot9 pairs; do \
+	@source $(DEVEL)/setup.bash && set -o pipefail; for p in robot9 pairs; do \
 	  $(DEVEL)/lib/neurodyn/render_dataset --protocol $$p --out $(OUT)/sim/$$p || exit 1; \
 	  for m in dynamic feedforward; do echo "$$p $$m:"; \
 	    $(DEVEL)/lib/neurodyn/evaluate --manifest $(OUT)/sim/$$p/manifest.csv --mode $$m \
@@ -169,7 +169,7 @@ eval-coil-scaled: build
 	@MODES=find bash scripts/eval_coil.sh $(DEVEL) $(COIL) $(OUT) scaled
 eval-sim: eval-sim-clutter9
 eval-sim-clutter9: build
-	@set -o pipefail; p=clutter9; \
+	@source $(DEVEL)/setup.bash && set -o pipefail; p=clutter9; \
 	  $(DEVEL)/lib/neurodyn/render_dataset --protocol $$p --out $(OUT)/sim/$$p || exit 1; \
 	  for m in dynamic feedforward find; do echo "$$p $$m:"; \
 	    $(DEVEL)/lib/neurodyn/evaluate --manifest $(OUT)/sim/$$p/manifest.csv --mode $$m \
@@ -191,7 +191,7 @@ bench-node-cores: build
 # robot9 and pairs rendered in both views (camera, table), evaluated, and their recognised poses put on
 # the table without height, with the learned height and with depth (table_pose_eval); in $(OUT)/table/.
 eval-table: build
-	@set -o pipefail; for v in camera table; do for p in robot9 pairs; do d=$(OUT)/table/$$v/$$p; \
+	@source $(DEVEL)/setup.bash && set -o pipefail; for v in camera table; do for p in robot9 pairs; do d=$(OUT)/table/$$v/$$p; \
 	  $(DEVEL)/lib/neurodyn/render_dataset --protocol $$p --view $$v --out $$d > /dev/null || exit 1; \
 	  seen=""; [ $$v = table ] && seen="--seen $$d/seen.png"; \
 	  echo "$$v $$p evaluate:"; $(DEVEL)/lib/neurodyn/evaluate --manifest $$d/manifest.csv --mode dynamic $$seen \
