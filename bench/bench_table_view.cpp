@@ -9,6 +9,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "neurodyn/core/features.h"
 #include "neurodyn/core/table_view.h"
 
 namespace {
@@ -63,6 +64,15 @@ int main(int argc, char** argv) {
       medianMs(n, [&](int i) { warper.warp(neurodyn::TableView::make(K, head(0.001 * i), {1, 0}, p), frame, wout); });
   const neurodyn::TableView still = neurodyn::TableView::make(K, head(0.0), {1, 0}, p);
   const double ms_warper_still = medianMs(n, [&](int) { warper.warp(still, frame, wout); });
+  // The footprint's cut of the view's feature maps (the node's, each time the maps change: the
+  // footprint brought to the maps and eroded, then every map cut), against the features themselves.
+  const neurodyn::FeatureParams fp;
+  warper.warp(neurodyn::TableView::make(K, head(0.3), {1, 0}, p), frame, wout);  // a view reaching past the picture
+  const double ms_features = medianMs(n / 5 + 1, [&](int) { (void)neurodyn::computeFeatures(wout, fp); });
+  const neurodyn::FeatureMaps maps = neurodyn::computeFeatures(wout, fp);
+  const double ms_cut = medianMs(n, [&](int) {
+    (void)neurodyn::maskedMaps(maps, neurodyn::seenMapMask(warper.seen(), maps, fp));
+  });
   p.metres_per_pixel = 0.0015;
   const double ms_warp_fine = medianMs(n, [&](int i) { neurodyn::TableView::make(K, head(0.001 * i), {1, 0}, p).warp(frame, out); });
   std::printf("table view of a 640 x 480 bgr8 frame, median of %d frames [ms]:\n", n);
@@ -72,6 +82,7 @@ int main(int argc, char** argv) {
   std::printf("  rectification to 640 x 480 (1.5 mm/px): %.3f\n", ms_warp_fine);
   std::printf("  TableWarper (the node's), 480 x 360: head moving (new maps each frame) %.3f, head still %.3f\n",
               ms_warper_moving, ms_warper_still);
+  std::printf("  features of the 480 x 360 view %.3f; their cut to the camera's footprint %.3f\n", ms_features, ms_cut);
   std::printf("  target: rectification within 1 ms per frame (the node's, head moving): %s\n",
               ms_warper_moving <= 1.0 ? "met" : "NOT met");
   return 0;

@@ -186,7 +186,11 @@ Memory::Memory(const Params& params) : params_(params), layout_(MemoryLayout::of
 }
 
 namespace {
-void checkCentre(cv::Point2d c, cv::Size image) {
+// What learning needs of its arguments, checked before any work (the image's size: `image`).
+void checkLearn(const std::string& label, cv::Point2d c, double angle_deg, cv::Size image) {
+  if (label.empty()) throw Error("learn: the label is empty");
+  if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(angle_deg))
+    throw Error("learn: the centre and angle must be finite numbers");
   if (c.x < 0 || c.y < 0 || c.x > image.width - 1 || c.y > image.height - 1)
     throw Error("learn: the centre (" + std::to_string(c.x) + ", " + std::to_string(c.y) + ") lies outside the " +
                 std::to_string(image.width) + " x " + std::to_string(image.height) + " image");
@@ -195,21 +199,15 @@ void checkCentre(cv::Point2d c, cv::Size image) {
 
 const View& Memory::learn(const cv::Mat& image, const std::string& label, cv::Point2d centre_px,
                           double angle_deg, int symmetry, double height_m) {
-  if (label.empty()) throw Error("learn: the label is empty");
-  if (!std::isfinite(centre_px.x) || !std::isfinite(centre_px.y) || !std::isfinite(angle_deg))
-    throw Error("learn: the centre and angle must be finite numbers");
   if (image.empty()) throw Error("learn: the image is empty");
-  checkCentre(centre_px, image.size());
+  checkLearn(label, centre_px, angle_deg, image.size());
   return learn(computeFeatures(image, params_.features), label, centre_px, angle_deg, symmetry, height_m);
 }
 
 const View& Memory::learn(const FeatureMaps& maps, const std::string& label, cv::Point2d centre_px,
                           double angle_deg, int symmetry, double height_m) {
-  if (label.empty()) throw Error("learn: the label is empty");
-  if (!std::isfinite(centre_px.x) || !std::isfinite(centre_px.y) || !std::isfinite(angle_deg))
-    throw Error("learn: the centre and angle must be finite numbers");
   if (maps.hue.empty() && maps.orientation[0].empty()) throw Error("learn: the feature maps are empty");
-  checkCentre(centre_px, maps.input_size);
+  checkLearn(label, centre_px, angle_deg, maps.input_size);
   View view = extractView(maps, label, centre_px, angle_deg, params_.histograms);
   view.symmetry = symmetry;
   view.height_m = height_m;

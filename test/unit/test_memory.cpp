@@ -174,7 +174,19 @@ TEST(Memory, LearnValidatesItsArguments) {
   EXPECT_THROW(m.learn(img, "x", {std::nan(""), 63}), Error);
   EXPECT_THROW(m.learn(cv::Mat(), "x", {0, 0}), Error);
   EXPECT_THROW(m.learn(cv::Mat(64, 64, CV_16UC1, cv::Scalar(0)), "x", {3, 3}), Error);
+  // From feature maps: the same checks, and empty maps.
+  const FeatureMaps maps = computeFeatures(img, FeatureParams());
+  EXPECT_THROW(m.learn(maps, "", {63, 63}), Error);
+  EXPECT_THROW(m.learn(maps, "x", {200, 63}), Error);
+  EXPECT_THROW(m.learn(maps, "x", {63, 63}, std::nan("")), Error);
+  EXPECT_THROW(m.learn(FeatureMaps(), "x", {0, 0}), Error);
   EXPECT_TRUE(m.empty());
+  // Learned from the image or from its maps: the same view.
+  const View& a = m.learn(img, "a", {63.5, 63.5}, 5.0);
+  const std::vector<float> hue_a = a.hist[kHue];
+  const View& b = m.learn(maps, "b", {63.5, 63.5}, 5.0);
+  EXPECT_EQ(b.hist[kHue], hue_a);
+  EXPECT_EQ(cv::norm(m.views()[0].shape, m.views()[1].shape, cv::NORM_INF), 0.0);
 }
 
 TEST(Memory, LearnKeepsTheSymmetryAndHeightItIsGiven) {

@@ -146,9 +146,9 @@ private:
   cv::Matx33d K_;
   std::optional<Eigen::Isometry3d> workspace_T_camera_;
   std::optional<TableView> view_;
-  TableWarper warper_;
-  cv::Mat1b seen_maps_;     // seenMapMask of the warper's footprint ...
-  long seen_maps_made_ = -1;  // ... for this count of its maps  // the camera image into the view, its maps kept while the head is still
+  TableWarper warper_;  // the camera image into the view, its maps kept while the head is still
+  cv::Mat1b seen_maps_;       // seenMapMask of the warper's footprint ...
+  long seen_maps_made_ = -1;  // ... for this count of its maps
   double recentre_ = 0.5;
   std::optional<Eigen::Vector2d> centre_;  // the view's centre on the table while it stays put
   std::optional<Eigen::Vector2d> followed_;  // the recognised object's table point (view's plane) [m]
