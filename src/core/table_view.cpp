@@ -148,11 +148,11 @@ void TableWarper::warp(const TableView& view, const cv::Mat& camera_image, cv::M
 }
 
 cv::Mat1b TableView::coverage(cv::Size camera_size) const {
-  cv::Mat1b seen(camera_size, 255), out;
-  cv::Mat tmp;
-  warp(seen, tmp, cv::INTER_NEAREST);
-  out = tmp;
-  return out;
+  // The warper's footprint, so that the set written with it and the node agree pixel for pixel.
+  TableWarper w;
+  cv::Mat out;
+  w.warp(*this, cv::Mat1b(camera_size, uchar(255)), out);
+  return w.seen().clone();
 }
 
 namespace {

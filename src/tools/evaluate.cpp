@@ -110,7 +110,10 @@ neurodyn::FeatureMaps featuresOf(const cv::Mat& img, const Options& o, const neu
   if (o.seen_mask.empty()) return maps;
   if (o.seen_mask.size() != img.size())
     throw Error(where + ": the image is not of the --seen mask's size");
-  return neurodyn::maskedMaps(maps, neurodyn::seenMapMask(o.seen_mask, maps, params));
+  // One mask for every image of the set: brought to the maps once.
+  static cv::Mat1b keep;
+  if (keep.size() != maps.size()) keep = neurodyn::seenMapMask(o.seen_mask, maps, params);
+  return neurodyn::maskedMaps(maps, keep);
 }
 
 class Progress {

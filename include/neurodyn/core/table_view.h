@@ -57,7 +57,7 @@ public:
   /// picture. `out` is reused when it has the right size and type.
   void warp(const cv::Mat& camera_image, cv::Mat& out, int interpolation = 1 /* cv::INTER_LINEAR */) const;
   cv::Mat warp(const cv::Mat& camera_image, int interpolation = 1) const;
-  /// Which view pixels the camera sees (255) and which lie outside its picture (0).
+  /// Which view pixels the camera sees (255) and which lie outside its picture (0): TableWarper::seen.
   cv::Mat1b coverage(cv::Size camera_size) const;
 
   /// The camera pixel of a view pixel (the table point's projection).
