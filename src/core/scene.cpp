@@ -40,6 +40,7 @@ void SceneTracker::reset() {
   attempt_iterations_ = 0;
   last_was_attempt_ = false;
   search_label_index_ = -1;
+  last_search_for_missed_ = false;
   search_by_label_ = false;
   fruitless_searches_ = 0;
   iterations_ = 0;
@@ -240,7 +241,24 @@ void SceneTracker::startAttempt(const Memory& memory) {
     // Few objects known: the search looks for one of them at a time, in turn (top-down: the backward
     // pathway predicts it, and every turn is tried at every place, so that a round object decides
     // too); many: for any of them at once.
-    if (searchesByLabel(memory)) {
+    // An entry its revisit or tracking has missed (moved, hidden, or LOST): every other search looks
+    // for its label first, the one searched for longest ago, so that a pushed or hidden object is
+    // found again before the round of every label comes to it (a LOST entry is dropped after
+    // drop_after), and the listing of new objects still goes on in between.
+    SceneEntry* missed = nullptr;
+    if (!last_search_for_missed_) {
+      const std::vector<std::string> known = memory.labels();
+      for (SceneEntry& e : entries_)
+        if (e.missed && std::find(known.begin(), known.end(), e.label) != known.end() &&
+            (!missed || e.last_search < missed->last_search))
+          missed = &e;
+    }
+    last_search_for_missed_ = missed != nullptr;
+    if (missed) {
+      missed->last_search = clock_;
+      recognizer_.setTarget(missed->label, memory);
+      search_by_label_ = true;
+    } else if (searchesByLabel(memory)) {
       const std::vector<std::string> labels = memory.labels();
       search_label_index_ = (search_label_index_ + 1) % static_cast<int>(labels.size());
       recognizer_.setTarget(labels[search_label_index_], memory);

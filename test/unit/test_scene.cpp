@@ -263,6 +263,54 @@ TEST(Scene, JumpBeyondTrackingKeepsItsEntry) {
   EXPECT_LT(cv::norm(t.entry(other)->position - cv::Point2d(280, 280)), step_px);
 }
 
+// An object taken from its place and put down far away while its entry is missed: the next searches
+// look for its label before they go round every label known (seven here), and the entry follows it
+// within two search attempts of being missed; no second entry is made.
+TEST(Scene, AMissedEntrysLabelIsSearchedFirst) {
+  Params p;
+  Memory memory = learnAll(p);
+  // Four more labels, not on the table: the round of searches by label is seven attempts long.
+  const cv::Scalar extra[][2] = {{{90, 200, 40}, {200, 40, 200}}, {{220, 220, 220}, {40, 40, 120}},
+                                 {{60, 120, 60}, {230, 200, 120}}, {{150, 90, 250}, {30, 160, 90}}};
+  const char* names[] = {"green-L", "grey-disc", "olive-triangle", "pink-L"};
+  for (int k = 0; k < 4; ++k)
+    memory.learn(neurodyn_test::syntheticObject({128, 128}, {63.5, 63.5}, 0, extra[k][0], extra[k][1], k % 3), names[k],
+                 {63.5, 63.5});
+  ASSERT_EQ(memory.labels().size(), 7u);
+  SceneTracker t(p);
+  const double dt = p.dynamics.dt;
+  runStill(t, computeFeatures(scene({{0, {110, 120}, 0}, {2, {280, 280}, 0}}), p.features), memory, 900, dt);
+  ASSERT_EQ(t.entries().size(), 2u);
+  const int id = findLabel(t, "red-L")->id;
+  // Taken away: once tracking or a revisit has missed it, every other search looks for it (of seven
+  // labels in turn, one search in seven would).
+  const FeatureMaps gone = computeFeatures(scene({{2, {280, 280}, 0}}), p.features);
+  int searching = 0, for_it = 0;
+  for (int i = 0; i < 400; ++i) {
+    const bool missed = t.entry(id)->missed;
+    const SceneStep s = t.step(gone, memory, dt, kClockDt);
+    ASSERT_NE(t.entry(id), nullptr) << "iteration " << i;
+    if (missed && s.activity == SceneStep::Activity::kSearch) ++searching, for_it += s.estimate.label == "red-L";
+  }
+  ASSERT_TRUE(t.entry(id)->missed);
+  ASSERT_GT(searching, 0);
+  EXPECT_GT(for_it, 0.4 * searching) << for_it << " of " << searching << " search iterations looked for it";
+  // Put down 160 px away: found there by the next search for it.
+  const cv::Point2d at(270, 110);
+  const FeatureMaps maps = computeFeatures(scene({{0, at, 0}, {2, {280, 280}, 0}}), p.features);
+  const double step_px = p.histograms.grid_step * p.features.downsample;
+  const int attempt = p.scene.search_iterations + p.scene.verify_iterations + p.scene.revisit_iterations;
+  int iterations = 0;
+  for (; iterations < 2 * attempt && cv::norm(t.entry(id)->position - at) > step_px; ++iterations) {
+    t.step(maps, memory, dt, kClockDt);
+    ASSERT_NE(t.entry(id), nullptr) << "iteration " << iterations;
+  }
+  EXPECT_LT(cv::norm(t.entry(id)->position - at), step_px)
+      << "the entry followed it within " << 2 * attempt << " iterations: at " << t.entry(id)->position;
+  runStill(t, maps, memory, 600, dt);
+  EXPECT_EQ(t.entries().size(), 2u) << "one entry per object";
+}
+
 // Two instances of one object are two entries.
 TEST(Scene, TwoInstancesAreTwoEntries) {
   const Params p;

@@ -77,6 +77,7 @@ struct SceneEntry {
   double last_visit = 0;     ///< scene clock [s] of the last attempt about this entry (or tracking that confirmed it)
   double last_track = 0;     ///< scene clock [s] of the last tracking fit
   bool missed = false;       ///< a revisit or the tracking has missed it since it was last confirmed
+  double last_search = -1;   ///< scene clock [s] of the last search for its label on its behalf (-1: none)
   int confirmations = 0;
   int found_iterations = 0;  ///< iterations the attempt that created it took
   cv::Mat1f footprint;       ///< back-projected shape at the last confirmed pose (shift grid, 0..1)
@@ -158,6 +159,7 @@ private:
   std::string proposal_label_;  // what the cut being verified was made for
   Estimate proposal_;           // the search's decision that it was made from
   int search_label_index_ = -1; // the label the last search by label looked for
+  bool last_search_for_missed_ = false;  // the last search looked for a missed entry's label
   bool search_by_label_ = false; // the attempt running is a search for one label
   int verify_rounds_ = 0;
   std::unique_ptr<Field> inhibition_;
