@@ -512,6 +512,8 @@ FootprintPlace placeByFootprint(const cv::Mat1f& learned, const cv::Mat& depth, 
   if (learned.empty() || !prior.allFinite() || !std::isfinite(recognised)) return out;
   if (!(p.step_deg > 0) || !(p.window_deg >= 0) || !(p.reach_m >= 0))
     throw Error("footprint place: step_deg must be positive, window_deg and reach_m not negative");
+  if (!(p.other_turns_deg >= 1 && p.other_turns_deg <= 360))
+    throw Error("footprint place: other_turns_deg must be within [1, 360] degrees");
   const int reach = int(std::lround(p.reach_m / p.metres_per_cell));
   // Heights above twice the object's top (and a few centimetres) count no more than a little above it
   // in the fit: the pixels that see only such heights over the picture's edge need not be read.
@@ -521,16 +523,19 @@ FootprintPlace placeByFootprint(const cv::Mat1f& learned, const cv::Mat& depth, 
   const cv::Mat1f d = depthMetres(depth);  // once: a 16-bit image is converted, a 32-bit one shared
   const cv::Mat1f seen =
       seenHeights(d, K, table_T_camera, prior, p.metres_per_cell, learned.rows + 2 * reach, 0.005, reach_up);
-  // The quarter turns the symmetry does not make alike (none for a body alike at any turn).
-  std::vector<int> quarters{0};
+  // The other turns, every other_turns_deg around the circle, that the symmetry does not make alike
+  // (none for a body alike at any turn).
+  const int n_turns = int(std::lround(360.0 / p.other_turns_deg));
+  const double other_deg = 360.0 / n_turns;
+  std::vector<int> others{0};
   if (symmetry != 0)
-    for (int q = 1; q < 4; ++q)
-      if (std::abs(std::remainder(q * 90.0, 360.0 / std::max(1, symmetry))) > 1e-6) quarters.push_back(q);
+    for (int q = 1; q < n_turns; ++q)
+      if (std::abs(std::remainder(q * other_deg, 360.0 / std::max(1, symmetry))) > 1e-6) others.push_back(q);
   const int per = 2 * int(std::floor(p.window_deg / p.step_deg)) + 1;
   std::vector<double> turns;
-  for (int q : quarters)
+  for (int q : others)
     for (int j = 0; j < per; ++j)
-      turns.push_back(recognised + (q * 90.0 + (j - per / 2) * p.step_deg) * M_PI / 180);
+      turns.push_back(recognised + (q * other_deg + (j - per / 2) * p.step_deg) * M_PI / 180);
   if (symmetry == 0) turns.assign(1, recognised);  // any turn alike: only the place is sought
   const std::vector<FootprintFit> fits = fitFootprint(learned, seen, turns, p.metres_per_cell);
   const int n_near = symmetry == 0 ? 1 : per;
@@ -719,12 +724,13 @@ DepthPose depthPose(const cv::Mat& depth, const cv::Matx33d& K, const Eigen::Iso
   dpp.round = o.along_object && symmetry == 0;
   alongYaw(yaw_rad);
   // The learned heights fitted to what is seen near the foot without depth say which depth pixels are
-  // the object's, and may turn the recognised turn by a quarter turn that fits clearly better (a
-  // box's long side for its short one).
+  // the object's, and may turn the recognised turn to another that fits clearly better (a box's long
+  // side for its short one).
   cv::Mat region;
   if (o.fit_heights && known && !learned->heights.empty()) {
     const FootprintPlace placed = placeByFootprint(learned->heights, depth, K, table_T_camera, near,
-                                                   std::remainder(yaw_rad - learned->yaw_rad, 2 * M_PI), symmetry);
+                                                   std::remainder(yaw_rad - learned->yaw_rad, 2 * M_PI), symmetry,
+                                                   o.footprint);
     if (placed.valid) {
       region = placed.region;
       if (placed.turned || placed.refined) {

@@ -4,6 +4,7 @@
 //   rosrun neurodyn table_pose_eval --dataset DIR --results results.csv [--catalogue FILE]
 //                                   [--pos-tol-mm MM] [--angle-tol DEG] [--out rows.csv] [--config FILE]
 //                                   [--foot object|view] [--turn footprint|recognised]
+//                                   [--fit heights|extent] [--other-turns DEG]
 //
 // DIR holds render_dataset's manifest.csv, table.csv (each object's foot [m] and yaw [deg]),
 // camera.yaml and depth/; results.csv is evaluate's --out on that manifest (camera or table view).
@@ -19,7 +20,9 @@
 //           the middle of the extent along and across the viewing direction).
 // Its yaw is the recognised angle carried onto the table; with depth, where the test's footprint seen
 // from above (footprintPicture) fits the train view's clearly better at another turn than at the
-// recognised one, that turn (chooseTurn; --turn recognised: the recognised angle always). Angles compare modulo the object's turn
+// recognised one, that turn (chooseTurn; --turn recognised: the recognised angle always); the learned
+// heights' fit tries other turns every --other-turns degrees (FootprintPlaceParams::other_turns_deg,
+// default as the recogniser's). Angles compare modulo the object's turn
 // symmetry: the manifest's `symmetry` column where it has one, else the catalogue's `symmetry` key
 // (n: alike modulo 360 / n, 0: any angle; default 1).
 // The last line of stdout is one JSON object: per way, the share of tests whose label is right and
@@ -55,6 +58,7 @@ struct Options {
   bool foot_object = true;
   bool depth_fit = true;  // --fit heights|extent: the depth foot from the learned heights' fit, or the extent's middle
   bool turn_footprint = true;  // --turn footprint|recognised: depth's footprint corrects the recognised turn  // --foot object|view: the depth foot's extent along the object's axis or the viewing ray
+  double other_turns_deg = neurodyn::FootprintPlaceParams().other_turns_deg;  // --other-turns DEG
 };
 
 
@@ -223,6 +227,7 @@ int run(const Options& o) {
     dpo.fit_heights = o.depth_fit;
     dpo.along_object = o.foot_object;
     dpo.turn_from_footprint = o.turn_footprint;
+    dpo.footprint.other_turns_deg = o.other_turns_deg;
     const cv::Mat depth = readDepth(depthPath(o.dataset, r[c_img]));
     const neurodyn::DepthPose dp = neurodyn::depthPose(depth, K, table_T_camera, cameraPx(p), est[1], within,
                                                        std::isfinite(yaw) ? yaw * M_PI / 180 : NAN, sym, lf, dpo);
@@ -266,7 +271,7 @@ int main(int argc, char** argv) {
     const char* usage = "usage: table_pose_eval --dataset DIR --results results.csv [--catalogue FILE]\n"
                         "                       [--pos-tol-mm MM] [--angle-tol DEG] [--out rows.csv] [--config FILE]\n"
                         "                       [--foot object|view] [--turn footprint|recognised]\n"
-                        "                       [--fit heights|extent]\n";
+                        "                       [--fit heights|extent] [--other-turns DEG]\n";
     neurodyn::tools::forEachOption(argc, argv, usage, [&](const std::string& a, const std::string& v) {
       if (a == "--dataset") o.dataset = v;
       else if (a == "--results") o.results = v;
@@ -275,6 +280,7 @@ int main(int argc, char** argv) {
       else if (a == "--angle-tol") o.angle_tol = std::stod(v);
       else if (a == "--out") o.out = v;
       else if (a == "--config") o.config = v;
+      else if (a == "--other-turns") o.other_turns_deg = std::stod(v);
       else if (a == "--fit") {
         if (v != "heights" && v != "extent") throw Error("--fit must be heights or extent");
         o.depth_fit = v == "heights";

@@ -452,6 +452,18 @@ TEST(FootprintPlace, LearnedHeightsKeepATouchingNeighbourOutAndCorrectAQuarterTu
     const FootprintPlace kept = placeByFootprint(heights, alone, kK, cam, c1, yaw + 2.4 * M_PI / 180, 2, coarse);
     EXPECT_FALSE(kept.refined);
     EXPECT_DOUBLE_EQ(kept.turn_rad, yaw + 2.4 * M_PI / 180);
+    // A turn recognised 40 degrees off, not a quarter turn: the quarter turns do not reach the right
+    // one; tried every 10 degrees, it fits clearly better and is taken.
+    const double far_off = yaw + 40 * M_PI / 180;
+    FootprintPlaceParams every10;
+    every10.other_turns_deg = 10;
+    const FootprintPlace found = placeByFootprint(heights, alone, kK, cam, c1, far_off, 2, every10);
+    ASSERT_TRUE(found.valid);
+    EXPECT_TRUE(found.turned);
+    EXPECT_LT(std::abs(std::remainder(found.turn_rad - yaw, M_PI)), 3 * M_PI / 180) << found.turn_rad - yaw;
+    const FootprintPlace quarters = placeByFootprint(heights, alone, kK, cam, c1, far_off, 2);
+    ASSERT_TRUE(quarters.valid);
+    EXPECT_GT(std::abs(std::remainder(quarters.turn_rad - yaw, M_PI)), 20 * M_PI / 180) << quarters.turn_rad - yaw;
   }
   DepthPointParams near;
   near.near = c1 + Eigen::Vector2d(0.010, -0.012);  // the foot without depth, a little off
@@ -485,6 +497,9 @@ TEST(FootprintPlace, LearnedHeightsKeepATouchingNeighbourOutAndCorrectAQuarterTu
   FootprintPlaceParams bad;
   bad.step_deg = 0;
   EXPECT_THROW(placeByFootprint(heights, depth, kK, cam, near.near, yaw, 2, bad), Error);
+  FootprintPlaceParams no_turns;
+  no_turns.other_turns_deg = 0;
+  EXPECT_THROW(placeByFootprint(heights, depth, kK, cam, near.near, yaw, 2, no_turns), Error);
   EXPECT_THROW(fitFootprint(heights, cv::Mat1f(10, 10, 0.f), {0.0}, 0.003), Error);
 }
 

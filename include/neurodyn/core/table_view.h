@@ -216,9 +216,11 @@ struct FootprintPlaceParams {
   double reach_m = 0.045;          ///< how far from the prior foot the fit searches, each way [m]
   double window_deg = 0.0;         ///< the turns searched around the recognised one, each way [deg]
   double step_deg = 3.0;           ///< between them [deg]
-  /// Another quarter turn of the recognised one (a box's long side for its short one, a bottle's
-  /// neck for its bottom) is taken when its fit costs less than (1 - margin) times the best near the
-  /// recognised turn.
+  /// Another turn of the recognised one, tried every other_turns_deg around the circle (a box's long
+  /// side for its short one, a bottle's neck for its bottom, a body read turned by how it leans from
+  /// the camera), is taken when its fit costs less than (1 - margin) times the best near the
+  /// recognised turn. 90: the quarter turns only; 360: none [deg].
+  double other_turns_deg = 90.0;
   double margin = 0.3;
   /// The object's region reaches this far beyond its placed learned footprint [m]: the parts of it
   /// hidden in the learned view but seen now (another turn shows another side).
@@ -231,16 +233,16 @@ struct FootprintPlaceParams {
 
 /// The object's place from depth by its learned heights: the learned height picture fitted to what
 /// the depth image shows around `prior` (the foot without depth), at the recognised turn and near it,
-/// and at the other quarter turns that the object's turn symmetry (n: alike modulo 360 / n; 0: any
-/// turn; 1: none) does not make alike. Invalid when nothing could be fitted (no learned heights).
+/// and at the other turns (every other_turns_deg) that the object's turn symmetry (n: alike modulo
+/// 360 / n; 0: any turn; 1: none) does not make alike. Invalid when nothing could be fitted (no learned heights).
 struct FootprintPlace {
   bool valid = false;
   Eigen::Vector2d foot = Eigen::Vector2d::Zero();  ///< [m, table frame]
-  /// The object's turn since it was learned: the recognised one or another quarter turn, refined on
+  /// The object's turn since it was learned: the recognised one or another turn tried, refined on
   /// the footprint's outline where the fit has a clear best within two fine_deg steps of it.
   double turn_rad = 0;
-  bool turned = false;   ///< another quarter turn than the recognised one
-  bool refined = false;  ///< refined on the footprint (else as recognised, or the quarter turn)
+  bool turned = false;   ///< another turn than the recognised one
+  bool refined = false;  ///< refined on the footprint (else as recognised, or the other turn taken)
   double cost = 0;       ///< FootprintFit::cost of the fit taken [m^2]
   /// The depth image's pixels that lie on the placed object or the table ring around it (255; depth's
   /// size): the `region` for depthPoint, which leaves a touching neighbour out. At the fit's turn: a
@@ -288,6 +290,7 @@ struct DepthPoseOptions {
   bool fit_heights = true;          ///< the learned heights' fit picks the object's pixels (placeByFootprint)
   bool along_object = true;         ///< the foot along and across the object's axis (false: the viewing ray's)
   bool turn_from_footprint = true;  ///< the turn from the footprint seen from above where it fits clearly better
+  FootprintPlaceParams footprint;   ///< the learned heights' fit
 };
 struct DepthPose {
   bool valid = false;
@@ -301,7 +304,7 @@ struct DepthPose {
 /// (the ray at its learned height). Its depth pixels are those connected to the pixel within
 /// LearnedFootprint::reach of `near` (`within_m` where nothing was learned), and of them, where the view was learned with depth (`learned`, may be null),
 /// those the learned heights' fit places on the object (a touching neighbour's are not), which may
-/// also turn the yaw by a quarter turn that fits clearly better; the turn of the footprint seen from
+/// also turn the yaw to another turn that fits clearly better; the turn of the footprint seen from
 /// above where it fits the learned one clearly better (a mug's handle). The foot is the middle of
 /// their extent along and across the object's axis. Invalid where depth shows no object there.
 DepthPose depthPose(const cv::Mat& depth, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,
