@@ -245,21 +245,19 @@ void SceneTracker::startAttempt(const Memory& memory) {
     // for its label first, the one searched for longest ago, so that a pushed or hidden object is
     // found again before the round of every label comes to it (a LOST entry is dropped after
     // drop_after), and the listing of new objects still goes on in between.
+    const std::vector<std::string> labels = memory.labels();
     SceneEntry* missed = nullptr;
-    if (!last_search_for_missed_) {
-      const std::vector<std::string> known = memory.labels();
+    if (!last_search_for_missed_)
       for (SceneEntry& e : entries_)
-        if (e.missed && std::find(known.begin(), known.end(), e.label) != known.end() &&
+        if (e.missed && std::find(labels.begin(), labels.end(), e.label) != labels.end() &&
             (!missed || e.last_search < missed->last_search))
           missed = &e;
-    }
     last_search_for_missed_ = missed != nullptr;
     if (missed) {
       missed->last_search = clock_;
       recognizer_.setTarget(missed->label, memory);
       search_by_label_ = true;
     } else if (searchesByLabel(memory)) {
-      const std::vector<std::string> labels = memory.labels();
       search_label_index_ = (search_label_index_ + 1) % static_cast<int>(labels.size());
       recognizer_.setTarget(labels[search_label_index_], memory);
       search_by_label_ = true;
