@@ -121,7 +121,7 @@ TEST(ServoGaze, CentresTheLearnedObjectAndHoldsStillWhenRecognitionIsLost) {
       return b;
     }
   };
-  EstimateError err_turning, err_holding, err_sliding;
+  EstimateError err_turning, err_holding, err_sliding, err_hand;
   // NEURODYN_GAZE_TRACE=FILE: every compared estimate as a line (phase, stamp, estimate, ground truth
   // [px], angle [deg]).
   std::unique_ptr<std::ofstream> trace;
@@ -131,7 +131,8 @@ TEST(ServoGaze, CentresTheLearnedObjectAndHoldsStillWhenRecognitionIsLost) {
     if (r.state == neurodyn::Recognition::RECOGNIZED && gtPixelAt(r.header.stamp, g)) {
       acc.add(cv::Point2d(r.x, r.y) - g);
       if (trace)
-        *trace << (&acc == &err_turning ? "centring" : &acc == &err_holding ? "holding" : "sliding") << ' '
+        *trace << (&acc == &err_turning ? "centring" : &acc == &err_holding ? "holding"
+                                     : &acc == &err_sliding ? "sliding" : "hand") << ' '
                << std::fixed << r.header.stamp.toSec() << ' ' << r.x << ' ' << r.y << ' ' << g.x << ' ' << g.y
                << ' ' << r.angle * 180 / M_PI << '\n';
     }
@@ -299,11 +300,11 @@ TEST(ServoGaze, CentresTheLearnedObjectAndHoldsStillWhenRecognitionIsLost) {
               "frames (%d not recognised), the ground truth worst %.2f px; the estimate against the ground truth %s\n",
               worst_slide, n_slide ? sum_slide / n_slide : 0.0, n_slide, not_recognized, worst_gt_slide,
               err_sliding.str().c_str());
-  // The target is 10 px. With the filtered velocity fed forward the estimate stayed within 9.3
-  // to 11.2 px while the recogniser answered 7 to 8 frames per second, 17 px at 2 per second (the load
-  // of the shared machine); the ground truth is some 15 px farther (the rotation field settles on the
-  // box's 180-degree twin after the reset, whose centre is mirrored: see the README). 35 px is asserted
-  // and the target is not claimed.
+  // The target is 10 px. With the recogniser answering every frame the estimate stayed within 4.3
+  // to 4.9 px (idle, with six busy processes beside it, and in a clean-clone CI run), the ground
+  // truth within 6.7 to 7.8 px; when it answered 7 to 8 frames a second, 9.3 to 11.2 px, and 17 px at
+  // 2 a second. 35 px is asserted: the gaze must stay on the box when a loaded machine answers few
+  // frames; the figures line says how near the target a run came.
   EXPECT_GT(n_slide, 40);
   EXPECT_LT(worst_slide, 35.0);
   EXPECT_EQ(not_recognized, 0);
@@ -316,37 +317,56 @@ TEST(ServoGaze, CentresTheLearnedObjectAndHoldsStillWhenRecognitionIsLost) {
     for (const char* n : {"head_pan_joint", "head_tilt_joint"})
       for (std::size_t i = 0; i < m->name.size(); ++i)
         if (m->name[i] == n) q.push_back(m->position[i]);
+    if (trace && q.size() == 2)
+      *trace << "head " << std::fixed << m->header.stamp.toSec() << ' ' << q[0] << ' ' << q[1] << '\n';
   });
   auto handNear = [&] {
     return gt->poses.size() > 1 && std::hypot(gt->poses[1].position.x - gt->poses[0].position.x,
                                               gt->poses[1].position.y - gt->poses[0].position.y) < 0.25;
   };
   ASSERT_TRUE(waitFor([&] { return handNear() && q.size() == 2; }, 90)) << "the hand never came";
+  // The head's jump is the image motion of the box, which stands still now: its projection at each
+  // answered frame's stamp against the first. The joints' own motion is reported too; their angle
+  // times f is no image distance here, as the camera looks steeply down and a pan about the vertical
+  // turns the picture about its centre more than it shifts it.
   const std::vector<double> q0 = q;
-  double jump = 0, worst_hand = 0;
+  double jump = 0, view_jump = 0, worst_hand = 0;
   int other_label = 0, n_hand = 0, hand_not_recognized = 0;
   std::size_t h = recs.size();
   const int f_hand = frames;
+  bool have_view0 = false;
+  cv::Point2d view0;
   waitFor([&] {
     if (q.size() == 2) jump = std::max(jump, std::max(std::abs(q[0] - q0[0]), std::abs(q[1] - q0[1])));
     for (; h < recs.size(); ++h) {
+      cv::Point2d g;
+      if (gtPixelAt(recs[h].header.stamp, g)) {
+        if (!have_view0) view0 = g, have_view0 = true;
+        view_jump = std::max(view_jump, cv::norm(g - view0));
+      }
       if (recs[h].state != neurodyn::Recognition::RECOGNIZED) {
         ++hand_not_recognized;
         continue;
       }
       if (recs[h].label != "box") ++other_label;
+      addError(err_hand, recs[h]);
       worst_hand = std::max(worst_hand, std::hypot(recs[h].x - centre.x, recs[h].y - centre.y));
       ++n_hand;
     }
     return !handNear();
   }, 60);
-  std::printf("[ figures  ] gaze, hand over the box for %.2f s (simulated) within 25 cm of it: %d recognised "
-              "frames, %d other labels, %d frames not recognised, estimate worst %.2f px off-centre, head moved "
-              "at most %.4f rad (%.1f px at f = %.0f)\n", (frames - f_hand) / kRate, n_hand, other_label,
-              hand_not_recognized, worst_hand, jump, jump * cam.fx(), cam.fx());
-  EXPECT_EQ(other_label, 0);
-  EXPECT_LT(worst_hand, 15.0);
-  EXPECT_LT(jump * cam.fx(), 15.0);
+  char hand_figures[400];
+  std::snprintf(hand_figures, sizeof hand_figures,
+                "hand over the box for %.2f s (simulated) within 25 cm of it: %d recognised frames, %d other "
+                "labels, %d frames not recognised, estimate worst %.2f px off-centre, the box moved at most %.2f px "
+                "in the image (the head's joints at most %.4f rad); the estimate against the ground truth %s",
+                (frames - f_hand) / kRate, n_hand, other_label, hand_not_recognized, worst_hand, view_jump, jump,
+                err_hand.str().c_str());
+  std::printf("[ figures  ] gaze, %s\n", hand_figures);
+  EXPECT_EQ(other_label, 0) << hand_figures;
+  EXPECT_LT(worst_hand, 15.0) << hand_figures;
+  EXPECT_TRUE(have_view0) << "no ground truth while the hand was near";
+  EXPECT_LT(view_jump, 15.0) << hand_figures;
 }
 
 TEST(ServoGrasp, ReachesThePreGraspPoseAndStopsThere) {
