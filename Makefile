@@ -188,10 +188,12 @@ bench-node-cores: build
 # --- End of speed -----------------------------------------------------------------------------------
 # --- The table-rectified view and depth -------------------------------------------------------------
 .PHONY: eval-table bench-table
-# robot9 and pairs rendered in both views (camera, table), evaluated, and their recognised poses put on
-# the table without height, with the learned height and with depth (table_pose_eval); in $(OUT)/table/.
+# robot9, pairs and clutter9 (TABLE_PROTOCOLS) rendered in both views (camera, table), evaluated, and
+# their recognised poses put on the table without height, with the learned height and with depth
+# (table_pose_eval); in $(OUT)/table/.
+TABLE_PROTOCOLS ?= robot9 pairs clutter9
 eval-table: build
-	@source $(DEVEL)/setup.bash && set -o pipefail; for v in camera table; do for p in robot9 pairs; do d=$(OUT)/table/$$v/$$p; \
+	@source $(DEVEL)/setup.bash && set -o pipefail; for v in camera table; do for p in $(TABLE_PROTOCOLS); do d=$(OUT)/table/$$v/$$p; \
 	  $(DEVEL)/lib/neurodyn/render_dataset --protocol $$p --view $$v --out $$d > /dev/null || exit 1; \
 	  seen=""; [ $$v = table ] && seen="--seen $$d/seen.png"; \
 	  echo "$$v $$p evaluate:"; $(DEVEL)/lib/neurodyn/evaluate --manifest $$d/manifest.csv --mode dynamic $$seen \

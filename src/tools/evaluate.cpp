@@ -188,13 +188,7 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-std::string num(double v, int precision = 4) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream s;
-  s.precision(precision);
-  s << std::fixed << v;
-  return s.str();
-}
+std::string num(double v, int precision = 4) { return neurodyn::tools::jsonNumber(v, precision); }
 
 // --mode scene: the inventory of every test image, from an empty scene, until two search attempts in
 // a row list nothing new (or the iteration budget is spent); when the searches look for one label at

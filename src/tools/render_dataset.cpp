@@ -301,7 +301,7 @@ ClutterScene clutterScene(Stage& stage, std::mt19937& rng, const ObjectSpec& tar
       }
     }
     if (int(sc.objects.size()) < kClutterMin + 1) continue;  // no room for enough objects
-    Frame f = stage.render(sc, kColour | kIds);
+    Frame f = stage.render(sc, kColour | kIds | kDepth);
     std::vector<bool> visible(sc.objects.size());
     for (std::size_t i = 0; i < sc.objects.size(); ++i) {
       Scene alone;

@@ -4,7 +4,8 @@
 //   rosrun neurodyn table_pose_eval --dataset DIR --results results.csv [--catalogue FILE]
 //                                   [--pos-tol-mm MM] [--angle-tol DEG] [--out rows.csv] [--config FILE]
 //                                   [--foot object|view] [--turn footprint|recognised]
-//                                   [--fit heights|extent] [--other-turns DEG]
+//                                   [--fit heights|extent] [--other-turns DEG] [--coarse-keep N]
+//                                   [--far-reach-mm MM]
 //
 // DIR holds render_dataset's manifest.csv, table.csv (each object's foot [m] and yaw [deg]),
 // camera.yaml and depth/; results.csv is evaluate's --out on that manifest (camera or table view).
@@ -22,12 +23,17 @@
 // from above (footprintPicture) fits the train view's clearly better at another turn than at the
 // recognised one, that turn (chooseTurn; --turn recognised: the recognised angle always); the learned
 // heights' fit tries other turns every --other-turns degrees (FootprintPlaceParams::other_turns_deg,
-// default as the recogniser's). Angles compare modulo the object's turn
-// symmetry: the manifest's `symmetry` column where it has one, else the catalogue's `symmetry` key
-// (n: alike modulo 360 / n, 0: any angle; default 1).
+// default as the recogniser's), the --coarse-keep best of them on coarser pictures fitted again at the
+// full resolution (FootprintPlaceParams::coarse_keep; 0: every one at the full resolution). Where the
+// fit finds nothing like the object near the estimate, it searches again out to --far-reach-mm
+// (FootprintPlaceParams::far_reach_m; 0: no such search). Angles
+// compare modulo the object's turn symmetry: the manifest's `symmetry` column where it has one, else
+// the catalogue's `symmetry` key (n: alike modulo 360 / n, 0: any angle; default 1).
 // The last line of stdout is one JSON object: per way, the share of tests whose label is right and
-// whose pose is within both tolerances (default 10 mm, 15 deg), and the median errors.
+// whose pose is within both tolerances (default 10 mm, 15 deg), and the median errors; and the wall
+// time of the depth pose per recognised test (mean_ms_depth_pose, p95_ms_depth_pose).
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -58,7 +64,8 @@ struct Options {
   bool foot_object = true;
   bool depth_fit = true;  // --fit heights|extent: the depth foot from the learned heights' fit, or the extent's middle
   bool turn_footprint = true;  // --turn footprint|recognised: depth's footprint corrects the recognised turn  // --foot object|view: the depth foot's extent along the object's axis or the viewing ray
-  double other_turns_deg = neurodyn::FootprintPlaceParams().other_turns_deg;  // --other-turns DEG
+  // --other-turns DEG (other_turns_deg), --coarse-keep N, --far-reach-mm MM (far_reach_m)
+  neurodyn::FootprintPlaceParams footprint;
 };
 
 
@@ -190,12 +197,12 @@ int run(const Options& o) {
                     c_x = column(h, "x", o.results), c_y = column(h, "y", o.results),
                     c_angle = column(h, "angle", o.results), c_rec = column(h, "recognized", o.results);
   const char* kWays[3] = {"table", "height", "depth"};
-  std::vector<double> pos_err[3], ang_err, ang_err_recognised;
+  std::vector<double> pos_err[3], ang_err, ang_err_recognised, pose_ms;
   int ok[3] = {0, 0, 0}, tests = 0, recognised = 0;
   std::ofstream out;
   if (!o.out.empty()) {
     out.open(o.out);
-    out << "image,label,pos_table_mm,pos_height_mm,pos_depth_mm,angle_err_deg\n";
+    out << "image,label,pos_table_mm,pos_height_mm,pos_depth_mm,angle_err_deg,fit_cost,moved_far\n";
   }
   for (std::size_t i = 1; i < res.size(); ++i) {
     const auto& r = res[i];
@@ -227,10 +234,12 @@ int run(const Options& o) {
     dpo.fit_heights = o.depth_fit;
     dpo.along_object = o.foot_object;
     dpo.turn_from_footprint = o.turn_footprint;
-    dpo.footprint.other_turns_deg = o.other_turns_deg;
+    dpo.footprint = o.footprint;
     const cv::Mat depth = readDepth(depthPath(o.dataset, r[c_img]));
+    const auto t0 = std::chrono::steady_clock::now();
     const neurodyn::DepthPose dp = neurodyn::depthPose(depth, K, table_T_camera, cameraPx(p), est[1], within,
                                                        std::isfinite(yaw) ? yaw * M_PI / 180 : NAN, sym, lf, dpo);
+    pose_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     if (dp.valid) est[2] = dp.foot;
     const double yaw_used = dp.turn_from_depth ? dp.yaw_rad * 180 / M_PI : yaw;
     ang_err_recognised.push_back(angleError(yaw - t->second.yaw, sym));
@@ -244,7 +253,8 @@ int run(const Options& o) {
     }
     if (out) {
       char buf[128];
-      std::snprintf(buf, sizeof buf, "%.1f,%.1f,%.1f,%.1f", e_mm[0], e_mm[1], e_mm[2], ae);
+      std::snprintf(buf, sizeof buf, "%.1f,%.1f,%.1f,%.1f,%.4f,%d", e_mm[0], e_mm[1], e_mm[2], ae, dp.fit_cost,
+                    int(dp.moved_far));
       out << neurodyn::csvField(r[c_img]) << ',' << neurodyn::csvField(label) << ',' << buf << '\n';
     }
   }
@@ -252,14 +262,26 @@ int run(const Options& o) {
   std::vector<double> herr;
   for (const auto& [l, e] : height_err)
     if (std::isfinite(e)) herr.push_back(std::abs(e) * 1e3);
-  std::printf("{\"tests\": %d, \"recognized\": %.4f", tests, tests ? double(recognised) / tests : 0.0);
+  using neurodyn::tools::jsonNumber;
+  std::ostringstream json;
+  json << "{\"tests\": " << tests << ", \"recognized\": " << jsonNumber(tests ? double(recognised) / tests : 0.0);
   for (int w = 0; w < 3; ++w)
-    std::printf(", \"pose_ok_%s\": %.4f, \"median_pos_err_%s_mm\": %.1f", kWays[w], tests ? double(ok[w]) / tests : 0.0,
-                kWays[w], median(pos_err[w]));
-  std::printf(", \"median_angle_err_recognised_deg\": %.2f", median(ang_err_recognised));
-  std::printf(", \"median_angle_err_deg\": %.2f, \"median_learned_height_err_mm\": %.1f, \"pos_tol_mm\": %.1f, "
-              "\"angle_tol_deg\": %.1f}\n",
-              median(ang_err), median(herr), o.pos_tol_mm, o.angle_tol);
+    json << ", \"pose_ok_" << kWays[w] << "\": " << jsonNumber(tests ? double(ok[w]) / tests : 0.0)
+         << ", \"median_pos_err_" << kWays[w] << "_mm\": " << jsonNumber(median(pos_err[w]), 1);
+  json << ", \"median_angle_err_recognised_deg\": " << jsonNumber(median(ang_err_recognised), 2);
+  // The time of depthPose per recognised test (wall clock, this process's threads): mean and 95th
+  // percentile.
+  std::sort(pose_ms.begin(), pose_ms.end());
+  double sum_ms = 0;
+  for (double t : pose_ms) sum_ms += t;
+  json << ", \"mean_ms_depth_pose\": " << jsonNumber(pose_ms.empty() ? NAN : sum_ms / pose_ms.size(), 2)
+       << ", \"p95_ms_depth_pose\": "
+       << jsonNumber(pose_ms.empty() ? NAN : pose_ms[std::min(pose_ms.size() - 1, std::size_t(0.95 * pose_ms.size()))], 2);
+  json << ", \"median_angle_err_deg\": " << jsonNumber(median(ang_err), 2)
+       << ", \"median_learned_height_err_mm\": " << jsonNumber(median(herr), 1)
+       << ", \"pos_tol_mm\": " << jsonNumber(o.pos_tol_mm, 1) << ", \"angle_tol_deg\": " << jsonNumber(o.angle_tol, 1)
+       << "}";
+  std::cout << json.str() << std::endl;
   return 0;
 }
 
@@ -271,7 +293,8 @@ int main(int argc, char** argv) {
     const char* usage = "usage: table_pose_eval --dataset DIR --results results.csv [--catalogue FILE]\n"
                         "                       [--pos-tol-mm MM] [--angle-tol DEG] [--out rows.csv] [--config FILE]\n"
                         "                       [--foot object|view] [--turn footprint|recognised]\n"
-                        "                       [--fit heights|extent] [--other-turns DEG]\n";
+                        "                       [--fit heights|extent] [--other-turns DEG] [--coarse-keep N]\n"
+                        "                       [--far-reach-mm MM]\n";
     neurodyn::tools::forEachOption(argc, argv, usage, [&](const std::string& a, const std::string& v) {
       if (a == "--dataset") o.dataset = v;
       else if (a == "--results") o.results = v;
@@ -280,7 +303,9 @@ int main(int argc, char** argv) {
       else if (a == "--angle-tol") o.angle_tol = std::stod(v);
       else if (a == "--out") o.out = v;
       else if (a == "--config") o.config = v;
-      else if (a == "--other-turns") o.other_turns_deg = std::stod(v);
+      else if (a == "--other-turns") o.footprint.other_turns_deg = std::stod(v);
+      else if (a == "--coarse-keep") o.footprint.coarse_keep = std::stoi(v);
+      else if (a == "--far-reach-mm") o.footprint.far_reach_m = 1e-3 * std::stod(v);
       else if (a == "--fit") {
         if (v != "heights" && v != "extent") throw Error("--fit must be heights or extent");
         o.depth_fit = v == "heights";
@@ -294,6 +319,7 @@ int main(int argc, char** argv) {
       else throw Error("unknown option " + a);
     });
     if (o.dataset.empty() || o.results.empty()) throw Error("--dataset and --results are required");
+    neurodyn::validate(o.footprint);
     if (o.catalogue.empty()) o.catalogue = neurodyn::packageShare() + "/config/objects.yaml";
     return run(o);
   } catch (const std::exception& e) {

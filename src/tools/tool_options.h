@@ -1,7 +1,10 @@
-// The command-line tools' options: "--flag value" pairs, -h or --help for the usage.
+// The command-line tools' options ("--flag value" pairs, -h or --help for the usage) and their JSON
+// figures.
 #pragma once
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <sstream>
 #include <string>
 
 #include "neurodyn/core/error.h"
@@ -22,6 +25,16 @@ void forEachOption(int argc, char** argv, const std::string& usage, Set set) {
     if (i + 1 >= argc) throw Error("option " + flag + " needs a value (or is unknown)");
     set(flag, std::string(argv[++i]));
   }
+}
+
+/// A figure for a JSON line: `v` with `precision` decimals, or null where it is not a number (a
+/// median or mean of no tests).
+inline std::string jsonNumber(double v, int precision = 4) {
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream s;
+  s.precision(precision);
+  s << std::fixed << v;
+  return s.str();
 }
 
 }  // namespace neurodyn::tools
