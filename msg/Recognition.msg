@@ -12,8 +12,8 @@ uint8 state
 string label         # the strongest memory entry's label ("" while the memory is empty)
 string target        # the label looked for (~find), "" while any learned object is
 float64 confidence   # its share of the pattern read-out, 0..1
-float64 x            # the object's centre in the image [px]
-float64 y
+float64 x            # the object's centre in the image [px]; with depth, where the estimate lay on a
+float64 y            # touching neighbour and the learned heights fit beside it, the object's middle there
 float64 angle        # in-plane angle relative to the learned view [rad], counter-clockwise as displayed
 float64 scale        # the object's size relative to the learned view [ratio, 1 = as learned]
 int32 iterations     # loop iterations since the last reset

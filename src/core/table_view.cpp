@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -505,51 +506,107 @@ std::vector<FootprintFit> fitFootprint(const cv::Mat1f& learned, const cv::Mat1f
   return fits;
 }
 
-FootprintPlace placeByFootprint(const cv::Mat1f& learned, const cv::Mat& depth, const cv::Matx33d& K,
-                                const Eigen::Isometry3d& table_T_camera, const Eigen::Vector2d& prior,
-                                double recognised, int symmetry, const FootprintPlaceParams& p) {
-  FootprintPlace out;
-  if (learned.empty() || !prior.allFinite() || !std::isfinite(recognised)) return out;
+namespace {
+// The p.coarse_keep of `turns` at which the learned heights fit the seen ones best on pictures
+// p.coarse_factor times coarser: the learned heights averaged over each coarse cell, the seen ones
+// sampled (a cell not seen stays not seen). The coarse fit only ranks the turns; its places are not
+// used.
+std::vector<double> coarseBest(const cv::Mat1f& learned, const cv::Mat1f& seen, const std::vector<double>& turns,
+                               const FootprintPlaceParams& p) {
+  const int f = p.coarse_factor;
+  const int side = std::max(1, (learned.rows + f - 1) / f);
+  // The seen picture keeps the learned one's margin, in coarse cells, on every side.
+  const int seen_side = side + 2 * std::max(1, (seen.rows - learned.rows) / (2 * f));
+  cv::Mat1f coarse_learned, coarse_seen;
+  cv::resize(learned, coarse_learned, cv::Size(side, side), 0, 0, cv::INTER_AREA);
+  cv::resize(seen, coarse_seen, cv::Size(seen_side, seen_side), 0, 0, cv::INTER_NEAREST);
+  const std::vector<FootprintFit> fits =
+      fitFootprint(coarse_learned, coarse_seen, turns, p.metres_per_cell * learned.rows / side);
+  std::vector<int> order(turns.size());
+  std::iota(order.begin(), order.end(), 0);
+  const int keep = std::min(p.coarse_keep, int(order.size()));
+  std::partial_sort(order.begin(), order.begin() + keep, order.end(),
+                    [&](int a, int b) { return fits[a].cost < fits[b].cost; });
+  std::vector<double> out;
+  for (int k = 0; k < keep; ++k) out.push_back(turns[order[k]]);
+  return out;
+}
+}  // namespace
+
+void validate(const FootprintPlaceParams& p) {
   if (!(p.step_deg > 0) || !(p.window_deg >= 0) || !(p.reach_m >= 0))
     throw Error("footprint place: step_deg must be positive, window_deg and reach_m not negative");
   if (!(p.other_turns_deg >= 1 && p.other_turns_deg <= 360))
     throw Error("footprint place: other_turns_deg must be within [1, 360] degrees");
-  const int reach = int(std::lround(p.reach_m / p.metres_per_cell));
+  if (p.coarse_factor < 1 || p.coarse_keep < 0)
+    throw Error("footprint place: coarse_factor must be at least 1, coarse_keep not negative");
+  if (!(p.far_reach_m >= 0) || !(p.far_cost >= 0))
+    throw Error("footprint place: far_reach_m and far_cost must not be negative");
+}
+
+namespace {
+// placeByFootprint's search within reach_m of the prior, on the depth in metres.
+FootprintPlace placeWithin(const cv::Mat1f& learned, const cv::Mat1f& d, const cv::Matx33d& K,
+                           const Eigen::Isometry3d& table_T_camera, const Eigen::Vector2d& prior, double recognised,
+                           int symmetry, const FootprintPlaceParams& p, double reach_m) {
+  FootprintPlace out;
+  const int reach = int(std::lround(reach_m / p.metres_per_cell));
   // Heights above twice the object's top (and a few centimetres) count no more than a little above it
   // in the fit: the pixels that see only such heights over the picture's edge need not be read.
   double top = 0;
   cv::minMaxLoc(learned, nullptr, &top);
+  out.top_m = top;
   const double reach_up = std::min(kTallestObject, 2 * top + 0.03);
-  const cv::Mat1f d = depthMetres(depth);  // once: a 16-bit image is converted, a 32-bit one shared
   const cv::Mat1f seen =
       seenHeights(d, K, table_T_camera, prior, p.metres_per_cell, learned.rows + 2 * reach, 0.005, reach_up);
   // The other turns, every other_turns_deg around the circle, that the symmetry does not make alike
-  // (none for a body alike at any turn).
+  // (none for a body alike at any turn): the quarter turns among them (a box's long side for its short
+  // one, the confusion seen most) and the finer turns between.
   const int n_turns = int(std::lround(360.0 / p.other_turns_deg));
   const double other_deg = 360.0 / n_turns;
-  std::vector<int> others{0};
-  if (symmetry != 0)
-    for (int q = 1; q < n_turns; ++q)
-      if (std::abs(std::remainder(q * other_deg, 360.0 / std::max(1, symmetry))) > 1e-6) others.push_back(q);
   const int per = 2 * int(std::floor(p.window_deg / p.step_deg)) + 1;
-  std::vector<double> turns;
-  for (int q : others)
-    for (int j = 0; j < per; ++j)
-      turns.push_back(recognised + (q * other_deg + (j - per / 2) * p.step_deg) * M_PI / 180);
-  if (symmetry == 0) turns.assign(1, recognised);  // any turn alike: only the place is sought
-  const std::vector<FootprintFit> fits = fitFootprint(learned, seen, turns, p.metres_per_cell);
-  const int n_near = symmetry == 0 ? 1 : per;
-  int near = 0, other = -1;
-  for (int i = 0; i < int(fits.size()); ++i) {
-    if (i < n_near) {
-      if (fits[i].cost < fits[near].cost) near = i;
-    } else if (other < 0 || fits[i].cost < fits[other].cost) {
-      other = i;
+  auto around = [&](double deg) {
+    std::vector<double> t;
+    for (int j = 0; j < per; ++j) t.push_back(recognised + (deg + (j - per / 2) * p.step_deg) * M_PI / 180);
+    return t;
+  };
+  // Any turn alike (symmetry 0): only the place is sought, at the recognised turn.
+  std::vector<double> turns = symmetry == 0 ? std::vector<double>{recognised} : around(0.0);
+  std::vector<double> quarter_turns, finer_turns;
+  if (symmetry != 0)
+    for (int q = 1; q < n_turns; ++q) {
+      const double deg = q * other_deg;
+      if (std::abs(std::remainder(deg, 360.0 / std::max(1, symmetry))) < 1e-6) continue;
+      const std::vector<double> t = around(deg);
+      std::vector<double>& to = std::abs(std::remainder(deg, 90.0)) < 1e-6 ? quarter_turns : finer_turns;
+      to.insert(to.end(), t.begin(), t.end());
     }
-  }
+  if (p.coarse_factor > 1 && p.coarse_keep > 0 && int(finer_turns.size()) > p.coarse_keep)
+    finer_turns = coarseBest(learned, seen, finer_turns, p);
+  const int n_near = int(turns.size()), n_quarter = int(quarter_turns.size());
+  turns.insert(turns.end(), quarter_turns.begin(), quarter_turns.end());
+  turns.insert(turns.end(), finer_turns.begin(), finer_turns.end());
+  const std::vector<FootprintFit> fits = fitFootprint(learned, seen, turns, p.metres_per_cell);
+  // The best fit near the recognised turn, at a quarter turn, and at a finer turn.
+  auto best = [&](int from, int to) {
+    int b = -1;
+    for (int i = from; i < to; ++i)
+      if (b < 0 || fits[i].cost < fits[b].cost) b = i;
+    return b;
+  };
+  const int near = best(0, n_near);
+  const int quarter = best(n_near, n_near + n_quarter);
+  const int finer = best(n_near + n_quarter, int(fits.size()));
   if (!std::isfinite(fits[near].cost)) return out;
-  const bool turn = other >= 0 && fits[other].cost < (1.0 - p.margin) * fits[near].cost;
-  const FootprintFit& f = fits[turn ? other : near];
+  // A quarter turn is taken when it fits clearly better than the recognised one; a finer turn when it
+  // fits clearly better than both: beside a taller neighbour hiding part of the object, a turn a step
+  // from the right one can fit a little better than it.
+  int chosen = near;
+  if (quarter >= 0 && fits[quarter].cost < (1.0 - p.margin) * fits[near].cost) chosen = quarter;
+  const double plain = quarter >= 0 ? std::min(fits[near].cost, fits[quarter].cost) : fits[near].cost;
+  if (finer >= 0 && fits[finer].cost < (1.0 - p.margin) * plain) chosen = finer;
+  const bool turn = chosen != near;
+  const FootprintFit& f = fits[chosen];
   out.valid = true;
   out.turned = turn;
   out.turn_rad = turn ? std::remainder(f.turn_rad, 2 * M_PI) : recognised;
@@ -603,6 +660,23 @@ FootprintPlace placeByFootprint(const cv::Mat1f& learned, const cv::Mat& depth, 
       if (cu >= 0 && cv_ >= 0 && cu < seen.cols && cv_ < seen.rows && seen_body(cv_, cu) > 0.5f) out.region(v, u) = 255;
     }
   return out;
+}
+}  // namespace
+
+FootprintPlace placeByFootprint(const cv::Mat1f& learned, const cv::Mat& depth, const cv::Matx33d& K,
+                                const Eigen::Isometry3d& table_T_camera, const Eigen::Vector2d& prior,
+                                double recognised, int symmetry, const FootprintPlaceParams& p) {
+  if (learned.empty() || !prior.allFinite() || !std::isfinite(recognised)) return FootprintPlace();
+  validate(p);
+  const cv::Mat1f d = depthMetres(depth);  // once: a 16-bit image is converted, a 32-bit one shared
+  const FootprintPlace near = placeWithin(learned, d, K, table_T_camera, prior, recognised, symmetry, p, p.reach_m);
+  if (!near.valid || !(p.far_reach_m > p.reach_m) || !(near.cost > p.far_cost * near.top_m * near.top_m))
+    return near;
+  // Nothing near fits: the object may lie beside where it was put.
+  FootprintPlace far = placeWithin(learned, d, K, table_T_camera, prior, recognised, symmetry, p, p.far_reach_m);
+  if (!far.valid || !(far.cost < (1.0 - p.margin) * near.cost)) return near;
+  far.far = true;
+  return far;
 }
 
 namespace {
@@ -727,12 +801,29 @@ DepthPose depthPose(const cv::Mat& depth, const cv::Matx33d& K, const Eigen::Iso
   // the object's, and may turn the recognised turn to another that fits clearly better (a box's long
   // side for its short one).
   cv::Mat region;
+  double placed_top_m = 0;               // the placed object's top [m]
+  std::optional<cv::Point2d> placed_px;  // the placed object's middle, camera pixels
+  auto middlePx = [&](const Eigen::Vector2d& foot, double top_m) -> std::optional<cv::Point2d> {
+    const Eigen::Vector3d c = table_T_camera.inverse() * Eigen::Vector3d(foot.x(), foot.y(), 0.5 * top_m);
+    if (!(c.z() > 0)) return std::nullopt;
+    return cv::Point2d(K(0, 0) * c.x() / c.z() + K(0, 2), K(1, 1) * c.y() / c.z() + K(1, 2));
+  };
   if (o.fit_heights && known && !learned->heights.empty()) {
     const FootprintPlace placed = placeByFootprint(learned->heights, depth, K, table_T_camera, near,
                                                    std::remainder(yaw_rad - learned->yaw_rad, 2 * M_PI), symmetry,
                                                    o.footprint);
     if (placed.valid) {
       region = placed.region;
+      out.fit_cost = placed.top_m > 0 ? placed.cost / (placed.top_m * placed.top_m) : out.fit_cost;
+      placed_top_m = placed.top_m;
+      placed_px = middlePx(placed.foot, placed.top_m);
+      if (placed.far && placed_px) {
+        // The object lies beside where it was put: its pixels are sought from its placed foot, at
+        // half its height, on.
+        camera_px = *placed_px;
+        dpp.near = placed.foot;
+        out.moved_far = true;
+      }
       if (placed.turned || placed.refined) {
         out.yaw_rad = learned->yaw_rad + placed.turn_rad;
         out.turn_from_depth = true;
@@ -740,9 +831,16 @@ DepthPose depthPose(const cv::Mat& depth, const cv::Matx33d& K, const Eigen::Iso
       }
     }
   }
+  out.camera_px = camera_px;
   const bool turn_by_picture = o.turn_from_footprint && symmetry != 0 && known && !learned->picture.empty();
   dpp.keep_points = turn_by_picture;
-  const DepthPoint all = depthPoint(depth, K, table_T_camera, camera_px, cv::Mat(), 8, dpp);
+  DepthPoint all = depthPoint(depth, K, table_T_camera, camera_px, cv::Mat(), 8, dpp);
+  if (!all.valid && placed_px && !out.moved_far) {
+    // The estimate's pixel sees no object (bare table between two): the object's pixels are sought
+    // from where the learned heights placed it.
+    camera_px = *placed_px;
+    all = depthPoint(depth, K, table_T_camera, camera_px, cv::Mat(), 8, dpp);
+  }
   if (all.valid && turn_by_picture) {
     // The turn from the footprint seen from above where it fits the learned one clearly better than
     // at the recognised turn (a mug's handle): from all the points near the estimate, since the fit's
@@ -767,6 +865,9 @@ DepthPose depthPose(const cv::Mat& depth, const cv::Matx33d& K, const Eigen::Iso
   if (dp.valid) {
     out.valid = true;
     out.foot = dp.foot;
+    if (out.moved_far) {  // the object's middle over the foot taken
+      if (const auto px = middlePx(out.foot, placed_top_m)) out.camera_px = *px;
+    }
   }
   return out;
 }

@@ -42,14 +42,30 @@ void RecognizerRos::publish(const std_msgs::Header& header, RecognitionState sta
   // recogniser's input (camera image or table view), e in camera pixels.
   const Estimate& e_in = state == RecognitionState::kLost ? tracker_.lastDecision() : estimate;
   const Estimate e = table_input_->toCamera(e_in);
+
+  // The metric pose, once per frame, for ~object_pose and its tf frame (while recognised) and for the
+  // markers (while recognised or deciding). Where depth found the named object beside the estimate
+  // (the estimate on what it touches), the message's pixel is the object's: the gaze looks at what
+  // the arm is sent to.
+  const bool markers = markers_pub_.getNumSubscribers() > 0;
+  const bool placed = state == RecognitionState::kRecognized || state == RecognitionState::kDeciding;
+  geometry_msgs::PoseStamped pose;
+  Eigen::Isometry3d w_M_c;
+  std::string why = "no workspace_frame set";
+  bool metric = false;
+  moved_px_.reset();
+  if (!workspace_frame_.empty() &&
+      ((tf_broadcaster_ && state == RecognitionState::kRecognized && !scene_enabled_) || (markers && placed)))
+    metric = objectPose(header, e_in, pose, why, &w_M_c, nullptr, &moved_px_);
+
   auto msg = boost::make_shared<Recognition>();
   msg->header = header;
   msg->state = static_cast<std::uint8_t>(state);
   msg->label = e.label;
   msg->target = recognizer_.target();
   msg->confidence = state == RecognitionState::kLost ? 0.0 : e.confidence;
-  msg->x = e.position.x;
-  msg->y = e.position.y;
+  msg->x = moved_px_ ? moved_px_->x : e.position.x;
+  msg->y = moved_px_ ? moved_px_->y : e.position.y;
   msg->angle = e_in.angle_deg * M_PI / 180.0;
   msg->scale = e.scale;
   msg->iterations = estimate.iteration;
@@ -59,17 +75,6 @@ void RecognizerRos::publish(const std_msgs::Header& header, RecognitionState sta
   if (msg->activations.size() != msg->labels.size()) msg->activations.assign(msg->labels.size(), 0.0);
   recognition_pub_.publish(msg);
 
-  // The metric pose, once per frame, for ~object_pose and its tf frame (while recognised) and for the
-  // markers (while recognised or deciding).
-  const bool markers = markers_pub_.getNumSubscribers() > 0;
-  const bool placed = state == RecognitionState::kRecognized || state == RecognitionState::kDeciding;
-  geometry_msgs::PoseStamped pose;
-  Eigen::Isometry3d w_M_c;
-  std::string why = "no workspace_frame set";
-  bool metric = false;
-  if (!workspace_frame_.empty() &&
-      ((tf_broadcaster_ && state == RecognitionState::kRecognized && !scene_enabled_) || (markers && placed)))
-    metric = objectPose(header, e_in, pose, why, &w_M_c);
   if (tf_broadcaster_ && state == RecognitionState::kRecognized && !scene_enabled_) {  // the scene: publishScene
     if (metric) {
       pose_pub_.publish(pose);
@@ -132,7 +137,8 @@ void RecognizerRos::publishMarkers(const std_msgs::Header& header, RecognitionSt
 }
 
 bool RecognizerRos::objectPose(const std_msgs::Header& header, const Estimate& e, geometry_msgs::PoseStamped& pose,
-                               std::string& why, Eigen::Isometry3d* workspace_T_camera, std::string* source) {
+                               std::string& why, Eigen::Isometry3d* workspace_T_camera, std::string* source,
+                               std::optional<cv::Point2d>* moved_px) {
   const double height =
       e.view >= 0 && e.view < int(memory_.size()) ? memory_.views()[e.view].height_m : std::nan("");
   const HistogramParams& hp = params_.histograms;
@@ -144,6 +150,7 @@ bool RecognizerRos::objectPose(const std_msgs::Header& header, const Estimate& e
     return false;
   }
   if (source) *source = on_table.source;
+  if (moved_px) *moved_px = on_table.moved_camera_px;
   const Eigen::Vector3d& p = on_table.position;
   tf2::Quaternion yaw;
   yaw.setRPY(0, 0, on_table.yaw);
@@ -194,8 +201,11 @@ void RecognizerRos::publishDebug(const std_msgs::Header& header, const cv::Mat& 
   }
   if (overlay) {
     cv::Mat out = bgr.clone();
-    if (!estimate.label.empty())
-      drawEstimate(out, table_input_->toCamera(estimate), estimate.decided ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 200, 255));
+    if (!estimate.label.empty()) {
+      Estimate shown = table_input_->toCamera(estimate);
+      if (moved_px_) shown.position = *moved_px_;
+      drawEstimate(out, shown, estimate.decided ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 200, 255));
+    }
     overlay_pub_.publish(cv_bridge::CvImage(header, enc::BGR8, out).toImageMsg());
   }
 }

@@ -37,6 +37,12 @@ TableInput::TableInput(ros::NodeHandle nh, ros::NodeHandle pnh, tf2_ros::Buffer&
     throw Error("view table needs workspace_frame (the frame of the table plane)");
   depth_for_pose_ = pnh.param("depth_for_pose", true);
   depth_max_offset_ = pnh.param("depth_max_offset", depth_max_offset_);
+  FootprintPlaceParams& fit = depth_pose_.footprint;
+  fit.other_turns_deg = pnh.param("depth_pose/other_turns", fit.other_turns_deg);
+  fit.coarse_keep = pnh.param("depth_pose/coarse_keep", fit.coarse_keep);
+  fit.far_reach_m = pnh.param("depth_pose/far_reach", fit.far_reach_m);
+  fit.far_cost = pnh.param("depth_pose/far_cost", fit.far_cost);
+  validate(fit);
   depth_wait_ = std::max(0.0, pnh.param("depth_wait", depth_wait_));
   tf_wait_ = std::max(0.0, pnh.param("tf_wait", tf_wait_));
   if (pnh.param("depth", false)) {
@@ -341,7 +347,7 @@ TableInput::Pose TableInput::pose(const Estimate& e, double height_m, double tem
     const LearnedFootprint* learned = l != learned_.end() ? &l->second : nullptr;
     const double within = template_px > 0 && mpp > 0 ? 0.5 * template_px * mpp : std::numeric_limits<double>::infinity();
     const DepthPose dp = depthPose(depth_, K_, view_->tableTCamera(), toCamera(e.position), near, within, out.yaw,
-                                   symmetry, learned);
+                                   symmetry, learned, depth_pose_);
     if (dp.turn_from_depth) {
       out.yaw = dp.yaw_rad;
       out.turn_from_depth = true;
@@ -350,6 +356,7 @@ TableInput::Pose TableInput::pose(const Estimate& e, double height_m, double tem
       foot = dp.foot;
       have = true;
       out.source = "depth";
+      if (dp.moved_far) out.moved_camera_px = dp.camera_px;
     }
   }
   if (!have && std::isfinite(height_m)) {

@@ -411,6 +411,12 @@ cv::Mat1f boxBesideNeighbour(const Eigen::Isometry3d& cam, const Eigen::Vector2d
   });
 }
 
+// The flat box learned alone at (0.10, 0), unturned, with depth (a box: alike at half a turn).
+LearnedFootprint learnedBoxAlone(const Eigen::Isometry3d& cam) {
+  const Eigen::Vector2d c0(0.10, 0.0);
+  return learnFootprint(boxAlone(cam, c0), kK, cam, project(cam, {c0.x(), c0.y(), kBoxH / 2}), 0.0, 2);
+}
+
 }  // namespace
 
 TEST(FootprintPlace, LearnedHeightsKeepATouchingNeighbourOutAndCorrectAQuarterTurn) {
@@ -453,15 +459,26 @@ TEST(FootprintPlace, LearnedHeightsKeepATouchingNeighbourOutAndCorrectAQuarterTu
     EXPECT_FALSE(kept.refined);
     EXPECT_DOUBLE_EQ(kept.turn_rad, yaw + 2.4 * M_PI / 180);
     // A turn recognised 40 degrees off, not a quarter turn: the quarter turns do not reach the right
-    // one; tried every 10 degrees, it fits clearly better and is taken.
+    // one; tried every 10 degrees (the default), it fits clearly better and is taken.
     const double far_off = yaw + 40 * M_PI / 180;
-    FootprintPlaceParams every10;
-    every10.other_turns_deg = 10;
-    const FootprintPlace found = placeByFootprint(heights, alone, kK, cam, c1, far_off, 2, every10);
+    const FootprintPlaceParams every10;
+    ASSERT_DOUBLE_EQ(every10.other_turns_deg, 10.0);
+    const FootprintPlace found = placeByFootprint(heights, alone, kK, cam, c1, far_off, 2);
     ASSERT_TRUE(found.valid);
     EXPECT_TRUE(found.turned);
     EXPECT_LT(std::abs(std::remainder(found.turn_rad - yaw, M_PI)), 3 * M_PI / 180) << found.turn_rad - yaw;
-    const FootprintPlace quarters = placeByFootprint(heights, alone, kK, cam, c1, far_off, 2);
+    // The same turn when every one of them is fitted at the full resolution, not only the two that
+    // fit best on the coarse pictures.
+    FootprintPlaceParams every10_full = every10;
+    every10_full.coarse_keep = 0;
+    const FootprintPlace full = placeByFootprint(heights, alone, kK, cam, c1, far_off, 2, every10_full);
+    ASSERT_TRUE(full.valid);
+    EXPECT_TRUE(full.turned);
+    EXPECT_NEAR(std::remainder(full.turn_rad - found.turn_rad, M_PI), 0.0, 1e-9);
+    EXPECT_NEAR((full.foot - found.foot).norm(), 0.0, 1e-9);
+    FootprintPlaceParams quarter_turns;
+    quarter_turns.other_turns_deg = 90;
+    const FootprintPlace quarters = placeByFootprint(heights, alone, kK, cam, c1, far_off, 2, quarter_turns);
     ASSERT_TRUE(quarters.valid);
     EXPECT_GT(std::abs(std::remainder(quarters.turn_rad - yaw, M_PI)), 20 * M_PI / 180) << quarters.turn_rad - yaw;
   }
@@ -473,7 +490,9 @@ TEST(FootprintPlace, LearnedHeightsKeepATouchingNeighbourOutAndCorrectAQuarterTu
   ASSERT_TRUE(all.valid);
   EXPECT_GT((all.foot - c1).norm(), 0.010) << "the neighbour should pull the foot of all points near the estimate";
 
-  const double recognised = yaw + 0.5 * M_PI + 0.03;  // a quarter turn off
+  // A quarter turn off: the quarter turn is taken, not the turn 10 degrees beside it that fits a
+  // little better where the neighbour hides part of the box.
+  const double recognised = yaw + 0.5 * M_PI + 0.03;
   const FootprintPlace placed = placeByFootprint(heights, depth, kK, cam, near.near, recognised, 2);
   ASSERT_TRUE(placed.valid);
   EXPECT_TRUE(placed.turned);
@@ -500,6 +519,18 @@ TEST(FootprintPlace, LearnedHeightsKeepATouchingNeighbourOutAndCorrectAQuarterTu
   FootprintPlaceParams no_turns;
   no_turns.other_turns_deg = 0;
   EXPECT_THROW(placeByFootprint(heights, depth, kK, cam, near.near, yaw, 2, no_turns), Error);
+  FootprintPlaceParams no_coarse;
+  no_coarse.coarse_factor = 0;
+  EXPECT_THROW(placeByFootprint(heights, depth, kK, cam, near.near, yaw, 2, no_coarse), Error);
+  // The node checks its parameters with the same validate before any frame.
+  EXPECT_NO_THROW(validate(FootprintPlaceParams()));
+  EXPECT_THROW(validate(no_turns), Error);
+  EXPECT_THROW(validate(no_coarse), Error);
+  FootprintPlaceParams keep_none;
+  keep_none.coarse_keep = -1;
+  EXPECT_THROW(validate(keep_none), Error);
+  keep_none.coarse_keep = 0;
+  EXPECT_NO_THROW(validate(keep_none));
   EXPECT_THROW(fitFootprint(heights, cv::Mat1f(10, 10, 0.f), {0.0}, 0.003), Error);
 }
 
@@ -548,6 +579,80 @@ TEST(DepthPose, LearnedWithDepthThenFoundBesideATallerNeighbourTurnedAQuarterOff
   // No object in the depth image there.
   const cv::Mat1f empty(depth.size(), 0.0f);
   EXPECT_FALSE(depthPose(empty, kK, cam, seed, near, within, yaw, 2, &learned).valid);
+}
+
+TEST(DepthPose, AnEstimateOnTheBareTableBesideTheObjectFindsItByItsLearnedHeights) {
+  // The estimate's pixel sees the table 30 mm beside the box's long side (the side the camera sees),
+  // its foot without depth 30 mm off the box's: no object pixel near its pixel. The learned heights
+  // fitted near that foot place the box, and its pixels are sought from there; without them there is
+  // no depth pose.
+  const Eigen::Isometry3d cam = oblique();
+  const double H = kBoxH;
+  const LearnedFootprint learned = learnedBoxAlone(cam);
+  ASSERT_TRUE(learned.valid);
+  const Eigen::Vector2d c1(0.14, 0.05);
+  const double yaw = 0.5;  // [rad]
+  const cv::Mat1f depth = renderSolid(cam, {0.0, -0.1, 0}, {0.3, 0.25, 0.12},
+                                      [&](const Eigen::Vector3d& p) { return inBox(p, c1, yaw, kBoxL, kBoxW, H); });
+  const Eigen::Vector2d side(-std::sin(yaw), std::cos(yaw));  // the long side's normal, towards the camera
+  const Eigen::Vector2d beside = c1 + (0.5 * kBoxW + 0.030) * side;
+  const cv::Point2d on_table = project(cam, {beside.x(), beside.y(), 0.0});
+  const Eigen::Vector2d off = c1 + 0.030 * side;
+  const double within = 1.5 * learned.radius_m + 0.01;
+  DepthPointParams nothing_there;
+  EXPECT_FALSE(depthPoint(depth, kK, cam, on_table, cv::Mat(), 8, nothing_there).valid)
+      << "the test's premise: no object pixel within 8 px of the estimate";
+  const DepthPose found = depthPose(depth, kK, cam, on_table, off, within, yaw, 2, &learned);
+  ASSERT_TRUE(found.valid);
+  EXPECT_FALSE(found.moved_far);
+  EXPECT_LT((found.foot - c1).norm(), 0.005) << found.foot.transpose();
+  EXPECT_EQ(found.camera_px, on_table) << "near the estimate, the estimate's pixel is kept";
+  EXPECT_FALSE(depthPose(depth, kK, cam, on_table, off, within, yaw, 2, nullptr).valid);
+}
+
+TEST(DepthPose, NamedButPutOnTheTouchingNeighbourItIsFoundBesideIt) {
+  // Of two touching objects one is named and the other's place taken (the estimate 90 mm off, on the
+  // taller neighbour's middle): nothing there fits the learned heights, the wider search finds the
+  // object beside it. Without that search the foot stays on the neighbour.
+  const Eigen::Isometry3d cam = oblique();
+  const double H = kBoxH;
+  const LearnedFootprint learned = learnedBoxAlone(cam);
+  ASSERT_TRUE(learned.valid);
+  const Eigen::Vector2d c1(0.14, 0.05);
+  const double yaw = 0.5;  // [rad]
+  const cv::Mat1f depth = boxBesideNeighbour(cam, c1, yaw);
+  const Eigen::Vector2d n1 = c1 + 0.5 * (kBoxW + 0.10) * Eigen::Vector2d(-std::sin(yaw), std::cos(yaw));
+  const cv::Point2d on_neighbour = project(cam, {n1.x(), n1.y(), 0.06});
+  const double within = 1.5 * learned.radius_m + 0.01;
+  const DepthPose found = depthPose(depth, kK, cam, on_neighbour, n1, within, yaw, 2, &learned);
+  ASSERT_TRUE(found.valid);
+  EXPECT_TRUE(found.moved_far);
+  EXPECT_LT((found.foot - c1).norm(), 0.005) << found.foot.transpose();
+  EXPECT_LT(std::abs(std::remainder(found.yaw_rad - yaw, M_PI)), 3 * M_PI / 180) << found.yaw_rad;
+  // Its pixel is the box's own middle, not the neighbour's where it was named.
+  const cv::Point2d box_middle = project(cam, {c1.x(), c1.y(), H / 2});
+  EXPECT_LT(cv::norm(found.camera_px - box_middle), 3.0) << found.camera_px << " vs " << box_middle;
+  EXPECT_GT(cv::norm(on_neighbour - box_middle), 20.0) << "the test's premise: the neighbour's pixel lies off the box";
+  DepthPoseOptions near_only;
+  near_only.footprint.far_reach_m = 0;
+  const DepthPose stayed = depthPose(depth, kK, cam, on_neighbour, n1, within, yaw, 2, &learned, near_only);
+  EXPECT_FALSE(stayed.moved_far);
+  EXPECT_GT(stayed.fit_cost, 0.05) << "the neighbour should not fit the box's heights";
+  EXPECT_LT(found.fit_cost, 0.7 * stayed.fit_cost);
+  EXPECT_FALSE(stayed.valid && (stayed.foot - c1).norm() < 0.03) << stayed.foot.transpose();
+  // Where the object is, the wider search is not made.
+  const cv::Point2d on_box = project(cam, {c1.x(), c1.y(), H / 2});
+  const DepthPose there = depthPose(depth, kK, cam, on_box, c1, within, yaw, 2, &learned);
+  ASSERT_TRUE(there.valid);
+  EXPECT_FALSE(there.moved_far);
+  EXPECT_EQ(there.camera_px, on_box);
+  EXPECT_LT((there.foot - c1).norm(), 0.005) << there.foot.transpose();
+  FootprintPlaceParams bad;
+  bad.far_reach_m = -0.1;
+  EXPECT_THROW(validate(bad), Error);
+  bad = FootprintPlaceParams();
+  bad.far_cost = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(validate(bad), Error);
 }
 
 TEST(TableWarper, AgreesWithWarpPerspectiveAndKeepsItsMapsWhileTheViewStays) {

@@ -218,9 +218,16 @@ struct FootprintPlaceParams {
   double step_deg = 3.0;           ///< between them [deg]
   /// Another turn of the recognised one, tried every other_turns_deg around the circle (a box's long
   /// side for its short one, a bottle's neck for its bottom, a body read turned by how it leans from
-  /// the camera), is taken when its fit costs less than (1 - margin) times the best near the
-  /// recognised turn. 90: the quarter turns only; 360: none [deg].
-  double other_turns_deg = 90.0;
+  /// the camera): a quarter turn is taken when its fit costs less than (1 - margin) times the best
+  /// near the recognised turn, a turn between the quarter turns when it costs less than (1 - margin)
+  /// times the best of those. 90: the quarter turns only; 360: none [deg].
+  double other_turns_deg = 10.0;
+  /// Where there are more other turns than coarse_keep, each is fitted first on pictures
+  /// coarse_factor times coarser (cells coarse_factor times larger), and only the coarse_keep that fit
+  /// best there are fitted at the full resolution. coarse_factor 1 or coarse_keep 0: every other turn
+  /// at the full resolution.
+  int coarse_factor = 3;
+  int coarse_keep = 2;
   double margin = 0.3;
   /// The object's region reaches this far beyond its placed learned footprint [m]: the parts of it
   /// hidden in the learned view but seen now (another turn shows another side).
@@ -229,12 +236,22 @@ struct FootprintPlaceParams {
   /// of an object whose look is not alike at half a turn, while its footprint is (a book), may settle
   /// a few degrees off between its two twins; its outline on the table says where it lies.
   double fine_deg = 2.0;
+  /// Where the best fit within reach_m still costs more than far_cost times the object's top squared
+  /// (the object is not where it was put: of two touching objects one was named and the other's
+  /// place taken), the fit searches again out to far_reach_m each way and moves there where that
+  /// fits clearly better (margin). far_reach_m not above reach_m: no such search [m].
+  double far_reach_m = 0.12;
+  double far_cost = 0.05;
 };
+
+/// Throws neurodyn::Error naming the first bad field.
+void validate(const FootprintPlaceParams& p);
 
 /// The object's place from depth by its learned heights: the learned height picture fitted to what
 /// the depth image shows around `prior` (the foot without depth), at the recognised turn and near it,
 /// and at the other turns (every other_turns_deg) that the object's turn symmetry (n: alike modulo
-/// 360 / n; 0: any turn; 1: none) does not make alike. Invalid when nothing could be fitted (no learned heights).
+/// 360 / n; 0: any turn; 1: none) does not make alike; where nothing within reach_m fits, out to
+/// far_reach_m. Invalid when nothing could be fitted (no learned heights).
 struct FootprintPlace {
   bool valid = false;
   Eigen::Vector2d foot = Eigen::Vector2d::Zero();  ///< [m, table frame]
@@ -244,6 +261,8 @@ struct FootprintPlace {
   bool turned = false;   ///< another turn than the recognised one
   bool refined = false;  ///< refined on the footprint (else as recognised, or the other turn taken)
   double cost = 0;       ///< FootprintFit::cost of the fit taken [m^2]
+  double top_m = 0;      ///< the learned heights' top, by which cost is judged [m]
+  bool far = false;      ///< placed by the search out to far_reach_m
   /// The depth image's pixels that lie on the placed object or the table ring around it (255; depth's
   /// size): the `region` for depthPoint, which leaves a touching neighbour out. At the fit's turn: a
   /// turn read from the footprint afterwards (a mug's handle) needs the points without it.
@@ -297,6 +316,13 @@ struct DepthPose {
   Eigen::Vector2d foot = Eigen::Vector2d::Zero();  ///< [m, table frame]
   double yaw_rad = 0;            ///< the recognised yaw, or the one depth gave
   bool turn_from_depth = false;  ///< yaw_rad is not the recognised one
+  /// The learned heights' fit taken, as a share of the object's top squared (NaN: no fit), and
+  /// whether it moved the object beyond the near search (FootprintPlaceParams::far_reach_m).
+  double fit_cost = std::numeric_limits<double>::quiet_NaN();
+  bool moved_far = false;
+  /// The object's camera pixel: the recognised one, or where the search beside the estimate moved
+  /// the object, its foot at half its height (the named object's own pixel, for what looks at it).
+  cv::Point2d camera_px;
 };
 
 /// An object's pose on the table from depth, as the recogniser's edge takes it: the object recognised
@@ -304,7 +330,10 @@ struct DepthPose {
 /// (the ray at its learned height). Its depth pixels are those connected to the pixel within
 /// LearnedFootprint::reach of `near` (`within_m` where nothing was learned), and of them, where the view was learned with depth (`learned`, may be null),
 /// those the learned heights' fit places on the object (a touching neighbour's are not), which may
-/// also turn the yaw to another turn that fits clearly better; the turn of the footprint seen from
+/// also turn the yaw to another turn that fits clearly better, and where nothing near `near` fits,
+/// move the object to where it fits beside it (FootprintPlaceParams::far_reach_m: its pixels are
+/// then those connected to that place; likewise where the pixel sees no object, the bare table
+/// between two, those connected to where the fit placed it near); the turn of the footprint seen from
 /// above where it fits the learned one clearly better (a mug's handle). The foot is the middle of
 /// their extent along and across the object's axis. Invalid where depth shows no object there.
 DepthPose depthPose(const cv::Mat& depth, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,

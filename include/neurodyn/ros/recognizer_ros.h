@@ -133,9 +133,11 @@ private:
   std::string persist();
   void publish(const std_msgs::Header& header, RecognitionState state, const Estimate& estimate);
   /// The recognised object on the table plane; false (and why) when it cannot be had.
-  /// `source` (when given): where the foot came from ("depth", "height" or "table", TableInput::Pose).
+  /// `source` (when given): where the foot came from ("depth", "height" or "table", TableInput::Pose);
+  /// `moved_px` (when given): the object's camera pixel where depth found it beside the estimate.
   bool objectPose(const std_msgs::Header& header, const Estimate& estimate, geometry_msgs::PoseStamped& pose,
-                  std::string& why, Eigen::Isometry3d* workspace_T_camera = nullptr, std::string* source = nullptr);
+                  std::string& why, Eigen::Isometry3d* workspace_T_camera = nullptr, std::string* source = nullptr,
+                  std::optional<cv::Point2d>* moved_px = nullptr);
   /// ~markers for this frame (src/ros/markers.cpp): at `pose` when given, else in the image's frame
   /// (`why` says why, in the diagnostics).
   void publishMarkers(const std_msgs::Header& header, RecognitionState state, const Estimate& estimate,
@@ -197,6 +199,9 @@ private:
   std_msgs::Header last_header_;
   ros::WallTime last_image_time_;
   Estimate last_estimate_;
+  // This frame's recognised object where depth found it beside the estimate, camera pixels: the
+  // recognition message and the overlay show it there (publish, publishDebug).
+  std::optional<cv::Point2d> moved_px_;
   std::optional<cv::Point2d> pending_click_;  // a clicked point waiting for the next learn call [px]
   // The scene inventory (~scene; recognizer_ros_scene.cpp): the tracker, when the last frame came,
   // what ~find follows.

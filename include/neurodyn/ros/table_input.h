@@ -94,6 +94,9 @@ public:
     double yaw = 0;            ///< about the table's normal [rad]
     std::string source;        ///< "depth", "height" (learned), or "table" (the viewing ray on the table)
     bool turn_from_depth = false;  ///< the yaw is the footprint's (depth), not the recognised turn
+    /// Where depth found the object beside the estimate (DepthPose::moved_far): its middle in camera
+    /// pixels (the estimate's pixel lies on what the object touches).
+    std::optional<cv::Point2d> moved_camera_px;
   };
   /// The object of estimate `e` (input pixels) on the table: from depth, among the object pixels
   /// connected to its centre whose table points lie within 1.5 times its footprint radius learned
@@ -103,7 +106,9 @@ public:
   /// The depth foot is the middle of the object's extent along and across its own recognised axis,
   /// or for `symmetry` 0 (any turn alike: a disc on the table) its near edge plus half its width.
   /// With depth, the yaw is the turn at which the object's footprint seen from above fits the one
-  /// learned (neurodyn::chooseTurn) where that fits clearly better than the recognised turn.
+  /// learned (neurodyn::chooseTurn) where that fits clearly better than the recognised turn. Where
+  /// the learned heights fit nothing near the estimate but fit beside it, the object is there
+  /// (Pose::moved_camera_px).
   Pose pose(const Estimate& e, double height_m, double template_px, int symmetry = 1);
 
   /// The object the recogniser follows, at input pixel `input_px` of this frame (nullopt: none): the
@@ -128,6 +133,7 @@ private:
   double table_z_ = 0;
   bool table_view_ = false, depth_for_pose_ = true;
   double depth_max_offset_ = 0.05;
+  DepthPoseOptions depth_pose_;  // the learned heights' fit: depth_pose/other_turns, coarse_keep, far_reach, far_cost
   TableViewParams params_;
   ros::CallbackQueue depth_queue_;  // the depth subscription's, served by depth_spinner_
   std::unique_ptr<ros::AsyncSpinner> depth_spinner_;
