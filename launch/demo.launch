@@ -32,12 +32,13 @@
     <arg name="depth_for_pose" value="$(arg depth_for_pose)" />
     <arg name="table_up_frame" value="$(arg table_up_frame)" />
   </include>
-  <!-- recognition, poses, joints, tf, controllers' states and commands, and the overlay as 320 px
-       JPEG at 5 Hz (published by the driver): a few MB a minute -->
+  <!-- recognition, poses, joints, tf, controllers' states and commands, diagnostics, and the overlay
+       as 320 px JPEG at 5 Hz (published by the driver): a few MB a minute -->
   <node if="$(arg record)" pkg="rosbag" type="record" name="demo_record"
         args="--lz4 -O $(arg out)/demo.bag
               /recognizer/recognition /recognizer/object_pose /recognizer/markers
               /joint_states /tf /tf_static /gt/poses /scenario/time /camera/camera_info
               /gaze_controller/state /grasp_approach/state /grasp_approach/grasp_target
-              /head/joint_velocity /arm/joint_velocity /demo/overlay/compressed /demo/scene_markers" />
+              /head/joint_velocity /arm/joint_velocity /demo/overlay/compressed /demo/scene_markers
+              /diagnostics" />
 </launch>

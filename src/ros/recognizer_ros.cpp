@@ -308,6 +308,7 @@ void RecognizerRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status
   status.add("looking for", recognizer_.target().empty() ? std::string("any object") : recognizer_.target());
   status.add("time per frame [ms]", f.frames ? f.frame_ms / f.frames : 0.0);
   status.add("time per iteration [ms]", f.iterations ? f.iteration_ms / f.iterations : 0.0);
+  status.add("time per metric pose [ms]", f.poses ? f.pose_ms / f.poses : 0.0);
   status.add("iterations per frame", frameIterations());
   status.add("scene objects", scene_enabled_ ? std::to_string(scene_->entries().size()) : std::string("off"));
   status.add("views", memory_.size());

@@ -1,6 +1,7 @@
 // RecognizerRos: publishing (recognition, ~object_pose and its tf, markers, the debug images).
 #include "neurodyn/ros/recognizer_ros.h"
 
+#include <chrono>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
@@ -55,8 +56,12 @@ void RecognizerRos::publish(const std_msgs::Header& header, RecognitionState sta
   bool metric = false;
   moved_px_.reset();
   if (!workspace_frame_.empty() &&
-      ((tf_broadcaster_ && state == RecognitionState::kRecognized && !scene_enabled_) || (markers && placed)))
+      ((tf_broadcaster_ && state == RecognitionState::kRecognized && !scene_enabled_) || (markers && placed))) {
+    const auto t0 = std::chrono::steady_clock::now();
     metric = objectPose(header, e_in, pose, why, &w_M_c, nullptr, &moved_px_);
+    figures_.pose_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    ++figures_.poses;
+  }
 
   auto msg = boost::make_shared<Recognition>();
   msg->header = header;

@@ -385,7 +385,7 @@ TEST_F(RecognizerNode, ReportsDiagnostics) {
   ASSERT_FALSE(values.empty()) << "no diagnostics from the recogniser";
   EXPECT_EQ(values["views"], "3");
   EXPECT_EQ(values["objects"], "3");
-  for (const char* key : {"input rate [Hz]", "time per iteration [ms]", "state", "frames dropped"})
+  for (const char* key : {"input rate [Hz]", "time per iteration [ms]", "time per metric pose [ms]", "state", "frames dropped"})
     EXPECT_TRUE(values.count(key)) << key;
   std::cout << "[ diagnostics] " << values["input rate [Hz]"] << " Hz, " << values["time per frame [ms]"]
             << " ms per frame, " << values["time per iteration [ms]"] << " ms per iteration\n";

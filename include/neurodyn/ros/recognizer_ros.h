@@ -224,8 +224,8 @@ private:
   std::string markers_where_;  // the frame the last markers went out in, and why (diagnostics)
   // Figures since the last diagnostics report.
   struct Figures {
-    int frames = 0, dropped = 0, iterations = 0;
-    double frame_ms = 0, iteration_ms = 0;  // summed
+    int frames = 0, dropped = 0, iterations = 0, poses = 0;
+    double frame_ms = 0, iteration_ms = 0, pose_ms = 0;  // summed
     ros::WallTime since;
   } figures_;
   // Counters since the start (diagnostics), for a watcher that must tell a stalled input from a
