@@ -431,6 +431,24 @@ namespace {
 constexpr double kRingWeight = 0.3;  // of a cell of the table ring around the object, against one on it
 constexpr double kRingWidth = 0.009;  // [m] of that ring
 constexpr double kTallest = 1.25;    // seen heights count up to this times the object's top
+
+// How many cells can go from every side of a square picture turned about its centre: all but a
+// centred square holding every cell that is not 0, at any turn, and `margin` cells more each way. A
+// picture cut by that much keeps its centre on the same cell.
+int turnFreeBorder(const cv::Mat1f& picture, int margin) {
+  const double c = (picture.cols - 1) / 2.0;
+  double r = -1;
+  for (int v = 0; v < picture.rows; ++v)
+    for (int u = 0; u < picture.cols; ++u)
+      if (picture(v, u) != 0.0f) r = std::max(r, std::hypot(u - c, v - c));
+  if (r < 0) return 0;
+  return std::max(0, int(std::floor(c - std::ceil(r) - margin - 1)));
+}
+
+cv::Mat1f cutBorder(const cv::Mat1f& picture, int border) {
+  if (border <= 0) return picture;
+  return picture(cv::Rect(border, border, picture.cols - 2 * border, picture.rows - 2 * border)).clone();
+}
 }  // namespace
 
 std::vector<FootprintFit> fitFootprint(const cv::Mat1f& learned, const cv::Mat1f& seen,
@@ -669,11 +687,20 @@ FootprintPlace placeByFootprint(const cv::Mat1f& learned, const cv::Mat& depth, 
   if (learned.empty() || !prior.allFinite() || !std::isfinite(recognised)) return FootprintPlace();
   validate(p);
   const cv::Mat1f d = depthMetres(depth);  // once: a 16-bit image is converted, a 32-bit one shared
-  const FootprintPlace near = placeWithin(learned, d, K, table_T_camera, prior, recognised, symmetry, p, p.reach_m);
+  // The fit weighs only the learned body, its ring of table and (for the region) a margin around it,
+  // at every turn: the learned picture's cells beyond go, and with them as many of the seen picture's
+  // and of its transforms. Cut by whole coarse cells, so that the coarse pictures' cells stay where
+  // they were on the object.
+  const int ring_cells = std::max(1, int(std::lround(kRingWidth / p.metres_per_cell)));
+  const int margin_cells = int(std::lround(p.region_margin_m / p.metres_per_cell));
+  int border = learned.rows == learned.cols ? turnFreeBorder(learned, ring_cells + margin_cells + 1) : 0;
+  border -= border % std::max(1, p.coarse_factor);
+  const cv::Mat1f body = cutBorder(learned, border);
+  const FootprintPlace near = placeWithin(body, d, K, table_T_camera, prior, recognised, symmetry, p, p.reach_m);
   if (!near.valid || !(p.far_reach_m > p.reach_m) || !(near.cost > p.far_cost * near.top_m * near.top_m))
     return near;
   // Nothing near fits: the object may lie beside where it was put.
-  FootprintPlace far = placeWithin(learned, d, K, table_T_camera, prior, recognised, symmetry, p, p.far_reach_m);
+  FootprintPlace far = placeWithin(body, d, K, table_T_camera, prior, recognised, symmetry, p, p.far_reach_m);
   if (!far.valid || !(far.cost < (1.0 - p.margin) * near.cost)) return near;
   far.far = true;
   return far;
@@ -708,9 +735,14 @@ std::vector<double> footprintTurnScores(const cv::Mat1f& learned, const cv::Mat1
   if (!(step_deg > 0) || step_deg > 180) throw Error("footprint: step_deg must be in (0, 180]");
   const int n = std::max(1, int(std::lround(360.0 / step_deg)));
   std::vector<double> scores(n, 0.0);
-  const cv::Mat1f a = unevenPart(learned), b = unevenPart(seen);
+  cv::Mat1f a = unevenPart(learned), b = unevenPart(seen);
   const double nb = cv::norm(b);
-  const cv::Point2f c((learned.cols - 1) / 2.0f, (learned.rows - 1) / 2.0f);
+  // The products need only the cells that the learned part reaches at some turn (and one more for the
+  // turn's interpolation): the rest of both pictures goes before the turns.
+  const int border = learned.rows == learned.cols ? turnFreeBorder(a, 1) : 0;
+  a = cutBorder(a, border);
+  b = cutBorder(b, border);
+  const cv::Point2f c((a.cols - 1) / 2.0f, (a.rows - 1) / 2.0f);
   cv::Mat turned;
   for (int k = 0; k < n; ++k) {
     // Counter-clockwise on the table is counter-clockwise as displayed (y up): OpenCV's positive angle.
@@ -781,11 +813,12 @@ LearnedFootprint learnFootprint(const cv::Mat& depth, const cv::Matx33d& K, cons
   return out;
 }
 
-DepthPose depthPose(const cv::Mat& depth, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,
+DepthPose depthPose(const cv::Mat& depth_in, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,
                     cv::Point2d camera_px, const Eigen::Vector2d& near, double within_m, double yaw_rad,
                     int symmetry, const LearnedFootprint* learned, const DepthPoseOptions& o) {
   DepthPose out;
   out.yaw_rad = yaw_rad;
+  const cv::Mat1f depth = depthMetres(depth_in);  // once: a 16-bit image is converted, a 32-bit one shared
   const bool known = learned && learned->valid && std::isfinite(learned->yaw_rad) && std::isfinite(yaw_rad);
   DepthPointParams dpp;
   dpp.near = near;

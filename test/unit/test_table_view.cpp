@@ -373,6 +373,12 @@ TEST(Footprint, TheTurnOfAMugComesFromItsHandle) {
   EXPECT_NEAR(cv::sum(learned)[0], cv::sum(seen)[0], 0.05 * cv::sum(learned)[0]);
   const double turn = chooseTurn(learned, seen, 5 * M_PI / 180);
   EXPECT_NEAR(turn * 180 / M_PI, 70.0, 3.0);
+  // The same turn from pictures with more bare table around them (the products need only what the
+  // learned part reaches at some turn).
+  cv::Mat1f learned_wider, seen_wider;
+  cv::copyMakeBorder(learned, learned_wider, 20, 20, 20, 20, cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::copyMakeBorder(seen, seen_wider, 20, 20, 20, 20, cv::BORDER_CONSTANT, cv::Scalar(0));
+  EXPECT_NEAR(chooseTurn(learned_wider, seen_wider, 5 * M_PI / 180), turn, 1e-3);
   // Near the right turn already: kept as recognised (its texture is the finer read-out).
   EXPECT_DOUBLE_EQ(chooseTurn(learned, seen, 68 * M_PI / 180), 68 * M_PI / 180);
   auto box = [](double turn_deg) {
@@ -511,6 +517,17 @@ TEST(FootprintPlace, LearnedHeightsKeepATouchingNeighbourOutAndCorrectAQuarterTu
   ASSERT_TRUE(kept.valid);
   EXPECT_FALSE(kept.turned);
   EXPECT_LT(std::abs(kept.turn_rad - yaw), 0.03);
+  // More bare table around the learned heights changes nothing: the fit weighs the body and a ring
+  // of table around it (a border of 25 cells, not a whole coarse cell, each side).
+  cv::Mat1f wider;
+  cv::copyMakeBorder(heights, wider, 25, 25, 25, 25, cv::BORDER_CONSTANT, cv::Scalar(0));
+  const FootprintPlace placed_wider = placeByFootprint(wider, depth, kK, cam, near.near, recognised, 2);
+  ASSERT_TRUE(placed_wider.valid);
+  EXPECT_EQ(placed_wider.turned, placed.turned);
+  EXPECT_NEAR(std::remainder(placed_wider.turn_rad - placed.turn_rad, 2 * M_PI), 0.0, 0.2 * M_PI / 180);
+  EXPECT_LT((placed_wider.foot - placed.foot).norm(), 0.0005);
+  EXPECT_NEAR(placed_wider.cost, placed.cost, 0.01 * placed.cost);
+  EXPECT_EQ(cv::countNonZero(placed_wider.region != placed.region), 0);
   // Nothing learned: nothing placed; bad parameters throw.
   EXPECT_FALSE(placeByFootprint(cv::Mat1f(), depth, kK, cam, near.near, yaw, 2).valid);
   FootprintPlaceParams bad;
