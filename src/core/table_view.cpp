@@ -1,8 +1,9 @@
 #include "neurodyn/core/table_view.h"
 
 #include <algorithm>
-#include <cstdint>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numeric>
 #include <string>
@@ -787,7 +788,7 @@ double chooseTurn(const cv::Mat1f& learned, const cv::Mat1f& seen, double recogn
 }
 
 LearnedFootprint learnFootprint(const cv::Mat& depth, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,
-                                cv::Point2d camera_px, double learned_yaw_rad, int symmetry) {
+                                cv::Point2d camera_px, double learned_yaw_rad, int symmetry, bool middle_in_camera) {
   LearnedFootprint out;
   const DepthPoint first = depthPoint(depth, K, table_T_camera, camera_px);
   if (!first.valid) return out;
@@ -807,10 +808,156 @@ LearnedFootprint learnFootprint(const cv::Mat& depth, const cv::Matx33d& K, cons
   if (std::isfinite(learned_yaw_rad)) {
     out.yaw_rad = learned_yaw_rad;
     out.axis_offset_rad = first.axis_rad - learned_yaw_rad;
-    out.picture = footprintPicture(dp.table_points, dp.foot);
-    out.heights = heightPicture(dp.table_points, dp.table_heights, dp.foot);
+    out.picture = footprintPicture(dp.table_points, dp.foot, out.metres_per_cell);
+    out.heights = heightPicture(dp.table_points, dp.table_heights, dp.foot, out.metres_per_cell);
+    // The solid: the heights at every turn alike.
+    out.solid = out.heights.clone();
+    const int turns = symmetry == 0 ? 36 : 1;
+    const cv::Point2f centre((out.heights.cols - 1) / 2.0f, (out.heights.rows - 1) / 2.0f);
+    cv::Mat1f turned;
+    for (int k = 1; k < turns; ++k) {
+      cv::warpAffine(out.heights, turned, cv::getRotationMatrix2D(centre, k * 360.0 / turns, 1.0), out.heights.size(),
+                     cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(0));
+      out.solid = cv::max(out.solid, turned);
+    }
+    // Where the learned pixel's ray meets the table, against the solid's silhouette's middle.
+    const Eigen::Vector3d ray = table_T_camera.linear() * Eigen::Vector3d((camera_px.x - K(0, 2)) / K(0, 0),
+                                                                          (camera_px.y - K(1, 2)) / K(1, 1), 1);
+    const Eigen::Vector3d c = table_T_camera.translation();
+    const Eigen::Vector2d middle =
+        silhouetteMiddle(out.solid, out.metres_per_cell, out.foot, 0.0, K, table_T_camera, middle_in_camera);
+    if (ray.z() < 0 && c.z() > 0 && middle.allFinite()) {
+      const Eigen::Vector2d seen = (c - (c.z() / ray.z()) * ray).head<2>();
+      out.view_azimuth_rad = std::atan2(out.foot.y() - c.y(), out.foot.x() - c.x());
+      out.middle_offset = Eigen::Rotation2Dd(-out.view_azimuth_rad) * (seen - middle);
+      out.middle_in_camera = middle_in_camera;
+    }
   }
   return out;
+}
+
+Eigen::Vector2d silhouetteMiddle(const cv::Mat1f& heights, double metres_per_cell, const Eigen::Vector2d& foot,
+                                 double turn_rad, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,
+                                 bool in_camera) {
+  const Eigen::Vector2d none = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  const Eigen::Vector3d camera = table_T_camera.translation();
+  if (heights.empty() || !(metres_per_cell > 0) || !foot.allFinite() || !std::isfinite(turn_rad) ||
+      !camera.allFinite())
+    return none;
+  // Each column: its cell's square on the table and where the rays through its top's corners meet
+  // the table (the square grown away from below the camera).
+  const double half_u = (heights.cols - 1) / 2.0, half_v = (heights.rows - 1) / 2.0;
+  const Eigen::Rotation2Dd turn(turn_rad);
+  const Eigen::Vector2d cxy = camera.head<2>();
+  const Eigen::Vector2d corner[4] = {turn * Eigen::Vector2d(-0.5, -0.5) * metres_per_cell,
+                                     turn * Eigen::Vector2d(0.5, -0.5) * metres_per_cell,
+                                     turn * Eigen::Vector2d(0.5, 0.5) * metres_per_cell,
+                                     turn * Eigen::Vector2d(-0.5, 0.5) * metres_per_cell};
+  std::vector<std::array<Eigen::Vector2d, 8>> columns;
+  Eigen::AlignedBox2d box;
+  for (int v = 0; v < heights.rows; ++v)
+    for (int u = 0; u < heights.cols; ++u) {
+      const double h = heights(v, u);
+      if (!(h > 0)) continue;
+      if (!(camera.z() - h > 1e-3)) return none;
+      const double grow = camera.z() / (camera.z() - h);
+      const Eigen::Vector2d p =
+          foot + turn * Eigen::Vector2d((u - half_u) * metres_per_cell, -(v - half_v) * metres_per_cell);
+      std::array<Eigen::Vector2d, 8> c;
+      for (int k = 0; k < 4; ++k) {
+        c[k] = p + corner[k];
+        c[4 + k] = cxy + (c[k] - cxy) * grow;
+        box.extend(c[k]);
+        box.extend(c[4 + k]);
+      }
+      columns.push_back(c);
+    }
+  if (columns.empty()) return none;
+  // Drawn on the table at a third of the picture's cells (coarser where the silhouette is very long).
+  const double cell = std::max(metres_per_cell / 3, box.sizes().maxCoeff() / 1500.0);
+  const cv::Size size(int(std::ceil(box.sizes().x() / cell)) + 3, int(std::ceil(box.sizes().y() / cell)) + 3);
+  cv::Mat1b sil(size, uchar(0));
+  constexpr int kShift = 4;  // fractional bits of the corners
+  std::vector<cv::Point> pts(8), hull;
+  for (const auto& c : columns) {
+    for (int k = 0; k < 8; ++k)
+      pts[k] = cv::Point(int(std::lround((1 + (c[k].x() - box.min().x()) / cell) * (1 << kShift))),
+                         int(std::lround((1 + (c[k].y() - box.min().y()) / cell) * (1 << kShift))));
+    cv::convexHull(pts, hull);
+    cv::fillConvexPoly(sil, hull, cv::Scalar(255), cv::LINE_8, kShift);
+  }
+  auto tablePoint = [&](double x, double y) { return Eigen::Vector2d(box.min() + cell * (Eigen::Vector2d(x, y) - Eigen::Vector2d::Ones())); };
+  if (!in_camera) {
+    const cv::Moments mo = cv::moments(sil, true);
+    if (!(mo.m00 > 0)) return none;
+    return tablePoint(mo.m10 / mo.m00, mo.m01 / mo.m00);
+  }
+  // In the camera image: every cell at its pixel, weighted by the pixels it covers there.
+  const Eigen::Isometry3d camera_T_table = table_T_camera.inverse();
+  auto pixel = [&](const Eigen::Vector2d& t) {
+    const Eigen::Vector3d q = camera_T_table * Eigen::Vector3d(t.x(), t.y(), 0);
+    return Eigen::Vector2d(K(0, 0) * q.x() / q.z() + K(0, 2), K(1, 1) * q.y() / q.z() + K(1, 2));
+  };
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  double weight = 0;
+  for (int y = 0; y < sil.rows; ++y)
+    for (int x = 0; x < sil.cols; ++x) {
+      if (!sil(y, x)) continue;
+      const Eigen::Vector2d t = tablePoint(x, y);
+      if (!((camera_T_table * Eigen::Vector3d(t.x(), t.y(), 0)).z() > 0)) return none;
+      const Eigen::Vector2d p = pixel(t), dx = pixel(t + Eigen::Vector2d(cell, 0)) - p,
+                            dy = pixel(t + Eigen::Vector2d(0, cell)) - p;
+      const double w = std::abs(dx.x() * dy.y() - dx.y() * dy.x());
+      sum += w * p;
+      weight += w;
+    }
+  if (!(weight > 0)) return none;
+  const Eigen::Vector2d px = sum / weight;
+  const Eigen::Vector3d ray = table_T_camera.linear() * Eigen::Vector3d((px.x() - K(0, 2)) / K(0, 0), (px.y() - K(1, 2)) / K(1, 1), 1);
+  if (!(ray.z() < 0)) return none;
+  return (camera - (camera.z() / ray.z()) * ray).head<2>();
+}
+
+Eigen::Vector2d footFromSilhouette(const LearnedFootprint& learned, const cv::Matx33d& K,
+                                   const Eigen::Isometry3d& table_T_camera, const Eigen::Vector2d& seen_xy,
+                                   std::optional<double> turn_rad) {
+  const Eigen::Vector2d none = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  const Eigen::Vector3d camera = table_T_camera.translation();
+  if (!learned.valid || learned.solid.empty() || !learned.middle_offset.allFinite() ||
+      !std::isfinite(learned.view_azimuth_rad) || !seen_xy.allFinite() || !camera.allFinite() ||
+      (turn_rad && !std::isfinite(*turn_rad)))
+    return none;
+  // The view's direction from below the camera, the object's turn: the recognised one, or for an
+  // object alike at any turn the view's since learning.
+  auto azimuth = [&](const Eigen::Vector2d& foot) { return std::atan2(foot.y() - camera.y(), foot.x() - camera.x()); };
+  auto turnAt = [&](const Eigen::Vector2d& foot) {
+    return turn_rad ? *turn_rad : azimuth(foot) - learned.view_azimuth_rad;
+  };
+  auto offsetAt = [&](const Eigen::Vector2d& foot) {
+    return Eigen::Vector2d(Eigen::Rotation2Dd(azimuth(foot)) * learned.middle_offset);
+  };
+  // The foot moved by what its silhouette's middle misses the seen point by, until it meets it: the
+  // middle moves with the foot by a little more than the foot (the lean grows with the distance from
+  // below the camera), so the steps shrink; a step that would miss by more is halved.
+  Eigen::Vector2d foot = seen_xy - offsetAt(seen_xy);
+  double step = 1.0, last = std::numeric_limits<double>::infinity();
+  Eigen::Vector2d miss = Eigen::Vector2d::Zero();
+  for (int k = 0; k < 20; ++k) {
+    const Eigen::Vector2d m = silhouetteMiddle(learned.solid, learned.metres_per_cell, foot, turnAt(foot), K,
+                                               table_T_camera, learned.middle_in_camera);
+    if (!m.allFinite()) return none;
+    const Eigen::Vector2d r = seen_xy - (m + offsetAt(foot));
+    if (r.norm() > last) {  // overshot: back half way
+      foot -= 0.5 * step * miss;
+      step *= 0.5;
+      continue;
+    }
+    if (r.norm() < 2e-4) return foot;
+    last = r.norm();
+    miss = r;
+    foot += step * r;
+  }
+  return last < 2e-3 ? foot : none;
 }
 
 DepthPose depthPose(const cv::Mat& depth_in, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,

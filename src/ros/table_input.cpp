@@ -285,7 +285,8 @@ double TableInput::learnedHeight(cv::Point2d input_px, const std::string& label,
     const TablePose tp = imageToTable(camera_, *workspace_T_camera_, cam, 0.0, table_z_);
     if (tp.valid) learned_yaw = tp.yaw;
   }
-  const LearnedFootprint learned = learnFootprint(depth_, K_, view_->tableTCamera(), cam, learned_yaw, symmetry);
+  const LearnedFootprint learned =
+      learnFootprint(depth_, K_, view_->tableTCamera(), cam, learned_yaw, symmetry, !table_view_);
   if (!learned.valid) {
     if (how) *how = "no object in the depth image there";
     return nan;
@@ -357,6 +358,21 @@ TableInput::Pose TableInput::pose(const Estimate& e, double height_m, double tem
       have = true;
       out.source = "depth";
       if (dp.moved_far) out.moved_camera_px = dp.camera_px;
+    }
+  }
+  if (!have) {
+    // Without depth: from the learned solid's silhouette (while the node runs), else the ray at the
+    // learned height.
+    const auto l = learned_.find(e.label);
+    if (l != learned_.end()) {
+      const std::optional<double> turn =
+          symmetry == 0 ? std::nullopt : std::optional<double>(out.yaw - l->second.yaw_rad);
+      const Eigen::Vector2d f = footFromSilhouette(l->second, K_, view_->tableTCamera(), view_->toTable(*at), turn);
+      if (f.allFinite()) {
+        foot = f;
+        have = true;
+        out.source = "height";
+      }
     }
   }
   if (!have && std::isfinite(height_m)) {

@@ -5,16 +5,19 @@
 //                                   [--pos-tol-mm MM] [--angle-tol DEG] [--out rows.csv] [--config FILE]
 //                                   [--foot object|view] [--turn footprint|recognised]
 //                                   [--fit heights|extent] [--other-turns DEG] [--coarse-keep N]
-//                                   [--far-reach-mm MM]
+//                                   [--far-reach-mm MM] [--height silhouette|ray]
 //
 // DIR holds render_dataset's manifest.csv, table.csv (each object's foot [m] and yaw [deg]),
 // camera.yaml and depth/; results.csv is evaluate's --out on that manifest (camera or table view).
 // Every train view gets its height above the table from its depth image (as the recogniser learns
 // it); every recognised test object is then put on the table three ways:
 //   table   where the viewing ray of its recognised pixel meets the table (no height, no depth);
-//   height  the point of that ray at the learned height, dropped to the table (no depth at test);
+//   height  no depth at test: the foot where the train view's heights (from its depth), turned by the
+//           recognised turn, would put their silhouette's middle on the table at that ray's table
+//           point, less the offset the train pixel had from it (footFromSilhouette; --height ray, or
+//           where that is not known: the point of the ray at the learned height, dropped to the table);
 //   depth   its foot from the test image's depth: the object pixels connected to the recognised centre
-//           within 1.5 times the learned footprint's radius (+1 cm) of the height's estimate (half the
+//           within 1.5 times the learned footprint's radius (+1 cm) of the ray's point at the learned height (half the
 //           template's side, --config's, where none was learned), as the recogniser takes it: the
 //           middle of their extent along and across the object's recognised axis, for an object alike
 //           at any turn its near edge along the viewing direction plus half its width (--foot view:
@@ -63,7 +66,9 @@ struct Options {
   double pos_tol_mm = 10, angle_tol = 15;
   bool foot_object = true;
   bool depth_fit = true;  // --fit heights|extent: the depth foot from the learned heights' fit, or the extent's middle
-  bool turn_footprint = true;  // --turn footprint|recognised: depth's footprint corrects the recognised turn  // --foot object|view: the depth foot's extent along the object's axis or the viewing ray
+  bool turn_footprint = true;  // --turn footprint|recognised: depth's footprint corrects the recognised turn
+  // --foot object|view: the depth foot's extent along the object's axis or the viewing ray (foot_object)
+  bool silhouette = true;  // --height silhouette|ray: without depth, the learned heights' silhouette or the ray
   // --other-turns DEG (other_turns_deg), --coarse-keep N, --far-reach-mm MM (far_reach_m)
   neurodyn::FootprintPlaceParams footprint;
 };
@@ -183,7 +188,8 @@ int run(const Options& o) {
     const int sym = symmetry.count(r.label) ? symmetry[r.label] : 1;
     const double train_yaw = tableYaw(c, r.angle);
     const neurodyn::LearnedFootprint lf = neurodyn::learnFootprint(
-        depth, K, table_T_camera, cameraPx(c), std::isfinite(train_yaw) ? train_yaw * M_PI / 180 : NAN, sym);
+        depth, K, table_T_camera, cameraPx(c), std::isfinite(train_yaw) ? train_yaw * M_PI / 180 : NAN, sym,
+        !table_view);
     learned[r.label] = lf;
     const auto at = viewPx(c);
     height[r.label] = lf.valid && at ? view.heightOver(*at, lf.foot) : NAN;
@@ -217,19 +223,27 @@ int run(const Options& o) {
     if (!at) continue;
     const Eigen::Vector2d gt(t->second.x, t->second.y);
     const double hl = height.count(label) ? height[label] : NAN;
+    const auto l = learned.find(label);
+    const neurodyn::LearnedFootprint* lf = l != learned.end() && l->second.valid ? &l->second : nullptr;
+    const double yaw = tableYaw(p, std::stod(r[c_angle]));
     Eigen::Vector2d est[3];
     est[0] = view.toTable(*at);
-    est[1] = view.footAt(*at, hl);
-    est[2] = est[1];
+    // Without depth, as the recogniser does: from the learned heights' silhouette where they were
+    // learned, else the ray at the learned height.
+    const int sym = symmetry.count(label) ? symmetry[label] : 1;
+    est[1] = Eigen::Vector2d::Constant(NAN);
+    if (lf && o.silhouette && std::isfinite(yaw)) {
+      const std::optional<double> turn =
+          sym == 0 ? std::nullopt : std::optional<double>(yaw * M_PI / 180 - lf->yaw_rad);
+      est[1] = neurodyn::footFromSilhouette(*lf, K, table_T_camera, est[0], turn);
+    }
+    if (!est[1].allFinite()) est[1] = view.footAt(*at, hl);
+    est[2] = view.footAt(*at, hl);
     // As the recogniser does (depthPose): near the estimate without depth, within the learned
     // footprint's reach (half the template's side where none was learned).
     const double mpp = table_view ? view.metresPerPixel()
-                                  : (table_T_camera.inverse() * Eigen::Vector3d(est[1].x(), est[1].y(), 0)).z() / K(0, 0);
-    const auto l = learned.find(label);
-    const neurodyn::LearnedFootprint* lf = l != learned.end() && l->second.valid ? &l->second : nullptr;
+                                  : (table_T_camera.inverse() * Eigen::Vector3d(est[2].x(), est[2].y(), 0)).z() / K(0, 0);
     const double within = 0.5 * template_px * mpp;  // where no footprint was learned
-    const double yaw = tableYaw(p, std::stod(r[c_angle]));
-    const int sym = symmetry.count(label) ? symmetry[label] : 1;
     neurodyn::DepthPoseOptions dpo;
     dpo.fit_heights = o.depth_fit;
     dpo.along_object = o.foot_object;
@@ -237,7 +251,7 @@ int run(const Options& o) {
     dpo.footprint = o.footprint;
     const cv::Mat depth = readDepth(depthPath(o.dataset, r[c_img]));
     const auto t0 = std::chrono::steady_clock::now();
-    const neurodyn::DepthPose dp = neurodyn::depthPose(depth, K, table_T_camera, cameraPx(p), est[1], within,
+    const neurodyn::DepthPose dp = neurodyn::depthPose(depth, K, table_T_camera, cameraPx(p), est[2], within,
                                                        std::isfinite(yaw) ? yaw * M_PI / 180 : NAN, sym, lf, dpo);
     pose_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     if (dp.valid) est[2] = dp.foot;
@@ -294,7 +308,7 @@ int main(int argc, char** argv) {
                         "                       [--pos-tol-mm MM] [--angle-tol DEG] [--out rows.csv] [--config FILE]\n"
                         "                       [--foot object|view] [--turn footprint|recognised]\n"
                         "                       [--fit heights|extent] [--other-turns DEG] [--coarse-keep N]\n"
-                        "                       [--far-reach-mm MM]\n";
+                        "                       [--far-reach-mm MM] [--height silhouette|ray]\n";
     neurodyn::tools::forEachOption(argc, argv, usage, [&](const std::string& a, const std::string& v) {
       if (a == "--dataset") o.dataset = v;
       else if (a == "--results") o.results = v;
@@ -315,6 +329,9 @@ int main(int argc, char** argv) {
       } else if (a == "--foot") {
         if (v != "object" && v != "view") throw Error("--foot must be object or view");
         o.foot_object = v == "object";
+      } else if (a == "--height") {
+        if (v != "silhouette" && v != "ray") throw Error("--height must be silhouette or ray");
+        o.silhouette = v == "silhouette";
       }
       else throw Error("unknown option " + a);
     });

@@ -598,6 +598,62 @@ TEST(DepthPose, LearnedWithDepthThenFoundBesideATallerNeighbourTurnedAQuarterOff
   EXPECT_FALSE(depthPose(empty, kK, cam, seed, near, within, yaw, 2, &learned).valid);
 }
 
+namespace {
+// The middle of the object's pixels in a depth image of it on the table (those nearer than the
+// table by more than 5 mm), and the table point of that pixel's ray.
+cv::Point2d objectMiddle(const cv::Mat1f& depth, const Eigen::Isometry3d& cam) {
+  const Eigen::Vector3d o = cam.translation();
+  double su = 0, sv = 0;
+  int n = 0;
+  for (int v = 0; v < depth.rows; ++v)
+    for (int u = 0; u < depth.cols; ++u) {
+      const Eigen::Vector3d d = rayDirection(cam, u, v);
+      if (!(d.z() < 0) || !(depth(v, u) > 0)) continue;
+      if (-o.z() / d.z() - depth(v, u) > 0.005) su += u, sv += v, ++n;
+    }
+  return n ? cv::Point2d(su / n, sv / n) : cv::Point2d(NAN, NAN);
+}
+Eigen::Vector2d tablePointOf(const Eigen::Isometry3d& cam, cv::Point2d px) {
+  const Eigen::Vector3d d = cam.linear() * Eigen::Vector3d((px.x - kK(0, 2)) / kK(0, 0), (px.y - kK(1, 2)) / kK(1, 1), 1);
+  return (cam.translation() - (cam.translation().z() / d.z()) * d).head<2>();
+}
+}  // namespace
+
+TEST(FootFromSilhouette, ATallBoxFartherFromTheCameraIsPutAtItsFootWithoutDepth) {
+  // A tall narrow box learned with depth near the view's middle, then seen (camera image only) 25 cm
+  // farther from below the camera, where it leans more: its picture's middle, put back through the
+  // learned solid's silhouette, gives its foot; the ray at the height learned for the middle does not.
+  const Eigen::Isometry3d cam = oblique();
+  auto tall = [&](const Eigen::Vector2d& c) {
+    return renderSolid(cam, {c.x() - 0.03, c.y() - 0.03, 0}, {c.x() + 0.03, c.y() + 0.03, 0.22},
+                       [&](const Eigen::Vector3d& p) { return inBox(p, c, 0.0, 0.04, 0.04, 0.20); });
+  };
+  const Eigen::Vector2d c0(0.10, 0.0), c1(0.32, 0.12);
+  const cv::Mat1f d0 = tall(c0), d1 = tall(c1);
+  const cv::Point2d m0 = objectMiddle(d0, cam), m1 = objectMiddle(d1, cam);
+  ASSERT_TRUE(std::isfinite(m0.x) && std::isfinite(m1.x));
+  const LearnedFootprint lf = learnFootprint(d0, kK, cam, m0, 0.0, 4, true);
+  ASSERT_TRUE(lf.valid);
+  ASSERT_FALSE(lf.solid.empty());
+  EXPECT_LT(lf.middle_offset.norm(), 0.004) << lf.middle_offset.transpose();
+  const Eigen::Vector2d foot = footFromSilhouette(lf, kK, cam, tablePointOf(cam, m1), 0.0);
+  ASSERT_TRUE(foot.allFinite());
+  EXPECT_LT((foot - c1).norm(), 0.004) << foot.transpose();
+  // The ray of the middle at the height at which the learned middle's ray passed over the foot.
+  const TableView view = TableView::make(kK, cam, {1, 0});
+  const auto at0 = view.toView(m0), at1 = view.toView(m1);
+  ASSERT_TRUE(at0 && at1);
+  const Eigen::Vector2d by_height = view.footAt(*at1, view.heightOver(*at0, lf.foot));
+  EXPECT_GT((by_height - c1).norm(), 0.008) << by_height.transpose();
+  // Learned in the table view instead (the middle of the silhouette on the table).
+  EXPECT_TRUE(silhouetteMiddle(lf.solid, lf.metres_per_cell, c1, 0.0, kK, cam, false).allFinite());
+  // Nothing learned, a turn or a point that is not a number: nothing.
+  EXPECT_FALSE(footFromSilhouette(LearnedFootprint(), kK, cam, tablePointOf(cam, m1), 0.0).allFinite());
+  EXPECT_FALSE(footFromSilhouette(lf, kK, cam, tablePointOf(cam, m1), NAN).allFinite());
+  EXPECT_FALSE(footFromSilhouette(lf, kK, cam, Eigen::Vector2d(NAN, 0), 0.0).allFinite());
+  EXPECT_FALSE(silhouetteMiddle(cv::Mat1f(), 0.003, c1, 0.0, kK, cam, true).allFinite());
+}
+
 TEST(DepthPose, AnEstimateOnTheBareTableBesideTheObjectFindsItByItsLearnedHeights) {
   // The estimate's pixel sees the table 30 mm beside the box's long side (the side the camera sees),
   // its foot without depth 30 mm off the box's: no object pixel near its pixel. The learned heights

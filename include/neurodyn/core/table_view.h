@@ -290,6 +290,19 @@ struct LearnedFootprint {
   double axis_offset_rad = 0;  ///< its long axis (the principal axis of its points) less yaw_rad
   cv::Mat1f picture;           ///< footprintPicture of its points about the foot
   cv::Mat1f heights;           ///< heightPicture of its points about the foot
+  double metres_per_cell = 0.003;  ///< the pictures' cells [m]
+  /// The heights completed by the object's turn symmetry (the highest of `heights` turned by every
+  /// turn that leaves the object alike; for one alike at any turn, every few degrees): what the
+  /// learning camera could not see of it, taken from the side it saw. The solid whose silhouette
+  /// places the object without depth.
+  cv::Mat1f solid;
+  /// Where the learned pixel's ray met the table, less the middle of the solid's silhouette then
+  /// (silhouetteMiddle, in the camera image where middle_in_camera, else on the table), in the frame
+  /// of the view from below the learning camera to the foot (x along it) [m]; not finite: unknown.
+  Eigen::Vector2d middle_offset = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  bool middle_in_camera = false;
+  /// The direction on the table from below the learning camera to the foot [rad, table frame].
+  double view_azimuth_rad = std::numeric_limits<double>::quiet_NaN();
   /// How far from the foot without depth its depth pixels may lie: 1.5 times its radius and 1 cm;
   /// `otherwise_m` where no radius was learned [m].
   double reach(double otherwise_m) const {
@@ -299,9 +312,37 @@ struct LearnedFootprint {
 
 /// The object at camera pixel `camera_px` of a depth image, learned: its foot along and across its
 /// long axis (the principal axis of its points; a disc's, symmetry 0, for any turn alike), and where
-/// `learned_yaw_rad` is finite its footprint and heights from above and its axis's turn from that yaw.
+/// `learned_yaw_rad` is finite its footprint and heights from above, its solid, its axis's turn from
+/// that yaw, and the offset of camera_px from the solid's silhouette's middle (in the camera image
+/// where middle_in_camera: the recogniser sees the camera image, not the table view).
 LearnedFootprint learnFootprint(const cv::Mat& depth, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,
-                                cv::Point2d camera_px, double learned_yaw_rad, int symmetry);
+                                cv::Point2d camera_px, double learned_yaw_rad, int symmetry,
+                                bool middle_in_camera = false);
+
+/// The middle of an object's silhouette [m, table frame]: what its heights picture (heightPicture's
+/// cells, metres_per_cell apart about the foot, turned by turn_rad about it) covers when seen from the
+/// camera at table_T_camera, each column from its foot on the table to its top, projected along the
+/// rays onto the table: the object as the table view shows it. `in_camera`: the middle of the same
+/// silhouette in the camera image (K), as the table point that pixel sees (the camera image shows
+/// the nearer part of it larger). NaN where the picture holds nothing or a top is not below the
+/// camera.
+Eigen::Vector2d silhouetteMiddle(const cv::Mat1f& heights, double metres_per_cell, const Eigen::Vector2d& foot,
+                                 double turn_rad, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,
+                                 bool in_camera);
+
+/// The foot [m, table frame] of a learned object seen without depth: where its learned solid,
+/// turned by turn_rad since it was learned and seen from the camera at table_T_camera, puts its
+/// silhouette's middle (in the picture it was learned in: LearnedFootprint::middle_in_camera) plus the
+/// learned middle_offset at `seen_xy`, the table point of the recognised pixel's ray. A tall object
+/// leans away from the camera by more the farther it stands from below the camera, and its
+/// silhouette's middle moves up the object with it: no single height of the learned pixel's ray
+/// holds at every place. Without a turn (an object alike at any turn) the solid turns as the view
+/// did since it was learned. The offset turns as the view did: it is what the silhouette misses of
+/// where the recogniser centres the object, seen from the camera. NaN (both) where nothing was
+/// learned with heights and a middle offset, or the silhouette is unbounded.
+Eigen::Vector2d footFromSilhouette(const LearnedFootprint& learned, const cv::Matx33d& K,
+                                   const Eigen::Isometry3d& table_T_camera, const Eigen::Vector2d& seen_xy,
+                                   std::optional<double> turn_rad);
 
 /// How depthPose takes the pose (the defaults: as the recogniser does; the others measure what each
 /// step brings, table_pose_eval).
