@@ -873,8 +873,8 @@ Eigen::Vector2d silhouetteMiddle(const cv::Mat1f& heights, double metres_per_cel
       columns.push_back(c);
     }
   if (columns.empty()) return none;
-  // Drawn on the table at a third of the picture's cells (coarser where the silhouette is very long).
-  const double cell = std::max(metres_per_cell / 3, box.sizes().maxCoeff() / 1500.0);
+  // Drawn on the table at half the picture's cells (coarser where the silhouette is very long).
+  const double cell = std::max(metres_per_cell / 2, box.sizes().maxCoeff() / 1000.0);
   const cv::Size size(int(std::ceil(box.sizes().x() / cell)) + 3, int(std::ceil(box.sizes().y() / cell)) + 3);
   cv::Mat1b sil(size, uchar(0));
   constexpr int kShift = 4;  // fractional bits of the corners
@@ -920,7 +920,7 @@ Eigen::Vector2d silhouetteMiddle(const cv::Mat1f& heights, double metres_per_cel
 
 Eigen::Vector2d footFromSilhouette(const LearnedFootprint& learned, const cv::Matx33d& K,
                                    const Eigen::Isometry3d& table_T_camera, const Eigen::Vector2d& seen_xy,
-                                   std::optional<double> turn_rad) {
+                                   std::optional<double> turn_rad, const std::optional<Eigen::Vector2d>& start) {
   const Eigen::Vector2d none = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
   const Eigen::Vector3d camera = table_T_camera.translation();
   if (!learned.valid || learned.solid.empty() || !learned.middle_offset.allFinite() ||
@@ -936,27 +936,36 @@ Eigen::Vector2d footFromSilhouette(const LearnedFootprint& learned, const cv::Ma
   auto offsetAt = [&](const Eigen::Vector2d& foot) {
     return Eigen::Vector2d(Eigen::Rotation2Dd(azimuth(foot)) * learned.middle_offset);
   };
-  // The foot moved by what its silhouette's middle misses the seen point by, until it meets it: the
+  // The foot moved by what its silhouette's middle misses the seen point by, until it meets it. The
   // middle moves with the foot by a little more than the foot (the lean grows with the distance from
-  // below the camera), so the steps shrink; a step that would miss by more is halved.
-  Eigen::Vector2d foot = seen_xy - offsetAt(seen_xy);
-  double step = 1.0, last = std::numeric_limits<double>::infinity();
-  Eigen::Vector2d miss = Eigen::Vector2d::Zero();
-  for (int k = 0; k < 20; ++k) {
+  // below the camera): each step is the miss divided by that gain, as the last step measured it.
+  auto missAt = [&](const Eigen::Vector2d& foot) -> Eigen::Vector2d {
     const Eigen::Vector2d m = silhouetteMiddle(learned.solid, learned.metres_per_cell, foot, turnAt(foot), K,
                                                table_T_camera, learned.middle_in_camera);
-    if (!m.allFinite()) return none;
-    const Eigen::Vector2d r = seen_xy - (m + offsetAt(foot));
-    if (r.norm() > last) {  // overshot: back half way
-      foot -= 0.5 * step * miss;
-      step *= 0.5;
-      continue;
+    return m.allFinite() ? Eigen::Vector2d(seen_xy - (m + offsetAt(foot))) : none;
+  };
+  Eigen::Vector2d foot = start && start->allFinite() ? *start : Eigen::Vector2d(seen_xy - offsetAt(seen_xy));
+  Eigen::Vector2d miss = missAt(foot);
+  double gain = 1.0, last = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 12 && miss.allFinite(); ++k) {
+    last = miss.norm();
+    if (last < 2e-4) return foot;
+    const Eigen::Vector2d step = miss / gain;
+    const Eigen::Vector2d next_foot = foot + step;
+    const Eigen::Vector2d next_miss = missAt(next_foot);
+    if (!next_miss.allFinite()) return none;
+    // The middle moved by (miss - next_miss) for the foot's step.
+    const double g = (miss - next_miss).dot(step) / step.squaredNorm();
+    if (next_miss.norm() < last) {
+      foot = next_foot;
+      miss = next_miss;
+      if (g > 0.5 && g < 3.0) gain = g;
+    } else {
+      gain *= 2;  // overshot: shorter steps
     }
-    if (r.norm() < 2e-4) return foot;
-    last = r.norm();
-    miss = r;
-    foot += step * r;
   }
+  if (!miss.allFinite()) return none;
+  last = miss.norm();
   return last < 2e-3 ? foot : none;
 }
 

@@ -367,11 +367,16 @@ TableInput::Pose TableInput::pose(const Estimate& e, double height_m, double tem
     if (l != learned_.end()) {
       const std::optional<double> turn =
           symmetry == 0 ? std::nullopt : std::optional<double>(out.yaw - l->second.yaw_rad);
-      const Eigen::Vector2d f = footFromSilhouette(l->second, K_, view_->tableTCamera(), view_->toTable(*at), turn);
+      // From the last frame's foot of that object: a few millimetres off, found in a step or two.
+      const auto last = silhouette_feet_.find(e.label);
+      const Eigen::Vector2d f =
+          footFromSilhouette(l->second, K_, view_->tableTCamera(), view_->toTable(*at), turn,
+                             last != silhouette_feet_.end() ? std::optional<Eigen::Vector2d>(last->second) : std::nullopt);
       if (f.allFinite()) {
         foot = f;
         have = true;
         out.source = "height";
+        silhouette_feet_[e.label] = f;
       }
     }
   }

@@ -34,7 +34,8 @@
 // the catalogue's `symmetry` key (n: alike modulo 360 / n, 0: any angle; default 1).
 // The last line of stdout is one JSON object: per way, the share of tests whose label is right and
 // whose pose is within both tolerances (default 10 mm, 15 deg), and the median errors; and the wall
-// time of the depth pose per recognised test (mean_ms_depth_pose, p95_ms_depth_pose).
+// time of the pose without depth and of the depth pose per recognised test (mean_ms_height_pose,
+// mean_ms_depth_pose, p95_ms_depth_pose).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -203,7 +204,7 @@ int run(const Options& o) {
                     c_x = column(h, "x", o.results), c_y = column(h, "y", o.results),
                     c_angle = column(h, "angle", o.results), c_rec = column(h, "recognized", o.results);
   const char* kWays[3] = {"table", "height", "depth"};
-  std::vector<double> pos_err[3], ang_err, ang_err_recognised, pose_ms;
+  std::vector<double> pos_err[3], ang_err, ang_err_recognised, pose_ms, height_ms;
   int ok[3] = {0, 0, 0}, tests = 0, recognised = 0;
   std::ofstream out;
   if (!o.out.empty()) {
@@ -232,12 +233,14 @@ int run(const Options& o) {
     // learned, else the ray at the learned height.
     const int sym = symmetry.count(label) ? symmetry[label] : 1;
     est[1] = Eigen::Vector2d::Constant(NAN);
+    const auto t_height = std::chrono::steady_clock::now();
     if (lf && o.silhouette && std::isfinite(yaw)) {
       const std::optional<double> turn =
           sym == 0 ? std::nullopt : std::optional<double>(yaw * M_PI / 180 - lf->yaw_rad);
       est[1] = neurodyn::footFromSilhouette(*lf, K, table_T_camera, est[0], turn);
     }
     if (!est[1].allFinite()) est[1] = view.footAt(*at, hl);
+    height_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_height).count());
     est[2] = view.footAt(*at, hl);
     // As the recogniser does (depthPose): near the estimate without depth, within the learned
     // footprint's reach (half the template's side where none was learned).
@@ -285,6 +288,9 @@ int run(const Options& o) {
   json << ", \"median_angle_err_recognised_deg\": " << jsonNumber(median(ang_err_recognised), 2);
   // The time of depthPose per recognised test (wall clock, this process's threads): mean and 95th
   // percentile.
+  double height_sum_ms = 0;
+  for (double t : height_ms) height_sum_ms += t;
+  json << ", \"mean_ms_height_pose\": " << jsonNumber(height_ms.empty() ? NAN : height_sum_ms / height_ms.size(), 2);
   std::sort(pose_ms.begin(), pose_ms.end());
   double sum_ms = 0;
   for (double t : pose_ms) sum_ms += t;

@@ -639,6 +639,10 @@ TEST(FootFromSilhouette, ATallBoxFartherFromTheCameraIsPutAtItsFootWithoutDepth)
   const Eigen::Vector2d foot = footFromSilhouette(lf, kK, cam, tablePointOf(cam, m1), 0.0);
   ASSERT_TRUE(foot.allFinite());
   EXPECT_LT((foot - c1).norm(), 0.004) << foot.transpose();
+  // Begun elsewhere (the last frame's foot, a few centimetres off), the same foot.
+  const Eigen::Vector2d from_elsewhere =
+      footFromSilhouette(lf, kK, cam, tablePointOf(cam, m1), 0.0, Eigen::Vector2d(c1 + Eigen::Vector2d(0.03, -0.02)));
+  EXPECT_LT((from_elsewhere - foot).norm(), 0.001) << from_elsewhere.transpose();
   // The ray of the middle at the height at which the learned middle's ray passed over the foot.
   const TableView view = TableView::make(kK, cam, {1, 0});
   const auto at0 = view.toView(m0), at1 = view.toView(m1);

@@ -338,11 +338,13 @@ Eigen::Vector2d silhouetteMiddle(const cv::Mat1f& heights, double metres_per_cel
 /// silhouette's middle moves up the object with it: no single height of the learned pixel's ray
 /// holds at every place. Without a turn (an object alike at any turn) the solid turns as the view
 /// did since it was learned. The offset turns as the view did: it is what the silhouette misses of
-/// where the recogniser centres the object, seen from the camera. NaN (both) where nothing was
+/// where the recogniser centres the object, seen from the camera. `start`: where the search begins
+/// (the last frame's foot, say; default the seen point less the offset). NaN (both) where nothing was
 /// learned with heights and a middle offset, or the silhouette is unbounded.
 Eigen::Vector2d footFromSilhouette(const LearnedFootprint& learned, const cv::Matx33d& K,
                                    const Eigen::Isometry3d& table_T_camera, const Eigen::Vector2d& seen_xy,
-                                   std::optional<double> turn_rad);
+                                   std::optional<double> turn_rad,
+                                   const std::optional<Eigen::Vector2d>& start = std::nullopt);
 
 /// How depthPose takes the pose (the defaults: as the recogniser does; the others measure what each
 /// step brings, table_pose_eval).

@@ -164,6 +164,7 @@ private:
   // What the views learned with depth know of their objects on the table, by label: reach, long
   // axis, footprint and heights from above (depthPose).
   std::map<std::string, LearnedFootprint> learned_;
+  std::map<std::string, Eigen::Vector2d> silhouette_feet_;  // the last foot without depth per label [m]
   cv::Mat view_image_;
 };
 
