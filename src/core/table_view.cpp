@@ -787,6 +787,17 @@ double chooseTurn(const cv::Mat1f& learned, const cv::Mat1f& seen, double recogn
   return std::remainder((best + off) * step_deg, 360.0) * M_PI / 180;
 }
 
+namespace {
+// Where camera pixel px's ray meets the table (z = 0) [m, table frame]; NaN where it does not ahead.
+Eigen::Vector2d rayOnTable(const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera, cv::Point2d px) {
+  const Eigen::Vector3d ray =
+      table_T_camera.linear() * Eigen::Vector3d((px.x - K(0, 2)) / K(0, 0), (px.y - K(1, 2)) / K(1, 1), 1);
+  const Eigen::Vector3d c = table_T_camera.translation();
+  if (!(ray.z() < 0) || !(c.z() > 0)) return Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  return (c - (c.z() / ray.z()) * ray).head<2>();
+}
+}  // namespace
+
 LearnedFootprint learnFootprint(const cv::Mat& depth, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,
                                 cv::Point2d camera_px, double learned_yaw_rad, int symmetry, bool middle_in_camera) {
   LearnedFootprint out;
@@ -821,13 +832,11 @@ LearnedFootprint learnFootprint(const cv::Mat& depth, const cv::Matx33d& K, cons
       out.solid = cv::max(out.solid, turned);
     }
     // Where the learned pixel's ray meets the table, against the solid's silhouette's middle.
-    const Eigen::Vector3d ray = table_T_camera.linear() * Eigen::Vector3d((camera_px.x - K(0, 2)) / K(0, 0),
-                                                                          (camera_px.y - K(1, 2)) / K(1, 1), 1);
     const Eigen::Vector3d c = table_T_camera.translation();
+    const Eigen::Vector2d seen = rayOnTable(K, table_T_camera, camera_px);
     const Eigen::Vector2d middle =
         silhouetteMiddle(out.solid, out.metres_per_cell, out.foot, 0.0, K, table_T_camera, middle_in_camera);
-    if (ray.z() < 0 && c.z() > 0 && middle.allFinite()) {
-      const Eigen::Vector2d seen = (c - (c.z() / ray.z()) * ray).head<2>();
+    if (seen.allFinite() && middle.allFinite()) {
       out.view_azimuth_rad = std::atan2(out.foot.y() - c.y(), out.foot.x() - c.x());
       out.middle_offset = Eigen::Rotation2Dd(-out.view_azimuth_rad) * (seen - middle);
       out.middle_in_camera = middle_in_camera;
@@ -912,10 +921,7 @@ Eigen::Vector2d silhouetteMiddle(const cv::Mat1f& heights, double metres_per_cel
       weight += w;
     }
   if (!(weight > 0)) return none;
-  const Eigen::Vector2d px = sum / weight;
-  const Eigen::Vector3d ray = table_T_camera.linear() * Eigen::Vector3d((px.x() - K(0, 2)) / K(0, 0), (px.y() - K(1, 2)) / K(1, 1), 1);
-  if (!(ray.z() < 0)) return none;
-  return (camera - (camera.z() / ray.z()) * ray).head<2>();
+  return rayOnTable(K, table_T_camera, cv::Point2d(sum.x() / weight, sum.y() / weight));
 }
 
 Eigen::Vector2d footFromSilhouette(const LearnedFootprint& learned, const cv::Matx33d& K,

@@ -658,17 +658,22 @@ TEST(FootFromSilhouette, ATallBoxFartherFromTheCameraIsPutAtItsFootWithoutDepth)
   EXPECT_FALSE(silhouetteMiddle(cv::Mat1f(), 0.003, c1, 0.0, kK, cam, true).allFinite());
 }
 
-TEST(DepthPose, AnEstimateOnTheBareTableBesideTheObjectFindsItByItsLearnedHeights) {
+// The flat box learned alone (learnedBoxAlone), then seen at c1 turned by yaw.
+class DepthPoseOfTheLearnedBox : public ::testing::Test {
+protected:
+  void SetUp() override { ASSERT_TRUE(learned.valid); }
+  const Eigen::Isometry3d cam = oblique();
+  const double H = kBoxH;
+  const LearnedFootprint learned = learnedBoxAlone(cam);
+  const Eigen::Vector2d c1{0.14, 0.05};
+  const double yaw = 0.5;  // [rad]
+};
+
+TEST_F(DepthPoseOfTheLearnedBox, AnEstimateOnTheBareTableBesideTheObjectFindsItByItsLearnedHeights) {
   // The estimate's pixel sees the table 30 mm beside the box's long side (the side the camera sees),
   // its foot without depth 30 mm off the box's: no object pixel near its pixel. The learned heights
   // fitted near that foot place the box, and its pixels are sought from there; without them there is
   // no depth pose.
-  const Eigen::Isometry3d cam = oblique();
-  const double H = kBoxH;
-  const LearnedFootprint learned = learnedBoxAlone(cam);
-  ASSERT_TRUE(learned.valid);
-  const Eigen::Vector2d c1(0.14, 0.05);
-  const double yaw = 0.5;  // [rad]
   const cv::Mat1f depth = renderSolid(cam, {0.0, -0.1, 0}, {0.3, 0.25, 0.12},
                                       [&](const Eigen::Vector3d& p) { return inBox(p, c1, yaw, kBoxL, kBoxW, H); });
   const Eigen::Vector2d side(-std::sin(yaw), std::cos(yaw));  // the long side's normal, towards the camera
@@ -687,16 +692,10 @@ TEST(DepthPose, AnEstimateOnTheBareTableBesideTheObjectFindsItByItsLearnedHeight
   EXPECT_FALSE(depthPose(depth, kK, cam, on_table, off, within, yaw, 2, nullptr).valid);
 }
 
-TEST(DepthPose, NamedButPutOnTheTouchingNeighbourItIsFoundBesideIt) {
+TEST_F(DepthPoseOfTheLearnedBox, NamedButPutOnTheTouchingNeighbourItIsFoundBesideIt) {
   // Of two touching objects one is named and the other's place taken (the estimate 90 mm off, on the
   // taller neighbour's middle): nothing there fits the learned heights, the wider search finds the
   // object beside it. Without that search the foot stays on the neighbour.
-  const Eigen::Isometry3d cam = oblique();
-  const double H = kBoxH;
-  const LearnedFootprint learned = learnedBoxAlone(cam);
-  ASSERT_TRUE(learned.valid);
-  const Eigen::Vector2d c1(0.14, 0.05);
-  const double yaw = 0.5;  // [rad]
   const cv::Mat1f depth = boxBesideNeighbour(cam, c1, yaw);
   const Eigen::Vector2d n1 = c1 + 0.5 * (kBoxW + 0.10) * Eigen::Vector2d(-std::sin(yaw), std::cos(yaw));
   const cv::Point2d on_neighbour = project(cam, {n1.x(), n1.y(), 0.06});
