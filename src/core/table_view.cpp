@@ -895,29 +895,28 @@ Eigen::Vector2d silhouetteMiddle(const cv::Mat1f& heights, double metres_per_cel
     cv::convexHull(pts, hull);
     cv::fillConvexPoly(sil, hull, cv::Scalar(255), cv::LINE_8, kShift);
   }
-  auto tablePoint = [&](double x, double y) { return Eigen::Vector2d(box.min() + cell * (Eigen::Vector2d(x, y) - Eigen::Vector2d::Ones())); };
+  auto tablePoint = [&](double x, double y) {
+    return Eigen::Vector2d(box.min() + cell * (Eigen::Vector2d(x, y) - Eigen::Vector2d::Ones()));
+  };
   if (!in_camera) {
     const cv::Moments mo = cv::moments(sil, true);
     if (!(mo.m00 > 0)) return none;
     return tablePoint(mo.m10 / mo.m00, mo.m01 / mo.m00);
   }
-  // In the camera image: every cell at its pixel, weighted by the pixels it covers there.
+  // In the camera image: every cell at its pixel, weighted by the pixels it covers there. A patch of
+  // the table at depth Z along the optical axis covers fx fy h / Z^3 pixels per square metre, h the
+  // camera's height above the table: the weight is 1 / Z^3.
   const Eigen::Isometry3d camera_T_table = table_T_camera.inverse();
-  auto pixel = [&](const Eigen::Vector2d& t) {
-    const Eigen::Vector3d q = camera_T_table * Eigen::Vector3d(t.x(), t.y(), 0);
-    return Eigen::Vector2d(K(0, 0) * q.x() / q.z() + K(0, 2), K(1, 1) * q.y() / q.z() + K(1, 2));
-  };
   Eigen::Vector2d sum = Eigen::Vector2d::Zero();
   double weight = 0;
   for (int y = 0; y < sil.rows; ++y)
     for (int x = 0; x < sil.cols; ++x) {
       if (!sil(y, x)) continue;
       const Eigen::Vector2d t = tablePoint(x, y);
-      if (!((camera_T_table * Eigen::Vector3d(t.x(), t.y(), 0)).z() > 0)) return none;
-      const Eigen::Vector2d p = pixel(t), dx = pixel(t + Eigen::Vector2d(cell, 0)) - p,
-                            dy = pixel(t + Eigen::Vector2d(0, cell)) - p;
-      const double w = std::abs(dx.x() * dy.y() - dx.y() * dy.x());
-      sum += w * p;
+      const Eigen::Vector3d q = camera_T_table * Eigen::Vector3d(t.x(), t.y(), 0);
+      if (!(q.z() > 0)) return none;
+      const double w = 1.0 / (q.z() * q.z() * q.z());
+      sum += w * Eigen::Vector2d(K(0, 0) * q.x() / q.z() + K(0, 2), K(1, 1) * q.y() / q.z() + K(1, 2));
       weight += w;
     }
   if (!(weight > 0)) return none;
@@ -952,27 +951,22 @@ Eigen::Vector2d footFromSilhouette(const LearnedFootprint& learned, const cv::Ma
   };
   Eigen::Vector2d foot = start && start->allFinite() ? *start : Eigen::Vector2d(seen_xy - offsetAt(seen_xy));
   Eigen::Vector2d miss = missAt(foot);
-  double gain = 1.0, last = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < 12 && miss.allFinite(); ++k) {
-    last = miss.norm();
-    if (last < 2e-4) return foot;
+  double gain = 1.0;
+  for (int k = 0; k < 12 && miss.allFinite() && miss.norm() >= 2e-4; ++k) {
     const Eigen::Vector2d step = miss / gain;
-    const Eigen::Vector2d next_foot = foot + step;
-    const Eigen::Vector2d next_miss = missAt(next_foot);
+    const Eigen::Vector2d next_miss = missAt(foot + step);
     if (!next_miss.allFinite()) return none;
-    // The middle moved by (miss - next_miss) for the foot's step.
-    const double g = (miss - next_miss).dot(step) / step.squaredNorm();
-    if (next_miss.norm() < last) {
-      foot = next_foot;
+    if (next_miss.norm() < miss.norm()) {
+      // The middle moved by (miss - next_miss) for the foot's step.
+      const double g = (miss - next_miss).dot(step) / step.squaredNorm();
+      foot += step;
       miss = next_miss;
       if (g > 0.5 && g < 3.0) gain = g;
     } else {
       gain *= 2;  // overshot: shorter steps
     }
   }
-  if (!miss.allFinite()) return none;
-  last = miss.norm();
-  return last < 2e-3 ? foot : none;
+  return miss.allFinite() && miss.norm() < 2e-3 ? foot : none;
 }
 
 DepthPose depthPose(const cv::Mat& depth_in, const cv::Matx33d& K, const Eigen::Isometry3d& table_T_camera,

@@ -336,6 +336,8 @@ TableInput::Pose TableInput::pose(const Estimate& e, double height_m, double tem
   }
   Eigen::Vector2d foot;
   bool have = false;
+  const auto l = learned_.find(e.label);
+  const LearnedFootprint* learned = l != learned_.end() ? &l->second : nullptr;
   findDepth(0.0);
   if (depth_for_pose_ && !depth_.empty()) {
     // Near the estimate without depth, within the learned footprint's reach, else half the template's
@@ -344,8 +346,6 @@ TableInput::Pose TableInput::pose(const Estimate& e, double height_m, double tem
     const Eigen::Vector2d near = view_->footAt(*at, height_m);
     const double mpp = table_view_ ? view_->metresPerPixel()
                                    : (view_->tableTCamera().inverse() * Eigen::Vector3d(near.x(), near.y(), 0)).z() / K_(0, 0);
-    const auto l = learned_.find(e.label);
-    const LearnedFootprint* learned = l != learned_.end() ? &l->second : nullptr;
     const double within = template_px > 0 && mpp > 0 ? 0.5 * template_px * mpp : std::numeric_limits<double>::infinity();
     const DepthPose dp = depthPose(depth_, K_, view_->tableTCamera(), toCamera(e.position), near, within, out.yaw,
                                    symmetry, learned, depth_pose_);
@@ -360,24 +360,21 @@ TableInput::Pose TableInput::pose(const Estimate& e, double height_m, double tem
       if (dp.moved_far) out.moved_camera_px = dp.camera_px;
     }
   }
-  if (!have) {
+  if (!have && learned) {
     // Without depth: from the learned solid's silhouette (while the node runs), else the ray at the
-    // learned height.
-    const auto l = learned_.find(e.label);
-    if (l != learned_.end()) {
-      const std::optional<double> turn =
-          symmetry == 0 ? std::nullopt : std::optional<double>(out.yaw - l->second.yaw_rad);
-      // From the last frame's foot of that object: a few millimetres off, found in a step or two.
-      const auto last = silhouette_feet_.find(e.label);
-      const Eigen::Vector2d f =
-          footFromSilhouette(l->second, K_, view_->tableTCamera(), view_->toTable(*at), turn,
-                             last != silhouette_feet_.end() ? std::optional<Eigen::Vector2d>(last->second) : std::nullopt);
-      if (f.allFinite()) {
-        foot = f;
-        have = true;
-        out.source = "height";
-        silhouette_feet_[e.label] = f;
-      }
+    // learned height. From the last frame's foot of that object: a few millimetres off, found in a
+    // step or two.
+    const std::optional<double> turn =
+        symmetry == 0 ? std::nullopt : std::optional<double>(out.yaw - learned->yaw_rad);
+    const auto last = silhouette_feet_.find(e.label);
+    const Eigen::Vector2d f =
+        footFromSilhouette(*learned, K_, view_->tableTCamera(), view_->toTable(*at), turn,
+                           last != silhouette_feet_.end() ? std::optional<Eigen::Vector2d>(last->second) : std::nullopt);
+    if (f.allFinite()) {
+      foot = f;
+      have = true;
+      out.source = "height";
+      silhouette_feet_[e.label] = f;
     }
   }
   if (!have && std::isfinite(height_m)) {

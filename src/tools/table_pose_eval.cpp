@@ -229,6 +229,7 @@ int run(const Options& o) {
     const double yaw = tableYaw(p, std::stod(r[c_angle]));
     Eigen::Vector2d est[3];
     est[0] = view.toTable(*at);
+    est[2] = view.footAt(*at, hl);  // the ray at the learned height: depth's prior
     // Without depth, as the recogniser does: from the learned heights' silhouette where they were
     // learned, else the ray at the learned height.
     const int sym = symmetry.count(label) ? symmetry[label] : 1;
@@ -239,9 +240,8 @@ int run(const Options& o) {
           sym == 0 ? std::nullopt : std::optional<double>(yaw * M_PI / 180 - lf->yaw_rad);
       est[1] = neurodyn::footFromSilhouette(*lf, K, table_T_camera, est[0], turn);
     }
-    if (!est[1].allFinite()) est[1] = view.footAt(*at, hl);
+    if (!est[1].allFinite()) est[1] = est[2];
     height_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_height).count());
-    est[2] = view.footAt(*at, hl);
     // As the recogniser does (depthPose): near the estimate without depth, within the learned
     // footprint's reach (half the template's side where none was learned).
     const double mpp = table_view ? view.metresPerPixel()
